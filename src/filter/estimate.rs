@@ -1,0 +1,81 @@
+//! What every navigator reports: a position with its quality.
+
+/// The navigator's mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Mode {
+    /// Not yet initialised: no position to report.
+    Init,
+    /// GNSS fixes are being accepted.
+    Gnss,
+    /// Dead reckoning through a GNSS outage.
+    Dr,
+    /// Dead reckoning whose uncertainty has grown beyond the configured limit.
+    Degraded,
+}
+
+impl Mode {
+    /// `init gnss dr degraded`, as the CLI prints it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Init => "init",
+            Mode::Gnss => "gnss",
+            Mode::Dr => "dr",
+            Mode::Degraded => "degraded",
+        }
+    }
+}
+
+/// Accepted and rejected measurements of one source. Counters saturate.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SourceCounters {
+    /// Measurements fused.
+    pub accepted: u64,
+    /// Measurements rejected (gate, invalid value, policy).
+    pub rejected: u64,
+}
+
+/// Counters per measurement source.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// GNSS positions (and their speed/course).
+    pub gnss: SourceCounters,
+    /// Compass headings.
+    pub heading: SourceCounters,
+    /// Vehicle speed.
+    pub speed: SourceCounters,
+    /// Yaw rate.
+    pub yaw_rate: SourceCounters,
+    /// Filter resets after persistent disagreement.
+    pub resets: u64,
+}
+
+/// A navigator's estimate at one time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// Time, s, on the common clock.
+    pub t_s: f64,
+    /// Latitude, degrees.
+    pub lat_deg: f64,
+    /// Longitude, degrees.
+    pub lon_deg: f64,
+    /// True heading of the vehicle's forward axis, degrees, `[0, 360)`.
+    pub heading_deg: f64,
+    /// Heading standard deviation, degrees.
+    pub heading_sigma_deg: f64,
+    /// Speed, m/s (negative in reverse).
+    pub speed_mps: f64,
+    /// East position standard deviation, m.
+    pub sigma_e_m: f64,
+    /// North position standard deviation, m.
+    pub sigma_n_m: f64,
+    /// Radius of the 95 % horizontal confidence circle, m.
+    pub radius95_m: f64,
+    /// Mode.
+    pub mode: Mode,
+    /// Time since the last accepted GNSS fix, s.
+    pub since_fix_s: f64,
+    /// Distance travelled since the last accepted GNSS fix, m.
+    pub dist_since_fix_m: f64,
+    /// Counters of accepted and rejected measurements per source.
+    pub counters: Counters,
+}

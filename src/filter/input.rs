@@ -1,0 +1,54 @@
+//! What a navigator takes: each measurement with its own timestamp on the common clock.
+
+use crate::compass::CompassFlags;
+use crate::gnss::GnssFix;
+
+/// A heading measurement from the [`Compass`](crate::compass::Compass) (or a heading sentence).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadingObs {
+    /// Time, s, on the common clock.
+    pub t_s: f64,
+    /// Heading, degrees clockwise from north, `[0, 360)`. True when `is_true`, else magnetic
+    /// (the filter's heading-bias state then absorbs the declination).
+    pub heading_deg: f64,
+    /// Whether `heading_deg` is referred to true north.
+    pub is_true: bool,
+    /// Standard deviation of the reading, degrees.
+    pub sigma_deg: f64,
+    /// The compass's quality flags.
+    pub flags: CompassFlags,
+}
+
+/// One input to a [`Navigator`](crate::filter::Navigator).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Input {
+    /// Vehicle speed along its forward axis, m/s, negative in reverse.
+    Speed {
+        /// Time, s.
+        t_s: f64,
+        /// Speed, m/s.
+        mps: f64,
+    },
+    /// Yaw rate about the vehicle's down axis (positive turning right, clockwise seen from above).
+    YawRate {
+        /// Time, s.
+        t_s: f64,
+        /// Rate, rad/s.
+        rad_s: f64,
+    },
+    /// A compass heading.
+    Heading(HeadingObs),
+    /// A GNSS fix.
+    Fix(GnssFix),
+}
+
+impl Input {
+    /// The input's time on the common clock, s.
+    pub fn t_s(&self) -> f64 {
+        match self {
+            Input::Speed { t_s, .. } | Input::YawRate { t_s, .. } => *t_s,
+            Input::Heading(h) => h.t_s,
+            Input::Fix(f) => f.t_s,
+        }
+    }
+}

@@ -1,0 +1,54 @@
+//! Dead-reckoning navigators: the fusion filter and the baselines it is measured against.
+//!
+//! Every navigator takes the same [`Input`]s one at a time and reports an [`Estimate`].
+//! A batch replay is an iterator over the same calls, not a second algorithm.
+
+pub mod estimate;
+pub mod input;
+
+pub use estimate::{Counters, Estimate, Mode, SourceCounters};
+pub use input::{HeadingObs, Input};
+
+/// What became of one input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// Fused into the state.
+    Accepted,
+    /// Rejected; the state is unchanged.
+    Rejected(Rejection),
+    /// Not used by this navigator (for example a yaw rate given to `hold`); not an error.
+    Ignored,
+}
+
+/// Why an input was rejected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rejection {
+    /// The innovation failed the chi-square gate: normalised innovation squared.
+    Gate {
+        /// NIS of the innovation.
+        nis: f64,
+    },
+    /// A non-finite or out-of-range value.
+    Invalid,
+    /// Time at or before the filter's time (older than it can use).
+    Stale,
+    /// Not a GNSS position (receiver dead reckoning, no fix).
+    NotGnss,
+    /// Implausible motion implied between fixes.
+    ImplausibleMotion,
+    /// A compass reading flagged as disturbed or undefined.
+    Flagged,
+    /// Below the speed threshold for a course or heading-bias update.
+    TooSlow,
+}
+
+/// A navigator: the fusion filter or a baseline.
+pub trait Navigator {
+    /// The method name used on the command line (`fusion`, `hold`, `cv`, `paper`).
+    fn name(&self) -> &'static str;
+    /// Takes one input. Inputs must come in non-decreasing time; older ones are rejected.
+    fn push(&mut self, input: &Input) -> Outcome;
+    /// The estimate predicted to `t_s` (≥ the last input's time) without changing the state;
+    /// `None` before initialisation.
+    fn estimate(&self, t_s: f64) -> Option<Estimate>;
+}

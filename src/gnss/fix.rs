@@ -1,0 +1,117 @@
+//! One GNSS epoch, assembled from whatever the receiver sent.
+
+use chrono::{DateTime, Utc};
+
+/// What kind of position a fix is. `Dr` is the receiver's own dead reckoning: kept and
+/// labelled, never fused as GNSS truth.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum FixKind {
+    /// No position (GGA quality 0, RMC status V).
+    None,
+    /// Autonomous GNSS.
+    Gps,
+    /// Differential / SBAS.
+    Dgps,
+    /// RTK fixed.
+    Rtk,
+    /// RTK float.
+    RtkFloat,
+    /// Receiver dead reckoning (GGA quality 6, FAA mode E, RMC status E).
+    Dr,
+    /// Manual input (GGA quality 7).
+    Manual,
+    /// Simulator (GGA quality 8).
+    Sim,
+}
+
+impl FixKind {
+    /// The name used in CSV and JSON output: `none gps dgps rtk rtk-float dr manual sim`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FixKind::None => "none",
+            FixKind::Gps => "gps",
+            FixKind::Dgps => "dgps",
+            FixKind::Rtk => "rtk",
+            FixKind::RtkFloat => "rtk-float",
+            FixKind::Dr => "dr",
+            FixKind::Manual => "manual",
+            FixKind::Sim => "sim",
+        }
+    }
+
+    /// Parses [`FixKind::as_str`]'s names.
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "none" => FixKind::None,
+            "gps" => FixKind::Gps,
+            "dgps" => FixKind::Dgps,
+            "rtk" => FixKind::Rtk,
+            "rtk-float" => FixKind::RtkFloat,
+            "dr" => FixKind::Dr,
+            "manual" => FixKind::Manual,
+            "sim" => FixKind::Sim,
+            _ => return None,
+        })
+    }
+
+    /// Whether a fix of this kind is a real satellite position that a filter may fuse.
+    /// `Sim` counts: simulated logs stand in for a receiver.
+    pub fn is_gnss_position(self) -> bool {
+        matches!(
+            self,
+            FixKind::Gps | FixKind::Dgps | FixKind::Rtk | FixKind::RtkFloat | FixKind::Sim
+        )
+    }
+}
+
+/// One GNSS epoch.
+///
+/// `t_s` is the time on the log's common clock (the logger's `T` for the crate's own log,
+/// seconds since the Unix epoch for plain NMEA); `utc` is the receiver's own time when known.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GnssFix {
+    /// Time on the common clock, s.
+    pub t_s: f64,
+    /// Receiver UTC time, when known.
+    pub utc: Option<DateTime<Utc>>,
+    /// Latitude, degrees north, WGS84.
+    pub lat_deg: f64,
+    /// Longitude, degrees east, WGS84.
+    pub lon_deg: f64,
+    /// Altitude, m (above mean sea level for NMEA, as the source gives it).
+    pub alt_m: Option<f64>,
+    /// Fix kind.
+    pub kind: FixKind,
+    /// Satellites used.
+    pub sats: Option<u8>,
+    /// Horizontal dilution of precision.
+    pub hdop: Option<f64>,
+    /// Speed over ground, m/s.
+    pub speed_mps: Option<f64>,
+    /// Course over ground, degrees true, `[0, 360)`.
+    pub course_deg: Option<f64>,
+    /// Horizontal position standard deviation per axis (east and north), m.
+    pub sigma_m: Option<f64>,
+    /// Magnetic variation, degrees, east-positive.
+    pub mag_var_deg: Option<f64>,
+}
+
+impl GnssFix {
+    /// A fix with a position and nothing else known.
+    pub fn new(t_s: f64, lat_deg: f64, lon_deg: f64) -> Self {
+        Self {
+            t_s,
+            utc: None,
+            lat_deg,
+            lon_deg,
+            alt_m: None,
+            kind: FixKind::Gps,
+            sats: None,
+            hdop: None,
+            speed_mps: None,
+            course_deg: None,
+            sigma_m: None,
+            mag_var_deg: None,
+        }
+    }
+}

@@ -1,0 +1,18 @@
+#![cfg_attr(not(feature = "std"), no_std)]
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod angle;
+pub mod compass;
+pub mod filter;
+pub mod geodesy;
+pub mod gnss;
+pub mod math;
+
+#[cfg(feature = "std")]
+pub mod log;
+
+/// The crate's conventions: frames, signs, units and time. Every type that depends on one
+/// links here.
+#[doc = include_str!("../docs/conventions.md")]
+pub mod conventions {}
