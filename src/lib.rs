@@ -10,7 +10,11 @@ pub mod gnss;
 pub mod math;
 
 #[cfg(feature = "std")]
+pub mod drift;
+#[cfg(feature = "std")]
 pub mod log;
+#[cfg(feature = "std")]
+pub mod sim;
 
 /// The crate's conventions: frames, signs, units and time. Every type that depends on one
 /// links here.

@@ -1,0 +1,243 @@
+//! A whole simulated drive: road, trajectory, every sensor, as time-ordered records.
+
+use crate::geodesy::{Geodetic, LocalFrame};
+use crate::log::{Record, Truth};
+use crate::sim::sensors::{
+    Accelerometer, EarthField, GnssReceiver, Gyro, Magnetometer, SpeedSensor, earth_field,
+    normal_gravity_mps2, stream,
+};
+use crate::sim::{Scenario, SimConfig, SimError, Trajectory, trajectory};
+
+/// Random stream ids, one per consumer of randomness.
+mod streams {
+    pub const ROAD: u64 = 0;
+    pub const MAG: u64 = 1;
+    pub const ACC: u64 = 2;
+    pub const GYRO: u64 = 3;
+    pub const SPEED: u64 = 4;
+    pub const GNSS: u64 = 5;
+}
+
+/// Phase offsets of the sensor clocks against the accelerometer's, s: real sensors are not
+/// sampled at the same instant.
+const MAG_PHASE_S: f64 = 0.004;
+const SPD_PHASE_S: f64 = 0.008;
+const GYR_PHASE_S: f64 = 0.002;
+
+/// A simulated drive.
+#[derive(Debug, Clone)]
+pub struct SimDrive {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The seed.
+    pub seed: u64,
+    /// The configuration it ran with.
+    pub config: SimConfig,
+    /// The true motion at the integration step.
+    pub trajectory: Trajectory,
+    /// The local frame the trajectory's east/north refer to.
+    pub frame: LocalFrame,
+    /// The WMM field at the start.
+    pub field: EarthField,
+    /// Every record, time-ordered: FIX, MAG, ACC, GYR, SPD and TRUTH.
+    pub records: Vec<Record>,
+    magnetometer: Magnetometer,
+}
+
+impl SimDrive {
+    /// The TRUTH records.
+    pub fn truths(&self) -> Vec<Truth> {
+        self.records
+            .iter()
+            .filter_map(|r| match r {
+                Record::Truth(t) => Some(*t),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Magnitude of the external magnetic anomaly (tunnels, bridges, buildings, trucks) the
+    /// magnetometer saw at `st`, µT.
+    pub fn mag_anomaly_at(&self, st: &crate::sim::TruthState) -> f64 {
+        let a = self.magnetometer.anomaly_ned_ut(st);
+        (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+    }
+}
+
+fn round_us(t: f64) -> f64 {
+    (t * 1e6).round() / 1e6
+}
+
+/// Simulates `scenario` with `cfg` and `seed`.
+///
+/// # Errors
+/// [`SimError::InvalidConfig`] for a parameter out of range, [`SimError::Wmm`] when the place
+/// or date is outside the magnetic model.
+pub fn simulate(scenario: Scenario, cfg: &SimConfig, seed: u64) -> Result<SimDrive, SimError> {
+    cfg.validate()?;
+    let mut road_rng = stream(seed, streams::ROAD);
+    let (road, heading0) = scenario.road(cfg.duration_s, &mut road_rng);
+    let traj = trajectory::drive(&road, heading0, cfg)?;
+    let frame = LocalFrame::new(cfg.origin);
+    let field0 = earth_field(&cfg.origin, cfg.start_utc)?;
+
+    let mut mag = Magnetometer::new(
+        &cfg.mag,
+        &cfg.mount,
+        cfg.duration_s,
+        stream(seed, streams::MAG),
+    );
+    let mag_model = mag.clone();
+    let g = normal_gravity_mps2(cfg.origin.lat_deg, cfg.origin.height_m);
+    let mut acc = Accelerometer::new(&cfg.acc, &cfg.mount, g, stream(seed, streams::ACC));
+    let mut gyro = Gyro::new(
+        &cfg.gyro,
+        &cfg.mount,
+        cfg.origin.lat_deg,
+        stream(seed, streams::GYRO),
+    );
+    let mut spd = SpeedSensor::new(&cfg.speed, stream(seed, streams::SPEED));
+    let mut gnss = GnssReceiver::new(&cfg.gnss, stream(seed, streams::GNSS));
+
+    let dur = cfg.duration_s;
+    let ticks = |hz: f64| (0..=((dur * hz).floor() as usize)).map(move |k| k as f64 / hz);
+    let mut records = Vec::new();
+
+    // The field varies over a drive of tens of kilometres: refresh it every kilometre.
+    let mut field = field0;
+    let mut field_at = (0.0f64, 0.0f64);
+    for t in ticks(cfg.mag.rate_hz) {
+        let t = round_us(t + MAG_PHASE_S);
+        let Some(st) = traj.at(t) else { continue };
+        if t > dur {
+            break;
+        }
+        if (st.east_m - field_at.0).hypot(st.north_m - field_at.1) > 1000.0 {
+            let (lat, lon) = frame.en_to_lat_lon(st.east_m, st.north_m);
+            field = earth_field(
+                &Geodetic {
+                    lat_deg: lat,
+                    lon_deg: lon,
+                    height_m: cfg.origin.height_m + st.up_m,
+                },
+                cfg.start_utc,
+            )?;
+            field_at = (st.east_m, st.north_m);
+        }
+        let ut = mag.sample(&st, &field.ned_ut);
+        records.push(Record::Mag { t_s: t, ut });
+    }
+    for t in ticks(cfg.acc.rate_hz) {
+        let t = round_us(t);
+        let Some(st) = traj.at(t) else { continue };
+        records.push(Record::Acc {
+            t_s: t,
+            mps2: acc.sample(&st),
+        });
+    }
+    for t in ticks(cfg.gyro.rate_hz) {
+        let t = round_us(t + GYR_PHASE_S);
+        if t > dur {
+            break;
+        }
+        let Some(st) = traj.at(t) else { continue };
+        records.push(Record::Gyr {
+            t_s: t,
+            rad_s: gyro.sample(&st),
+        });
+    }
+    for t in ticks(cfg.speed.rate_hz) {
+        let t = round_us(t + SPD_PHASE_S);
+        if t > dur {
+            break;
+        }
+        let Some(st) = traj.at(t) else { continue };
+        records.push(Record::Spd {
+            t_s: t,
+            mps: spd.sample(&st),
+        });
+    }
+    for t in ticks(cfg.gnss.rate_hz) {
+        let t = round_us(t);
+        let Some(st) = traj.at(t) else { continue };
+        if let Some(fix) = gnss.epoch(&st, &frame, cfg.start_utc, field0.declination_deg) {
+            if fix.t_s <= dur {
+                records.push(Record::Fix(fix));
+            }
+        }
+    }
+    for t in ticks(cfg.truth_hz) {
+        let t = round_us(t);
+        let Some(st) = traj.at(t) else { continue };
+        let (lat, lon) = frame.en_to_lat_lon(st.east_m, st.north_m);
+        records.push(Record::Truth(Truth {
+            t_s: t,
+            lat_deg: lat,
+            lon_deg: lon,
+            heading_deg: Some(crate::angle::wrap_deg_360(st.heading_rad.to_degrees())),
+            speed_mps: Some(st.horizontal_speed_mps()),
+        }));
+    }
+    records.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
+    Ok(SimDrive {
+        scenario,
+        seed,
+        config: cfg.clone(),
+        trajectory: traj,
+        frame,
+        field: field0,
+        records,
+        magnetometer: mag_model,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn short() -> SimConfig {
+        SimConfig {
+            duration_s: 120.0,
+            ..SimConfig::default()
+        }
+    }
+
+    #[test]
+    fn deterministic_for_a_seed() {
+        let a = simulate(Scenario::City, &short(), 11).unwrap();
+        let b = simulate(Scenario::City, &short(), 11).unwrap();
+        assert_eq!(a.records, b.records);
+        let c = simulate(Scenario::City, &short(), 12).unwrap();
+        assert_ne!(a.records, c.records);
+    }
+
+    #[test]
+    fn records_are_time_ordered_with_the_documented_rates() {
+        let d = simulate(Scenario::Highway, &short(), 1).unwrap();
+        assert!(d.records.windows(2).all(|w| w[0].t_s() <= w[1].t_s()));
+        let count = |f: fn(&Record) -> bool| d.records.iter().filter(|r| f(r)).count();
+        assert_eq!(count(|r| matches!(r, Record::Truth(_))), 1201);
+        let mags = count(|r| matches!(r, Record::Mag { .. }));
+        assert!((2399..=2401).contains(&mags), "{mags}");
+        let fixes = count(|r| matches!(r, Record::Fix(_)));
+        assert!((118..=121).contains(&fixes), "{fixes}");
+        assert!(d.records.iter().all(|r| r.t_s().is_finite()));
+    }
+
+    #[test]
+    fn the_mixed_drive_has_a_tunnel_gap_and_moves() {
+        let d = simulate(Scenario::Mixed, &SimConfig::default(), 1).unwrap();
+        let fixes: Vec<f64> = d
+            .records
+            .iter()
+            .filter_map(|r| match r {
+                Record::Fix(f) => Some(f.t_s),
+                _ => None,
+            })
+            .collect();
+        let longest_gap = fixes.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+        assert!(longest_gap > 30.0, "{longest_gap}");
+        let dist = d.trajectory.states.last().unwrap().odometer_m;
+        assert!(dist > 15_000.0, "{dist}");
+    }
+}
