@@ -3,6 +3,7 @@
 //! Every navigator takes the same [`Input`]s one at a time and reports an [`Estimate`].
 //! A batch replay is an iterator over the same calls, not a second algorithm.
 
+pub mod baseline;
 pub mod estimate;
 pub mod input;
 
