@@ -1,1 +1,18 @@
-//! placeholder
+//! The drift benchmark (std): withhold GNSS in outage windows, run every navigator on the same
+//! inputs, and measure how far each drifts.
+//!
+//! [`outage`] places the windows, [`run`](mod@run) runs the methods and scores them,
+//! [`metrics`] holds the figures, [`report`] prints the table and writes the JSON.
+
+pub mod metrics;
+pub mod outage;
+pub mod report;
+
+pub mod run;
+
+pub use metrics::{ERR_AT_S, Epoch, OutageScore, Summary};
+pub use outage::{OutageConfig, Window};
+pub use run::{
+    DriftConfig, DriftError, DriftResult, LengthResult, Method, MethodResult, NavFactory,
+    ReferenceKind, run,
+};

@@ -1,0 +1,570 @@
+//! Runs every method on the same inputs with the fixes inside outage windows withheld,
+//! samples each estimate through the outages, and scores it against the reference: the
+//! log's TRUTH records where it has them, else the withheld fixes.
+
+use super::metrics::{ERR_AT_S, Epoch, OutageScore, Summary, summarize};
+use super::outage::{Motion, OutageConfig, Window, plan};
+use crate::angle::diff_deg;
+use crate::filter::{Input, Navigator};
+use crate::geodesy::{Geodetic, LocalFrame};
+use crate::gnss::GnssFix;
+use crate::log::Truth;
+
+/// Makes a fresh navigator for each run.
+pub type NavFactory = Box<dyn Fn() -> Box<dyn Navigator>>;
+
+/// A method under test: its name (as in `--methods`) and how to make it.
+pub struct Method {
+    /// Name, e.g. `fusion`, `paper`, `cv`, `hold`.
+    pub name: String,
+    /// Factory.
+    pub make: NavFactory,
+}
+
+impl Method {
+    /// A method from a name and a factory closure.
+    pub fn new(name: &str, make: impl Fn() -> Box<dyn Navigator> + 'static) -> Self {
+        Self {
+            name: name.to_string(),
+            make: Box::new(make),
+        }
+    }
+}
+
+/// How the benchmark runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriftConfig {
+    /// Outage lengths, s.
+    pub outages_s: Vec<f64>,
+    /// Sampling interval inside an outage, s.
+    pub every_s: f64,
+    /// Seed for the window placement.
+    pub seed: u64,
+    /// Window placement rules.
+    pub outage: OutageConfig,
+}
+
+impl Default for DriftConfig {
+    fn default() -> Self {
+        Self {
+            outages_s: vec![30.0, 60.0, 120.0],
+            every_s: 1.0,
+            seed: 1,
+            outage: OutageConfig::default(),
+        }
+    }
+}
+
+/// What the errors were measured against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReferenceKind {
+    /// The log's TRUTH records.
+    Truth,
+    /// The withheld GNSS fixes themselves (a real log without truth).
+    WithheldFixes,
+}
+
+/// One method's scores for one outage length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LengthResult {
+    /// Outage length, s.
+    pub length_s: f64,
+    /// Per outage.
+    pub outages: Vec<OutageScore>,
+    /// Across outages.
+    pub summary: Summary,
+}
+
+/// One method's results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodResult {
+    /// Method name.
+    pub name: String,
+    /// Per outage length, in the order of [`DriftConfig::outages_s`].
+    pub lengths: Vec<LengthResult>,
+}
+
+/// The whole benchmark's results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriftResult {
+    /// The reference used.
+    pub reference: ReferenceKind,
+    /// The windows per outage length.
+    pub windows: Vec<(f64, Vec<Window>)>,
+    /// Per method.
+    pub methods: Vec<MethodResult>,
+    /// The reference track (latitude, longitude), for plots.
+    pub track: Vec<(f64, f64)>,
+}
+
+impl DriftResult {
+    /// Total outage windows over all lengths.
+    pub fn outage_count(&self) -> usize {
+        self.windows.iter().map(|(_, w)| w.len()).sum()
+    }
+}
+
+/// Why the benchmark could not run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DriftError {
+    /// Nothing to score: no fixes in the inputs.
+    NoFixes,
+    /// A bad setting: its name and value.
+    InvalidConfig(&'static str, f64),
+    /// No method to run.
+    NoMethods,
+}
+
+impl core::fmt::Display for DriftError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            DriftError::NoFixes => write!(f, "no GNSS fixes in the input: nothing to withhold"),
+            DriftError::InvalidConfig(n, v) => write!(f, "drift setting {n} out of range: {v}"),
+            DriftError::NoMethods => write!(f, "no methods to run"),
+        }
+    }
+}
+
+impl std::error::Error for DriftError {}
+
+/// Reference positions: interpolated truth, or withheld fixes.
+struct Reference<'a> {
+    truths: &'a [Truth],
+    fixes: Vec<&'a GnssFix>,
+}
+
+struct RefPoint {
+    lat_deg: f64,
+    lon_deg: f64,
+    heading_deg: Option<f64>,
+}
+
+impl Reference<'_> {
+    fn kind(&self) -> ReferenceKind {
+        if self.truths.is_empty() {
+            ReferenceKind::WithheldFixes
+        } else {
+            ReferenceKind::Truth
+        }
+    }
+
+    /// Truth at `t`, linearly interpolated between records at most 2 s apart.
+    fn truth_at(&self, t: f64) -> Option<RefPoint> {
+        let tr = self.truths;
+        let i = tr.partition_point(|x| x.t_s < t);
+        let b = tr.get(i)?;
+        if (b.t_s - t).abs() < 1e-9 {
+            return Some(RefPoint {
+                lat_deg: b.lat_deg,
+                lon_deg: b.lon_deg,
+                heading_deg: b.heading_deg,
+            });
+        }
+        let a = tr.get(i.checked_sub(1)?)?;
+        if b.t_s - a.t_s > 2.0 {
+            return None;
+        }
+        let f = (t - a.t_s) / (b.t_s - a.t_s);
+        let heading_deg = match (a.heading_deg, b.heading_deg) {
+            (Some(x), Some(y)) => Some(crate::angle::wrap_deg_360(x + diff_deg(y, x) * f)),
+            (h, None) | (None, h) => h,
+        };
+        Some(RefPoint {
+            lat_deg: a.lat_deg + (b.lat_deg - a.lat_deg) * f,
+            lon_deg: a.lon_deg + (b.lon_deg - a.lon_deg) * f,
+            heading_deg,
+        })
+    }
+
+    /// Sample times inside `w` and the distance travelled through it.
+    fn schedule(&self, w: &Window, every_s: f64) -> (Vec<f64>, f64) {
+        match self.kind() {
+            ReferenceKind::Truth => {
+                let mut ts: Vec<f64> = Vec::new();
+                let mut k = 1.0;
+                while k * every_s < w.length_s() - 1e-9 {
+                    ts.push(w.start_s + k * every_s);
+                    k += 1.0;
+                }
+                for t in ERR_AT_S {
+                    if t < w.length_s() {
+                        ts.push(w.start_s + t);
+                    }
+                }
+                ts.push(w.end_s);
+                ts.sort_by(f64::total_cmp);
+                ts.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+                // Path length along the truth through the window.
+                let mut pts = vec![w.start_s];
+                pts.extend(
+                    self.truths
+                        .iter()
+                        .map(|x| x.t_s)
+                        .filter(|t| *t > w.start_s && *t < w.end_s),
+                );
+                pts.push(w.end_s);
+                let ll: Vec<(f64, f64)> = pts
+                    .iter()
+                    .filter_map(|t| self.truth_at(*t).map(|p| (p.lat_deg, p.lon_deg)))
+                    .collect();
+                (ts, path_length_m(&ll))
+            }
+            ReferenceKind::WithheldFixes => {
+                let inside: Vec<&GnssFix> = self
+                    .fixes
+                    .iter()
+                    .copied()
+                    .filter(|f| w.contains(f.t_s))
+                    .collect();
+                let before = self.fixes.iter().copied().rfind(|f| f.t_s < w.start_s);
+                let mut ll: Vec<(f64, f64)> =
+                    before.iter().map(|f| (f.lat_deg, f.lon_deg)).collect();
+                ll.extend(inside.iter().map(|f| (f.lat_deg, f.lon_deg)));
+                let mut ts: Vec<f64> = Vec::new();
+                let mut next = w.start_s + every_s;
+                for f in &inside {
+                    if f.t_s + 1e-9 >= next || Some(f.t_s) == inside.last().map(|l| l.t_s) {
+                        ts.push(f.t_s);
+                        next = f.t_s + every_s;
+                    }
+                }
+                (ts, path_length_m(&ll))
+            }
+        }
+    }
+
+    fn at(&self, t: f64) -> Option<RefPoint> {
+        match self.kind() {
+            ReferenceKind::Truth => self.truth_at(t),
+            ReferenceKind::WithheldFixes => {
+                let i = self.fixes.partition_point(|f| f.t_s < t - 1e-9);
+                let f = self.fixes.get(i).filter(|f| (f.t_s - t).abs() < 1e-6)?;
+                Some(RefPoint {
+                    lat_deg: f.lat_deg,
+                    lon_deg: f.lon_deg,
+                    heading_deg: f
+                        .course_deg
+                        .filter(|_| f.speed_mps.is_some_and(|v| v > 2.0)),
+                })
+            }
+        }
+    }
+}
+
+fn path_length_m(ll: &[(f64, f64)]) -> f64 {
+    ll.windows(2)
+        .map(|w| crate::geodesy::horizontal_distance_m(w[0].0, w[0].1, w[1].0, w[1].1))
+        .sum()
+}
+
+fn horizontal_error_m(frame: &LocalFrame, lat: f64, lon: f64) -> f64 {
+    let (e, n) = frame.lat_lon_to_en(lat, lon);
+    e.hypot(n)
+}
+
+/// Runs every method in `methods` on `inputs` (time-ordered), once per outage length, with
+/// the fixes inside that length's windows withheld, and scores the estimates against
+/// `truths` (time-ordered; empty for a real log: then against the withheld fixes).
+/// `progress(done, total)` is called now and then with counts of inputs processed.
+///
+/// # Errors
+/// [`DriftError::NoFixes`] without fixes, [`DriftError::NoMethods`] without methods,
+/// [`DriftError::InvalidConfig`] for a non-positive interval or outage length.
+pub fn run(
+    inputs: &[Input],
+    truths: &[Truth],
+    methods: &[Method],
+    cfg: &DriftConfig,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<DriftResult, DriftError> {
+    if !(cfg.every_s.is_finite() && cfg.every_s > 0.0) {
+        return Err(DriftError::InvalidConfig("every_s", cfg.every_s));
+    }
+    if let Some(&l) = cfg.outages_s.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
+        return Err(DriftError::InvalidConfig("outage length", l));
+    }
+    if methods.is_empty() {
+        return Err(DriftError::NoMethods);
+    }
+    let fixes: Vec<&GnssFix> = inputs
+        .iter()
+        .filter_map(|i| match i {
+            Input::Fix(f) if f.kind.is_gnss_position() => Some(f),
+            _ => None,
+        })
+        .collect();
+    if fixes.is_empty() {
+        return Err(DriftError::NoFixes);
+    }
+    let reference = Reference { truths, fixes };
+    let fix_times: Vec<f64> = reference.fixes.iter().map(|f| f.t_s).collect();
+    let motion: Vec<Motion> = if truths.is_empty() {
+        reference
+            .fixes
+            .iter()
+            .map(|f| Motion {
+                t_s: f.t_s,
+                speed_mps: f.speed_mps.unwrap_or(0.0),
+            })
+            .collect()
+    } else {
+        truths
+            .iter()
+            .map(|t| Motion {
+                t_s: t.t_s,
+                speed_mps: t.speed_mps.unwrap_or(0.0),
+            })
+            .collect()
+    };
+    let track: Vec<(f64, f64)> = if truths.is_empty() {
+        reference
+            .fixes
+            .iter()
+            .map(|f| (f.lat_deg, f.lon_deg))
+            .collect()
+    } else {
+        truths.iter().map(|t| (t.lat_deg, t.lon_deg)).collect()
+    };
+
+    let windows: Vec<(f64, Vec<Window>)> = cfg
+        .outages_s
+        .iter()
+        .map(|&l| (l, plan(l, &fix_times, &motion, &cfg.outage, cfg.seed)))
+        .collect();
+    let total = (inputs.len() * methods.len() * windows.len()) as u64;
+    let mut done = 0u64;
+    let tol = (cfg.every_s * 0.5).max(0.6);
+
+    let mut results: Vec<MethodResult> = methods
+        .iter()
+        .map(|m| MethodResult {
+            name: m.name.clone(),
+            lengths: Vec::new(),
+        })
+        .collect();
+    for (length_s, wins) in &windows {
+        let plans: Vec<(Window, Vec<f64>, f64)> = wins
+            .iter()
+            .map(|w| {
+                let (ts, d) = reference.schedule(w, cfg.every_s);
+                (*w, ts, d)
+            })
+            .collect();
+        for (m, res) in methods.iter().zip(results.iter_mut()) {
+            let mut nav = (m.make)();
+            let mut scores: Vec<OutageScore> = plans
+                .iter()
+                .map(|(w, _, d)| OutageScore {
+                    window: *w,
+                    dist_m: *d,
+                    epochs: Vec::new(),
+                })
+                .collect();
+            let mut wi = 0usize; // current window
+            let mut si = 0usize; // next sample in it
+            let mut sample_until =
+                |t_next: f64, nav: &dyn Navigator, wi: &mut usize, si: &mut usize| {
+                    while *wi < plans.len() {
+                        let (w, ts, _) = &plans[*wi];
+                        if *si >= ts.len() {
+                            *wi += 1;
+                            *si = 0;
+                            continue;
+                        }
+                        let t = ts[*si];
+                        if t >= t_next {
+                            break;
+                        }
+                        *si += 1;
+                        let (Some(est), Some(r)) = (nav.estimate(t), reference.at(t)) else {
+                            continue;
+                        };
+                        let frame = LocalFrame::new(Geodetic {
+                            lat_deg: r.lat_deg,
+                            lon_deg: r.lon_deg,
+                            height_m: 0.0,
+                        });
+                        let err = horizontal_error_m(&frame, est.lat_deg, est.lon_deg);
+                        if !err.is_finite() {
+                            continue;
+                        }
+                        scores[*wi].epochs.push(Epoch {
+                            t_into_s: t - w.start_s,
+                            err_m: err,
+                            radius95_m: est.radius95_m,
+                            heading_err_deg: r.heading_deg.map(|h| diff_deg(est.heading_deg, h)),
+                            lat_deg: est.lat_deg,
+                            lon_deg: est.lon_deg,
+                        });
+                    }
+                };
+            for (k, input) in inputs.iter().enumerate() {
+                let t = input.t_s();
+                // Sample everything due strictly before this input (ends included: an end
+                // sample at t is taken before an input at t is pushed only if it is a fix,
+                // and fixes at the end are withheld anyway).
+                sample_until(t, nav.as_ref(), &mut wi, &mut si);
+                if let Input::Fix(f) = input {
+                    if plans.iter().any(|(w, _, _)| w.contains(f.t_s)) {
+                        continue;
+                    }
+                }
+                nav.push(input);
+                if k % 20_000 == 0 {
+                    progress(done + k as u64, total);
+                }
+            }
+            sample_until(f64::INFINITY, nav.as_ref(), &mut wi, &mut si);
+            done += inputs.len() as u64;
+            progress(done, total);
+            let summary = summarize(*length_s, &scores, tol);
+            res.lengths.push(LengthResult {
+                length_s: *length_s,
+                outages: scores,
+                summary,
+            });
+        }
+    }
+    Ok(DriftResult {
+        reference: reference.kind(),
+        windows,
+        methods: results,
+        track,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compass::CompassFlags;
+    use crate::filter::HeadingObs;
+    use crate::filter::baseline::{ConstantVelocity, Hold, PaperDr};
+
+    const LAT: f64 = 48.0;
+    const LON: f64 = 11.0;
+
+    /// A straight drive north at 15 m/s for 1200 s; compass reads `compass_err_deg` off.
+    fn straight(compass_err_deg: f64) -> (Vec<Input>, Vec<Truth>) {
+        let frame = LocalFrame::new(Geodetic {
+            lat_deg: LAT,
+            lon_deg: LON,
+            height_m: 0.0,
+        });
+        let mut inputs = Vec::new();
+        let mut truths = Vec::new();
+        for k in 0..=12_000 {
+            let t = k as f64 * 0.1;
+            let (lat, lon) = frame.en_to_lat_lon(0.0, 15.0 * t);
+            truths.push(Truth {
+                t_s: t,
+                lat_deg: lat,
+                lon_deg: lon,
+                heading_deg: Some(0.0),
+                speed_mps: Some(15.0),
+            });
+            if k % 10 == 0 {
+                let mut f = GnssFix::new(t, lat, lon);
+                f.sigma_m = Some(2.0);
+                f.speed_mps = Some(15.0);
+                f.course_deg = Some(0.0);
+                inputs.push(Input::Fix(f));
+            }
+            inputs.push(Input::Speed { t_s: t, mps: 15.0 });
+            inputs.push(Input::Heading(HeadingObs {
+                t_s: t,
+                heading_deg: crate::angle::wrap_deg_360(compass_err_deg),
+                is_true: true,
+                sigma_deg: 1.0,
+                flags: CompassFlags::default(),
+            }));
+        }
+        (inputs, truths)
+    }
+
+    fn methods() -> Vec<Method> {
+        vec![
+            Method::new("paper", || Box::new(PaperDr::new())),
+            Method::new("cv", || Box::new(ConstantVelocity::new())),
+            Method::new("hold", || Box::new(Hold::new())),
+        ]
+    }
+
+    #[test]
+    fn known_answers_on_a_straight_road() {
+        let (inputs, truths) = straight(2.0);
+        let cfg = DriftConfig {
+            outages_s: vec![60.0],
+            ..DriftConfig::default()
+        };
+        let r = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        assert_eq!(r.reference, ReferenceKind::Truth);
+        let n = r.windows[0].1.len();
+        assert!(n >= 5, "{n}");
+        let get =
+            |name: &str| &r.methods.iter().find(|m| m.name == name).unwrap().lengths[0].summary;
+        // paper: 2° heading error → chord error 2·S·sin 1° → d/S = 3.49 %.
+        let p = get("paper");
+        assert_eq!(p.count, n);
+        let d = p.d_over_s_median_pct.unwrap();
+        assert!(
+            (d - 200.0 * 1f64.to_radians().sin()).abs() < 0.05,
+            "paper d/S {d}"
+        );
+        assert!((p.heading_err_rms_deg.unwrap() - 2.0).abs() < 1e-6);
+        // cv: exact on a straight line at constant speed.
+        let c = get("cv");
+        assert!(c.err_end_max_m.unwrap() < 0.5, "{:?}", c.err_end_max_m);
+        // hold: error = distance from the last fix (up to 1 s before the window starts), so
+        // d/S is 100–101.7 %; at 10 s, 150–165 m.
+        let h = get("hold");
+        let d = h.d_over_s_median_pct.unwrap();
+        assert!((100.0..=101.7).contains(&d), "{d}");
+        let e10 = h.err_at_s[0].1.unwrap();
+        assert!((150.0..=165.0).contains(&e10), "{e10}");
+        assert_eq!(h.consistency, Some(1.0));
+        // Distance of each outage: 60 s × 15 m/s.
+        for o in &r.methods[0].lengths[0].outages {
+            assert!((o.dist_m - 900.0).abs() < 0.5, "{}", o.dist_m);
+            assert!((o.epochs.last().unwrap().t_into_s - 60.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn scores_against_withheld_fixes_without_truth() {
+        let (inputs, _) = straight(2.0);
+        let cfg = DriftConfig {
+            outages_s: vec![30.0],
+            ..DriftConfig::default()
+        };
+        let r = run(&inputs, &[], &methods(), &cfg, &mut |_, _| {}).unwrap();
+        assert_eq!(r.reference, ReferenceKind::WithheldFixes);
+        let p = &r.methods[0].lengths[0].summary;
+        let d = p.d_over_s_median_pct.unwrap();
+        assert!((d - 3.49).abs() < 0.1, "{d}");
+    }
+
+    #[test]
+    fn deterministic_and_errors_are_typed() {
+        let (inputs, truths) = straight(1.0);
+        let cfg = DriftConfig::default();
+        let a = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let b = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(
+            run(&[], &[], &methods(), &cfg, &mut |_, _| {}).unwrap_err(),
+            DriftError::NoFixes
+        );
+        let bad = DriftConfig {
+            every_s: 0.0,
+            ..DriftConfig::default()
+        };
+        assert!(matches!(
+            run(&inputs, &truths, &methods(), &bad, &mut |_, _| {}),
+            Err(DriftError::InvalidConfig(..))
+        ));
+        assert_eq!(
+            run(&inputs, &truths, &[], &cfg, &mut |_, _| {}).unwrap_err(),
+            DriftError::NoMethods
+        );
+    }
+}
