@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod drift;
 mod simulate;
 
 /// Errors that end a command, with the exit status they map to.
@@ -43,6 +44,8 @@ struct Cli {
 enum Command {
     /// A simulated drive with ground truth, in the crate's own log format.
     Simulate(simulate::SimulateArgs),
+    /// How far each method drifts through GNSS outages (the drift benchmark).
+    Drift(drift::DriftArgs),
 }
 
 /// Parses the arguments, runs the command, and returns the exit status.
@@ -57,6 +60,7 @@ pub fn main() -> i32 {
     };
     let result: Result<(), CliError> = match cli.command {
         Command::Simulate(a) => simulate::run(&a),
+        Command::Drift(a) => drift::run(&a),
     };
     match result {
         Ok(()) => 0,

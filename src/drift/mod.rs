@@ -2,10 +2,13 @@
 //! inputs, and measure how far each drifts.
 //!
 //! [`outage`] places the windows, [`run`](mod@run) runs the methods and scores them,
-//! [`metrics`] holds the figures, [`report`] prints the table and writes the JSON.
+//! [`metrics`] holds the figures, [`report`] prints the table and writes the JSON, and
+//! `plot` (feature `cli`) draws the SVGs.
 
 pub mod metrics;
 pub mod outage;
+#[cfg(feature = "cli")]
+pub mod plot;
 pub mod report;
 
 pub mod run;

@@ -93,8 +93,8 @@ pub struct DriftResult {
     pub windows: Vec<(f64, Vec<Window>)>,
     /// Per method.
     pub methods: Vec<MethodResult>,
-    /// The reference track (latitude, longitude), for plots.
-    pub track: Vec<(f64, f64)>,
+    /// The reference track `(t_s, latitude, longitude)`, for plots.
+    pub track: Vec<(f64, f64, f64)>,
 }
 
 impl DriftResult {
@@ -316,14 +316,17 @@ pub fn run(
             })
             .collect()
     };
-    let track: Vec<(f64, f64)> = if truths.is_empty() {
+    let track: Vec<(f64, f64, f64)> = if truths.is_empty() {
         reference
             .fixes
             .iter()
-            .map(|f| (f.lat_deg, f.lon_deg))
+            .map(|f| (f.t_s, f.lat_deg, f.lon_deg))
             .collect()
     } else {
-        truths.iter().map(|t| (t.lat_deg, t.lon_deg)).collect()
+        truths
+            .iter()
+            .map(|t| (t.t_s, t.lat_deg, t.lon_deg))
+            .collect()
     };
 
     let windows: Vec<(f64, Vec<Window>)> = cfg

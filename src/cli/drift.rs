@@ -1,0 +1,248 @@
+//! `deadreckon drift [FILE] [--outage 30,60,120] [--every SECONDS] [--seed N]
+//! [--methods fusion,paper,cv,hold] [--json PATH] [--plot PATH.svg] [--cal FILE] [--mount ...]
+//! [--format ...]`: how far each method drifts through GNSS outages.
+//!
+//! Without FILE it simulates the default drive (`--scenario`, `--minutes`) and scores against
+//! its truth.
+
+use std::fs::File;
+use std::io::{self, BufWriter, IsTerminal, Write};
+use std::path::PathBuf;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::CliError;
+use deadreckon::drift::{self, DriftConfig, Method, plot, report};
+use deadreckon::filter::Input;
+use deadreckon::filter::baseline::{ConstantVelocity, Hold, PaperDr};
+use deadreckon::log::Truth;
+use deadreckon::sim::{Scenario, SimConfig, reference::reference_inputs, simulate};
+
+/// Arguments of `drift`.
+#[derive(Args, Debug)]
+pub struct DriftArgs {
+    /// A log to replay with injected outages; without it, a simulated drive.
+    pub file: Option<PathBuf>,
+    /// Outage lengths, s, comma-separated.
+    #[arg(long, default_value = "30,60,120")]
+    pub outage: String,
+    /// Sampling interval inside outages, s.
+    #[arg(long, default_value_t = 1.0)]
+    pub every: f64,
+    /// Seed for the simulated drive and the outage placement.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Methods to compare, comma-separated (default: all available).
+    #[arg(long)]
+    pub methods: Option<String>,
+    /// Write the figures as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Draw error against time into the outage here (SVG); PATH-track.svg gets the track.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Compass calibration file (for FILE input).
+    #[arg(long)]
+    pub cal: Option<PathBuf>,
+    /// Sensor mounting (for FILE input).
+    #[arg(long)]
+    pub mount: Option<String>,
+    /// Input format (for FILE input).
+    #[arg(long)]
+    pub format: Option<String>,
+    /// Scenario of the simulated drive (without FILE).
+    #[arg(long, default_value = "mixed")]
+    pub scenario: String,
+    /// Length of the simulated drive, minutes (without FILE).
+    #[arg(long, default_value_t = 30.0)]
+    pub minutes: f64,
+}
+
+/// The methods this build can run, in the default order.
+pub const AVAILABLE: [&str; 3] = ["paper", "cv", "hold"];
+
+fn make_method(name: &str) -> Option<Method> {
+    Some(match name {
+        "paper" => Method::new("paper", || Box::new(PaperDr::new())),
+        "cv" => Method::new("cv", || Box::new(ConstantVelocity::new())),
+        "hold" => Method::new("hold", || Box::new(Hold::new())),
+        _ => return None,
+    })
+}
+
+fn parse_outages(s: &str) -> Result<Vec<f64>, CliError> {
+    let mut out = Vec::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let v: f64 = part
+            .parse()
+            .map_err(|_| CliError::Usage(format!("--outage: not a number of seconds: {part:?}")))?;
+        if !(v.is_finite() && v > 0.0 && v <= 3600.0) {
+            return Err(CliError::Usage(format!(
+                "--outage: {v} s is out of (0, 3600]"
+            )));
+        }
+        if !out.contains(&v) {
+            out.push(v);
+        }
+    }
+    if out.is_empty() {
+        return Err(CliError::Usage("--outage: no lengths given".into()));
+    }
+    Ok(out)
+}
+
+fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
+    let names: Vec<String> = match s {
+        Some(s) => s
+            .split(',')
+            .map(|x| x.trim().to_ascii_lowercase())
+            .filter(|x| !x.is_empty())
+            .collect(),
+        None => AVAILABLE.iter().map(|s| s.to_string()).collect(),
+    };
+    let mut out: Vec<Method> = Vec::new();
+    for n in &names {
+        if out.iter().any(|m| &m.name == n) {
+            continue;
+        }
+        match make_method(n) {
+            Some(m) => out.push(m),
+            None => {
+                return Err(CliError::Usage(format!(
+                    "--methods: unknown or unavailable method {n:?} (available: {})",
+                    AVAILABLE.join(",")
+                )));
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(CliError::Usage("--methods: none given".into()));
+    }
+    Ok(out)
+}
+
+/// The inputs and truth to benchmark on.
+fn load(a: &DriftArgs) -> Result<(Vec<Input>, Vec<Truth>, String), CliError> {
+    if let Some(p) = &a.file {
+        return Err(CliError::Usage(format!(
+            "{}: replaying a log needs the log reader and pipeline, not in this build yet; run `deadreckon drift` without FILE for the simulated drive",
+            p.display()
+        )));
+    }
+    let scenario: Scenario = a
+        .scenario
+        .parse()
+        .map_err(|e: deadreckon::sim::UnknownScenario| CliError::Usage(e.to_string()))?;
+    if !(a.minutes.is_finite() && a.minutes > 0.0 && a.minutes <= 24.0 * 60.0) {
+        return Err(CliError::Usage(format!(
+            "--minutes must be in (0, 1440], got {}",
+            a.minutes
+        )));
+    }
+    let cfg = SimConfig {
+        duration_s: a.minutes * 60.0,
+        ..SimConfig::default()
+    };
+    let d = simulate(scenario, &cfg, a.seed).map_err(|e| CliError::Usage(e.to_string()))?;
+    let what = format!(
+        "simulated {scenario} drive, {} min, seed {}",
+        a.minutes, a.seed
+    );
+    Ok((reference_inputs(&d), d.truths(), what))
+}
+
+/// Runs `drift`.
+pub fn run(a: &DriftArgs) -> Result<(), CliError> {
+    let outages_s = parse_outages(&a.outage)?;
+    if !(a.every.is_finite() && a.every > 0.0 && a.every <= 60.0) {
+        return Err(CliError::Usage(format!(
+            "--every must be in (0, 60] s, got {}",
+            a.every
+        )));
+    }
+    let methods = parse_methods(a.methods.as_deref())?;
+    if a.file.is_none() && (a.cal.is_some() || a.mount.is_some() || a.format.is_some()) {
+        return Err(CliError::Usage(
+            "--cal, --mount and --format apply to a log FILE only".into(),
+        ));
+    }
+    let (inputs, truths, what) = load(a)?;
+    let cfg = DriftConfig {
+        outages_s,
+        every_s: a.every,
+        seed: a.seed,
+        ..DriftConfig::default()
+    };
+    let bar = io::stderr().is_terminal().then(|| {
+        let b = ProgressBar::new(1);
+        if let Ok(s) = ProgressStyle::with_template("{bar:40} {percent:>3}% {msg}") {
+            b.set_style(s);
+        }
+        b.set_message("drift");
+        b
+    });
+    let mut progress = |done: u64, total: u64| {
+        if let Some(b) = &bar {
+            b.set_length(total.max(1));
+            b.set_position(done);
+        }
+    };
+    let result = drift::run(&inputs, &truths, &methods, &cfg, &mut progress)
+        .map_err(|e| CliError::Usage(e.to_string()))?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let out = io::stdout();
+    let mut w = BufWriter::new(out.lock());
+    let printed = writeln!(w, "# {what}")
+        .and_then(|_| report::write_table(&mut w, &result))
+        .and_then(|_| w.flush());
+    match printed {
+        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => {}
+        r => r.map_err(|e| CliError::Io(format!("stdout: {e}")))?,
+    }
+    if let Some(p) = &a.json {
+        let text = serde_json::to_string_pretty(&report::to_json(&result))
+            .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
+        File::create(p)
+            .and_then(|mut f| {
+                f.write_all(text.as_bytes())
+                    .and_then(|_| f.write_all(b"\n"))
+            })
+            .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
+    }
+    if let Some(p) = &a.plot {
+        plot::plot_error(&result, p, a.every.max(1.0))
+            .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
+        let tp = plot::track_path(p);
+        plot::plot_track(&result, &tp)
+            .map_err(|e| CliError::Io(format!("{}: {e}", tp.display())))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outage_lists_parse_and_fail_clearly() {
+        assert_eq!(parse_outages("30,60,120").unwrap(), vec![30.0, 60.0, 120.0]);
+        assert_eq!(parse_outages(" 45 , 45").unwrap(), vec![45.0]);
+        assert!(parse_outages("30,x").is_err());
+        assert!(parse_outages("-1").is_err());
+        assert!(parse_outages("").is_err());
+    }
+
+    #[test]
+    fn methods_parse() {
+        let m = parse_methods(Some("paper,hold")).unwrap();
+        assert_eq!(
+            m.iter().map(|m| m.name.as_str()).collect::<Vec<_>>(),
+            ["paper", "hold"]
+        );
+        assert!(parse_methods(Some("magic")).is_err());
+        assert_eq!(parse_methods(None).unwrap().len(), AVAILABLE.len());
+    }
+}
