@@ -1,0 +1,313 @@
+//! From log records to navigator inputs: the compass chain for magnetometer samples, yaw rate
+//! from the gyro, speed, fixes; ground truth set aside.
+//!
+//! Policy lives here, not in the filter: which accelerometer sample goes with which
+//! magnetometer sample, when the World Magnetic Model is consulted, how often a heading is
+//! emitted. The maths stays in [`crate::compass`] and [`crate::filter`].
+//!
+//! A batch replay is [`Pipeline::push`] in a loop; nothing here looks ahead.
+
+use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
+use crate::filter::{HeadingObs, Input};
+use crate::geodesy::horizontal_distance_m;
+use crate::log::{Record, Truth};
+use chrono::{DateTime, Duration, Utc};
+
+/// Settings of the record → input conversion. Units in the names; defaults documented.
+#[derive(Debug, Clone)]
+pub struct PipelineConfig {
+    /// The compass: iron correction and, when the user knows it, a fixed declination.
+    /// Without a fixed declination the World Magnetic Model is evaluated at the first fix
+    /// that carries a date, and again after moving `wmm_refresh_m`.
+    pub compass: CompassConfig,
+    /// 1σ of a compass heading given to the filter, degrees. Default 3°.
+    pub heading_sigma_deg: f64,
+    /// 1σ of a heading sentence (HDG/HDT/...) given to the filter, degrees. Default 2°.
+    pub heading_sentence_sigma_deg: f64,
+    /// At most one compass heading per this interval, s (compass errors are correlated in
+    /// time; feeding every 100 Hz sample would make the filter overconfident). Default 0.2 s.
+    pub heading_interval_s: f64,
+    /// An accelerometer sample older than this is not paired with a magnetometer sample, s.
+    /// Default 0.1 s.
+    pub accel_max_age_s: f64,
+    /// Remove the vehicle's own acceleration (speed change, speed × yaw rate) from the
+    /// accelerometer before levelling. Default true.
+    pub remove_vehicle_accel: bool,
+    /// Distance after which the World Magnetic Model is evaluated again, m. Default 20 km.
+    pub wmm_refresh_m: f64,
+}
+
+impl Default for PipelineConfig {
+    fn default() -> Self {
+        Self {
+            compass: CompassConfig::default(),
+            heading_sigma_deg: 3.0,
+            heading_sentence_sigma_deg: 2.0,
+            heading_interval_s: 0.2,
+            accel_max_age_s: 0.1,
+            remove_vehicle_accel: true,
+            wmm_refresh_m: 20_000.0,
+        }
+    }
+}
+
+/// What one record became.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Item {
+    /// An input for the navigators.
+    Input(Input),
+    /// A ground-truth record (never fused).
+    Truth(Truth),
+}
+
+/// Why a record produced nothing. Counted in [`PipelineStats`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dropped {
+    /// A magnetometer sample before the declination was known (no fix with a date yet).
+    AwaitingField,
+    /// A magnetometer sample inside the heading interval of the previous heading.
+    Decimated,
+    /// The compass could not give a heading (non-finite input, zero horizontal field).
+    NoHeading,
+    /// An accelerometer sample: kept for pairing, not an input itself.
+    Accelerometer,
+    /// A non-finite sensor value.
+    InvalidSensor,
+}
+
+/// Counters of the conversion.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PipelineStats {
+    /// Records seen.
+    pub records: u64,
+    /// Inputs produced.
+    pub inputs: u64,
+    /// Truth records passed on.
+    pub truths: u64,
+    /// Magnetometer samples dropped before the field was known.
+    pub awaiting_field: u64,
+    /// Magnetometer samples thinned out by the heading interval.
+    pub decimated: u64,
+    /// Magnetometer samples without a usable heading.
+    pub no_heading: u64,
+    /// Non-finite sensor values dropped.
+    pub invalid_sensor: u64,
+    /// Headings flagged magnetically disturbed (still passed on, with the flag).
+    pub disturbed: u64,
+    /// Times the World Magnetic Model was evaluated.
+    pub wmm_evaluations: u64,
+}
+
+/// The streaming record → input converter.
+#[derive(Debug, Clone)]
+pub struct Pipeline {
+    cfg: PipelineConfig,
+    compass: Compass,
+    fixed_declination: bool,
+    field_at: Option<(f64, f64)>,
+    last_acc: Option<(f64, [f64; 3])>,
+    last_speed: Option<(f64, f64)>,
+    accel_long_mps2: f64,
+    yaw_rate_rad_s: f64,
+    last_heading_t_s: f64,
+    utc_offset: Option<(f64, DateTime<Utc>)>,
+    stats: PipelineStats,
+}
+
+fn finite3(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+impl Pipeline {
+    /// A pipeline with the given settings.
+    ///
+    /// # Errors
+    /// When the compass configuration is invalid.
+    pub fn new(cfg: PipelineConfig) -> Result<Self, CompassError> {
+        let compass = Compass::new(cfg.compass.clone())?;
+        Ok(Self {
+            fixed_declination: cfg.compass.declination.is_some(),
+            compass,
+            field_at: None,
+            last_acc: None,
+            last_speed: None,
+            accel_long_mps2: 0.0,
+            yaw_rate_rad_s: 0.0,
+            last_heading_t_s: f64::NEG_INFINITY,
+            utc_offset: None,
+            stats: PipelineStats::default(),
+            cfg,
+        })
+    }
+
+    /// The counters so far.
+    pub fn stats(&self) -> &PipelineStats {
+        &self.stats
+    }
+
+    /// UTC at a time on the common clock, from the latest fix that carried UTC.
+    pub fn utc_at(&self, t_s: f64) -> Option<DateTime<Utc>> {
+        let (t0, u0) = self.utc_offset?;
+        let dt_us = ((t_s - t0) * 1e6).round();
+        if !dt_us.is_finite() || dt_us.abs() > 1e15 {
+            return None;
+        }
+        u0.checked_add_signed(Duration::microseconds(dt_us as i64))
+    }
+
+    fn refresh_field(&mut self, lat_deg: f64, lon_deg: f64, alt_m: f64, utc: DateTime<Utc>) {
+        if self.fixed_declination {
+            return;
+        }
+        if let Some((la, lo)) = self.field_at {
+            if horizontal_distance_m(la, lo, lat_deg, lon_deg) < self.cfg.wmm_refresh_m {
+                return;
+            }
+        }
+        let Ok(field) = wmm_field(lat_deg, lon_deg, alt_m, utc.date_naive()) else {
+            return;
+        };
+        let mut cc = self.cfg.compass.clone();
+        cc.declination = Some(Declination::from_deg(field.declination_deg));
+        cc.expected = Some(field);
+        if let Ok(c) = Compass::new(cc) {
+            self.compass = c;
+            self.field_at = Some((lat_deg, lon_deg));
+            self.stats.wmm_evaluations = self.stats.wmm_evaluations.saturating_add(1);
+        }
+    }
+
+    fn drop(&mut self, why: Dropped) -> Option<Item> {
+        let c = match why {
+            Dropped::AwaitingField => &mut self.stats.awaiting_field,
+            Dropped::Decimated => &mut self.stats.decimated,
+            Dropped::NoHeading => &mut self.stats.no_heading,
+            Dropped::InvalidSensor => &mut self.stats.invalid_sensor,
+            Dropped::Accelerometer => return None,
+        };
+        *c = c.saturating_add(1);
+        None
+    }
+
+    fn emit(&mut self, item: Item) -> Option<Item> {
+        match item {
+            Item::Input(_) => self.stats.inputs = self.stats.inputs.saturating_add(1),
+            Item::Truth(_) => self.stats.truths = self.stats.truths.saturating_add(1),
+        }
+        Some(item)
+    }
+
+    /// Converts one record; `None` when it produces no input (counted by reason).
+    pub fn push(&mut self, r: &Record) -> Option<Item> {
+        self.stats.records = self.stats.records.saturating_add(1);
+        match r {
+            Record::Fix(f) => {
+                if let Some(u) = f.utc {
+                    self.utc_offset = Some((f.t_s, u));
+                    if f.kind.is_gnss_position() && f.lat_deg.is_finite() && f.lon_deg.is_finite()
+                    {
+                        self.refresh_field(f.lat_deg, f.lon_deg, f.alt_m.unwrap_or(0.0), u);
+                    }
+                }
+                self.emit(Item::Input(Input::Fix(f.clone())))
+            }
+            Record::Spd { t_s, mps } => {
+                if !mps.is_finite() || !t_s.is_finite() {
+                    return self.drop(Dropped::InvalidSensor);
+                }
+                if let Some((t0, v0)) = self.last_speed {
+                    let dt = t_s - t0;
+                    if dt > 1e-3 && dt < 2.0 {
+                        // Low-pass the differentiated speed (time constant 0.3 s).
+                        let a = (mps - v0) / dt;
+                        let k = (dt / 0.3).min(1.0);
+                        self.accel_long_mps2 += k * (a - self.accel_long_mps2);
+                    } else if dt >= 2.0 {
+                        self.accel_long_mps2 = 0.0;
+                    }
+                }
+                self.last_speed = Some((*t_s, *mps));
+                self.emit(Item::Input(Input::Speed {
+                    t_s: *t_s,
+                    mps: *mps,
+                }))
+            }
+            Record::Gyr { t_s, rad_s } => {
+                if !finite3(rad_s) || !t_s.is_finite() {
+                    return self.drop(Dropped::InvalidSensor);
+                }
+                self.yaw_rate_rad_s = rad_s[2];
+                self.emit(Item::Input(Input::YawRate {
+                    t_s: *t_s,
+                    rad_s: rad_s[2],
+                }))
+            }
+            Record::Acc { t_s, mps2 } => {
+                if !finite3(mps2) || !t_s.is_finite() {
+                    return self.drop(Dropped::InvalidSensor);
+                }
+                self.last_acc = Some((*t_s, *mps2));
+                self.drop(Dropped::Accelerometer)
+            }
+            Record::Mag { t_s, ut } => self.mag(*t_s, ut),
+            Record::Heading {
+                t_s,
+                heading_deg,
+                is_true,
+            } => {
+                if !heading_deg.is_finite() || !t_s.is_finite() {
+                    return self.drop(Dropped::InvalidSensor);
+                }
+                self.emit(Item::Input(Input::Heading(HeadingObs {
+                    t_s: *t_s,
+                    heading_deg: crate::angle::wrap_deg_360(*heading_deg),
+                    is_true: *is_true,
+                    sigma_deg: self.cfg.heading_sentence_sigma_deg,
+                    flags: Default::default(),
+                })))
+            }
+            Record::Truth(t) => self.emit(Item::Truth(*t)),
+        }
+    }
+
+    fn mag(&mut self, t_s: f64, ut: &[f64; 3]) -> Option<Item> {
+        if !finite3(ut) || !t_s.is_finite() {
+            return self.drop(Dropped::InvalidSensor);
+        }
+        if !self.fixed_declination && self.field_at.is_none() {
+            return self.drop(Dropped::AwaitingField);
+        }
+        if t_s - self.last_heading_t_s < self.cfg.heading_interval_s {
+            return self.drop(Dropped::Decimated);
+        }
+        let acc = self
+            .last_acc
+            .filter(|(ta, _)| (t_s - ta).abs() <= self.cfg.accel_max_age_s)
+            .map(|(_, a)| a);
+        let vehicle = if self.cfg.remove_vehicle_accel && acc.is_some() {
+            let v = self.last_speed.map(|(_, v)| v).unwrap_or(0.0);
+            Some([self.accel_long_mps2, v * self.yaw_rate_rad_s, 0.0])
+        } else {
+            None
+        };
+        let Ok(reading) = self.compass.read(*ut, acc, vehicle) else {
+            return self.drop(Dropped::NoHeading);
+        };
+        let (heading_deg, is_true) = match (reading.true_heading, reading.magnetic) {
+            (Some(t), _) => (t.deg(), true),
+            (None, Some(m)) => (m.deg(), false),
+            (None, None) => return self.drop(Dropped::NoHeading),
+        };
+        if reading.flags.magnetic_disturbance {
+            self.stats.disturbed = self.stats.disturbed.saturating_add(1);
+        }
+        self.last_heading_t_s = t_s;
+        self.emit(Item::Input(Input::Heading(HeadingObs {
+            t_s,
+            heading_deg,
+            is_true,
+            sigma_deg: self.cfg.heading_sigma_deg,
+            flags: reading.flags,
+        })))
+    }
+}
