@@ -3,6 +3,9 @@
 
 use clap::{Parser, Subcommand};
 
+mod declination;
+mod heading;
+
 /// Errors that end a command, with the exit status they map to.
 #[derive(Debug)]
 pub enum CliError {
@@ -27,26 +30,50 @@ impl CliError {
 }
 
 #[derive(Parser)]
-#[command(name = "deadreckon", version, about = "Compass, NMEA and dead reckoning through GPS outages")]
+#[command(
+    name = "deadreckon",
+    version,
+    about = "Compass, NMEA and dead reckoning through GPS outages"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Magnetic and true heading from one magnetometer (and accelerometer) reading.
+    Heading(heading::HeadingArgs),
+    /// Declination and the expected field from the World Magnetic Model.
+    Declination(declination::DeclinationArgs),
+}
 
 /// Parses the arguments, runs the command, and returns the exit status.
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return code;
+            if !e.use_stderr() {
+                let _ = e.print(); // --help, --version
+                return 0;
+            }
+            // One line on stderr: clap's message without its usage block.
+            let text = e.render().to_string();
+            let msg: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.starts_with("Usage:"))
+                .map(str::trim)
+                .filter(|l| !l.is_empty() && !l.starts_with("For more information"))
+                .collect();
+            let msg = msg.join(" ");
+            eprintln!("deadreckon: {}", msg.trim_start_matches("error: "));
+            return 2;
         }
     };
-    let result: Result<(), CliError> = match cli.command {};
+    let result: Result<(), CliError> = match cli.command {
+        Command::Heading(a) => heading::run(&a),
+        Command::Declination(a) => declination::run(&a),
+    };
     match result {
         Ok(()) => 0,
         Err(e) => {
