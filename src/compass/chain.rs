@@ -121,12 +121,13 @@ pub struct Compass {
     cfg: CompassConfig,
     /// The declination in use (configured, else the expected field's).
     declination: Option<Declination>,
-    /// sin of the dip band that is not a disturbance, `[lo, hi]`; `None` without `expected`.
+    /// `s(sin)` of the dip band that is not a disturbance, `[lo, hi]`, with `s(x) = x·|x|`
+    /// (sign-preserving square); `None` without `expected`.
     dip_sin_band: Option<(f64, f64)>,
-    /// sin of `max_dip_deg`.
-    pole_dip_sin: f64,
-    /// Expected total intensity, µT, and its allowed deviation, µT.
-    total_ut: Option<(f64, f64)>,
+    /// sin² of `max_dip_deg`.
+    pole_dip_sin2: f64,
+    /// Allowed band of the squared field magnitude, µT²: `[(F−tol)², (F+tol)²]`.
+    field2_band: Option<(f64, f64)>,
     /// The expected horizontal intensity is below `min_horizontal_nt`.
     expected_near_pole: bool,
 }
@@ -134,8 +135,9 @@ pub struct Compass {
 /// What every reading shares: the corrected, levelled field and the tilt's sines/cosines.
 struct Core {
     lv: [f64; 3],
-    h: f64,
-    field: f64,
+    /// Squared horizontal and total magnitudes (the lean path needs no square roots).
+    h2: f64,
+    field2: f64,
     sr: f64,
     cr: f64,
     sp: f64,
@@ -179,6 +181,12 @@ fn check_expected(e: &ExpectedField) -> Result<(), CompassError> {
     positive("expected.total_nt", e.total_nt)
 }
 
+/// Sign-preserving square, monotonic: compares `a < b` as `ssq(a) < ssq(b)`.
+#[inline]
+fn ssq(x: f64) -> f64 {
+    x * x.abs()
+}
+
 fn clamp_deg_sin(deg: f64) -> f64 {
     sin(deg.clamp(-90.0, 90.0).to_radians())
 }
@@ -214,8 +222,8 @@ impl Compass {
             cfg,
             declination: None,
             dip_sin_band: None,
-            pole_dip_sin: clamp_deg_sin(cfg.max_dip_deg),
-            total_ut: None,
+            pole_dip_sin2: ssq(clamp_deg_sin(cfg.max_dip_deg)),
+            field2_band: None,
             expected_near_pole: false,
         };
         c.derive();
@@ -231,18 +239,20 @@ impl Compass {
         match &cfg.expected {
             Some(e) => {
                 self.dip_sin_band = Some((
-                    clamp_deg_sin(e.inclination_deg - cfg.dip_tolerance_deg),
-                    clamp_deg_sin(e.inclination_deg + cfg.dip_tolerance_deg),
+                    ssq(clamp_deg_sin(e.inclination_deg - cfg.dip_tolerance_deg)),
+                    ssq(clamp_deg_sin(e.inclination_deg + cfg.dip_tolerance_deg)),
                 ));
                 let total = e.total_nt / 1000.0;
-                self.total_ut = cfg
+                let tol = cfg.field_tolerance_frac * total;
+                let lo = (total - tol).max(0.0);
+                self.field2_band = cfg
                     .check_field_magnitude
-                    .then_some((total, cfg.field_tolerance_frac * total));
+                    .then_some((lo * lo, (total + tol) * (total + tol)));
                 self.expected_near_pole = e.horizontal_nt < cfg.min_horizontal_nt;
             }
             None => {
                 self.dip_sin_band = None;
-                self.total_ut = None;
+                self.field2_band = None;
                 self.expected_near_pole = false;
             }
         }
@@ -291,8 +301,9 @@ impl Compass {
         vehicle_accel_mps2: Option<[f64; 3]>,
     ) -> Result<CompassReading, CompassError> {
         let c = self.core(mag_body_ut, accel_body_mps2, vehicle_accel_mps2)?;
-        let dip_deg = if c.field > 0.0 {
-            atan2_fast(c.lv[2], c.h).to_degrees()
+        let field = sqrt(c.field2);
+        let dip_deg = if c.field2 > 0.0 {
+            atan2_fast(c.lv[2], sqrt(c.h2)).to_degrees()
         } else {
             0.0
         };
@@ -302,7 +313,7 @@ impl Compass {
             // `+ 0.0` turns −0.0 into 0.0 for printing.
             roll_deg: atan2_fast(c.sr, c.cr).to_degrees() + 0.0,
             pitch_deg: atan2_fast(c.sp, c.cp).to_degrees() + 0.0,
-            field_ut: c.field,
+            field_ut: field,
             dip_deg,
             flags: c.flags,
         })
@@ -373,8 +384,9 @@ impl Compass {
                     }
                 };
                 // down = −f/|f| = (−sin φ, sin θ cos φ, cos θ cos φ)
-                let q = sqrt(f[1] * f[1] + f[2] * f[2]);
-                let n = sqrt(f[0] * f[0] + q * q);
+                let q2 = f[1] * f[1] + f[2] * f[2];
+                let q = sqrt(q2);
+                let n = sqrt(f[0] * f[0] + q2);
                 if (n - cfg.gravity_mps2).abs() > cfg.accel_tolerance_mps2 {
                     flags.tilt_unreliable = true;
                 }
@@ -393,35 +405,36 @@ impl Compass {
             }
         }
         let lv = level_field_sc(m, sr, cr, sp, cp);
-        let h = sqrt(lv[0] * lv[0] + lv[1] * lv[1]);
-        let field = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+        let h2 = lv[0] * lv[0] + lv[1] * lv[1];
+        let field2 = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
 
-        let magnetic = if h > 0.0 {
+        let magnetic = if h2 > 0.0 {
             Some(MagneticHeading::from_deg(atan2(-lv[1], lv[0]).to_degrees()))
         } else {
             flags.heading_undefined = true;
             None
         };
 
-        // Dip checks on sin(dip) = ZH/|B| against thresholds computed once: no trigonometry.
-        let sin_dip = if field > 0.0 { lv[2] / field } else { 0.0 };
-        if sin_dip.abs() > self.pole_dip_sin || self.expected_near_pole {
+        // Dip checks on sin(dip) = ZH/|B| against thresholds computed once, compared as
+        // sign-preserving squares: no trigonometry and no square root per sample.
+        let s_dip = ssq(lv[2]); // = ssq(sin dip)·|B|²
+        if s_dip.abs() > self.pole_dip_sin2 * field2 || self.expected_near_pole {
             flags.near_magnetic_pole = true;
         }
         if let Some((lo, hi)) = self.dip_sin_band {
-            if sin_dip < lo || sin_dip > hi {
+            if s_dip < lo * field2 || s_dip > hi * field2 {
                 flags.magnetic_disturbance = true;
             }
         }
-        if let Some((total, tol)) = self.total_ut {
-            if (field - total).abs() > tol {
+        if let Some((lo, hi)) = self.field2_band {
+            if field2 < lo || field2 > hi {
                 flags.magnetic_disturbance = true;
             }
         }
         Ok(Core {
             lv,
-            h,
-            field,
+            h2,
+            field2,
             sr,
             cr,
             sp,
