@@ -3,11 +3,29 @@
 //! Every navigator takes the same [`Input`]s one at a time and reports an [`Estimate`].
 //! A batch replay is an iterator over the same calls, not a second algorithm.
 
+pub mod chi2;
 pub mod estimate;
+pub mod fusion;
 pub mod input;
+pub mod mode;
+pub mod policy;
+pub mod predict;
+pub mod radius95;
+pub mod settings;
+pub mod state;
+pub mod update;
+pub mod update_gnss;
+pub mod update_heading;
+pub mod update_speed;
+pub mod update_yaw;
+
+#[cfg(test)]
+mod tests;
 
 pub use estimate::{Counters, Estimate, Mode, SourceCounters};
+pub use fusion::{Fusion, Learned, ResetEvent, ResetReason};
 pub use input::{HeadingObs, Input};
+pub use settings::{DisturbedHeading, FusionSettings, SettingsError};
 
 /// What became of one input.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +58,12 @@ pub enum Rejection {
     Flagged,
     /// Below the speed threshold for a course or heading-bias update.
     TooSlow,
+    /// Held back until a second, consistent fix confirms it (initialisation, reacquisition
+    /// after an outage).
+    Holdoff,
+    /// The update was numerically unusable (singular innovation covariance, or a result that
+    /// is not finite and positive definite); the state is unchanged.
+    Numerical,
 }
 
 /// A navigator: the fusion filter or a baseline.

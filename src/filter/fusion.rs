@@ -1,0 +1,856 @@
+//! The fusion navigator: an extended Kalman filter over speed, yaw rate, compass heading and
+//! GNSS, with the policies that decide what it fuses. Model and Jacobians: `docs/filter.md`.
+
+use super::policy::{self, Chain, CircularMean, Gates, StopDetector};
+use super::predict::{self, ProcessNoise};
+use super::radius95::radius95_m;
+use super::settings::{FusionSettings, SettingsError};
+use super::state::{self, A, BG, DB, DC, DD, DE, E, K, Matrix, NO, PSI, SG, State, V, Vector, W};
+use super::update::{self, Linearised, UpdateError};
+use super::{
+    Counters, Estimate, HeadingObs, Input, Navigator, Outcome, Rejection, SourceCounters,
+    update_gnss, update_heading, update_speed, update_yaw,
+};
+use crate::angle::{wrap_deg_360, wrap_rad_pi};
+use crate::geodesy::{Geodetic, LocalFrame};
+use crate::gnss::GnssFix;
+use crate::math::{atan2, hypot, sqrt};
+use core::f64::consts::PI;
+
+/// Most prediction steps for one gap; longer gaps use longer steps.
+const MAX_STEPS: u32 = 20_000;
+/// Fixes needed in a consistent chain to initialise or to reacquire after an outage.
+const CHAIN_FIXES: u32 = 2;
+/// Reset events kept.
+const EVENT_LOG: usize = 8;
+/// Yaw rate beyond which a reading is invalid, rad/s (about 570 °/s).
+const MAX_YAW_RATE_RAD_S: f64 = 10.0;
+/// Sigma of the zero-rate pseudo-measurement while stopped, rad/s.
+const ZERO_RATE_SIGMA_RAD_S: f64 = 0.003;
+/// Interval between zero-rate pseudo-measurements while stopped, s.
+const ZERO_RATE_INTERVAL_S: f64 = 0.1;
+/// A compass reading is paired with a course for the bias start when this close in time, s.
+const PAIR_WINDOW_S: f64 = 0.5;
+/// A source counts as present when it has been heard within this time, s.
+const SOURCE_RECENT_S: f64 = 2.0;
+/// Initial yaw-rate sigma, rad/s.
+const INIT_YAW_RATE_SIGMA_RAD_S: f64 = 0.3;
+/// Initial speed sigma when nothing measured it, m/s.
+const INIT_SPEED_SIGMA_MPS: f64 = 10.0;
+/// Heading sigma while the heading is unknown, rad.
+const UNKNOWN_HEADING_SIGMA_RAD: f64 = PI;
+
+/// Why the filter reset its position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ResetReason {
+    /// GNSS disagreed with the estimate, consistently, for `reset_after_s`.
+    PersistentDisagreement,
+    /// The state stopped being finite or positive definite (defence in depth).
+    Numerical,
+}
+
+/// One logged reset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResetEvent {
+    /// Time, s.
+    pub t_s: f64,
+    /// Why.
+    pub reason: ResetReason,
+    /// How far the position jumped, m.
+    pub jump_m: f64,
+}
+
+/// What the filter has learned about its sensors, each with its sigma.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Learned {
+    /// Speed scale factor: measured speed = scale × true speed.
+    pub speed_scale: f64,
+    /// Its sigma.
+    pub speed_scale_sigma: f64,
+    /// Heading bias, degrees: true heading = compass heading + bias + deviation (mounting yaw,
+    /// plus declination for a magnetic compass). `(-180, 180]`.
+    pub heading_bias_deg: f64,
+    /// Its sigma, degrees.
+    pub heading_bias_sigma_deg: f64,
+    /// Whether the heading bias has been started (from course pairs or the settings).
+    pub heading_bias_known: bool,
+    /// Compass deviation, degrees: Smith's B, C, D, E (deviation = B sin ψ + C cos ψ +
+    /// D sin 2ψ + E cos 2ψ).
+    pub deviation_deg: [f64; 4],
+    /// Gyro bias, degrees/s.
+    pub gyro_bias_dps: f64,
+    /// Its sigma, degrees/s.
+    pub gyro_bias_sigma_dps: f64,
+    /// Gyro scale error (gyro = (1 + error) × true rate + bias).
+    pub gyro_scale_error: f64,
+    /// Its sigma.
+    pub gyro_scale_error_sigma: f64,
+}
+
+/// The last compass reading, for pairing with a course.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CompassSample {
+    t_s: f64,
+    heading_rad: f64,
+}
+
+/// The parts of the filter a rejected input must leave unchanged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Core {
+    state: State,
+    dist_since_fix_m: f64,
+}
+
+/// The fusion navigator (`--method fusion`).
+///
+/// ```
+/// use deadreckon::filter::{Fusion, FusionSettings, Input, Navigator};
+/// use deadreckon::gnss::GnssFix;
+/// let mut f = Fusion::new(FusionSettings::default()).unwrap();
+/// for i in 0..5 {
+///     let t = i as f64;
+///     let mut fix = GnssFix::new(t, 48.0 + 1e-4 * t, 11.0);
+///     fix.speed_mps = Some(11.1);
+///     fix.course_deg = Some(0.0);
+///     f.push(&Input::Fix(fix));
+/// }
+/// let e = f.estimate(10.0).unwrap();
+/// assert!((e.lat_deg - 48.001).abs() < 1e-4);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Fusion {
+    settings: FusionSettings,
+    q: ProcessNoise,
+    gates: Gates,
+    frame: Option<LocalFrame>,
+    core: Option<Core>,
+    heading_known: bool,
+    bias_known: bool,
+    bias_mean: CircularMean,
+    counters: Counters,
+    /// Latest time seen (for staleness before initialisation).
+    last_t_s: Option<f64>,
+    last_fix_t_s: Option<f64>,
+    last_fix_seen_t_s: Option<f64>,
+    last_heading_t_s: Option<f64>,
+    last_compass: Option<CompassSample>,
+    last_gyro_t_s: Option<f64>,
+    last_speed_t_s: Option<f64>,
+    last_zero_rate_t_s: Option<f64>,
+    last_speed_mps: Option<f64>,
+    stop: StopDetector,
+    /// Chain of fixes towards initialisation or reacquisition.
+    acquire: Chain,
+    /// Geodetic anchor of the acquisition chain before initialisation.
+    acquire_anchor: Option<LocalFrame>,
+    /// Chain of rejected fixes (persistent disagreement).
+    disagree: Chain,
+    events: [Option<ResetEvent>; EVENT_LOG],
+    event_count: u64,
+}
+
+impl Fusion {
+    /// A filter with `settings`.
+    ///
+    /// # Errors
+    /// The first setting out of range.
+    pub fn new(settings: FusionSettings) -> Result<Self, SettingsError> {
+        settings.validate()?;
+        let d2r = PI / 180.0;
+
+        let q = ProcessNoise {
+            accel: sq(settings.accel_sigma_mps2),
+            yaw_accel: sq(settings.yaw_accel_sigma_rads2),
+            position: sq(settings.position_rw_m_per_sqrt_s),
+            speed_scale: sq(settings.speed_scale_rw_per_sqrt_s),
+            heading_bias: sq(settings.heading_bias_rw_deg_per_sqrt_s * d2r),
+            deviation: sq(settings.deviation_rw_deg_per_sqrt_s * d2r),
+            gyro_bias: sq(settings.gyro_bias_rw_dps_per_sqrt_s * d2r),
+            gyro_scale: sq(settings.gyro_scale_rw_per_sqrt_s),
+        };
+        Ok(Self {
+            gates: Gates::new(settings.gate_probability),
+            settings,
+            q,
+            frame: None,
+            core: None,
+            heading_known: false,
+            bias_known: settings.heading_bias_init_deg.is_some(),
+            bias_mean: CircularMean::default(),
+            counters: Counters::default(),
+            last_t_s: None,
+            last_fix_t_s: None,
+            last_fix_seen_t_s: None,
+            last_heading_t_s: None,
+            last_compass: None,
+            last_gyro_t_s: None,
+            last_speed_t_s: None,
+            last_zero_rate_t_s: None,
+            last_speed_mps: None,
+            stop: StopDetector::default(),
+            acquire: Chain::default(),
+            acquire_anchor: None,
+            disagree: Chain::default(),
+            events: [None; EVENT_LOG],
+            event_count: 0,
+        })
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &FusionSettings {
+        &self.settings
+    }
+
+    /// The filter's state and covariance (`None` before initialisation). Indices:
+    /// [`state`].
+    pub fn state(&self) -> Option<&State> {
+        self.core.as_ref().map(|c| &c.state)
+    }
+
+    /// The local frame (`None` before initialisation).
+    pub fn frame(&self) -> Option<&LocalFrame> {
+        self.frame.as_ref()
+    }
+
+    /// Counters of accepted and rejected inputs per source.
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// The last resets, oldest first, and how many there have been in all.
+    pub fn resets(&self) -> (impl Iterator<Item = ResetEvent> + '_, u64) {
+        let n = self.event_count;
+        let start = n.saturating_sub(EVENT_LOG as u64);
+        (
+            (start..n).filter_map(move |i| self.events[(i % EVENT_LOG as u64) as usize]),
+            n,
+        )
+    }
+
+    /// What the filter has learned (speed scale, heading bias and deviation, gyro bias and
+    /// scale) with sigmas; `None` before initialisation.
+    pub fn learned(&self) -> Option<Learned> {
+        let st = &self.core.as_ref()?.state;
+        let sd = |i: usize| sqrt(st.p[(i, i)].max(0.0));
+        let r2d = 180.0 / PI;
+        Some(Learned {
+            speed_scale: st.x[K],
+            speed_scale_sigma: sd(K),
+            heading_bias_deg: wrap_rad_pi(st.x[A]) * r2d,
+            heading_bias_sigma_deg: sd(A) * r2d,
+            heading_bias_known: self.bias_known,
+            deviation_deg: [
+                st.x[DB] * r2d,
+                st.x[DC] * r2d,
+                st.x[DD] * r2d,
+                st.x[DE] * r2d,
+            ],
+            gyro_bias_dps: st.x[BG] * r2d,
+            gyro_bias_sigma_dps: sd(BG) * r2d,
+            gyro_scale_error: st.x[SG],
+            gyro_scale_error_sigma: sd(SG),
+        })
+    }
+
+    fn count(&mut self, which: Source, outcome: Outcome) -> Outcome {
+        let c: &mut SourceCounters = match which {
+            Source::Gnss => &mut self.counters.gnss,
+            Source::Heading => &mut self.counters.heading,
+            Source::Speed => &mut self.counters.speed,
+            Source::YawRate => &mut self.counters.yaw_rate,
+        };
+        match outcome {
+            Outcome::Accepted => c.accepted = c.accepted.saturating_add(1),
+            Outcome::Rejected(_) => c.rejected = c.rejected.saturating_add(1),
+            Outcome::Ignored => {}
+        }
+        outcome
+    }
+
+    /// Predicts `core` to `t_s` in steps of at most `max_predict_step_s` (fewer, longer steps
+    /// for very long gaps). `dt ≤ 0` does nothing.
+    fn predict_to(&self, core: &mut Core, t_s: f64) {
+        let gap = t_s - core.state.t_s;
+        if gap.is_nan() || gap <= 0.0 {
+            return;
+        }
+        let steps = libm::ceil(gap / self.settings.max_predict_step_s).clamp(1.0, MAX_STEPS as f64);
+        let dt = gap / steps;
+        let n = steps as u32;
+        for _ in 0..n {
+            core.dist_since_fix_m += core.state.x[V].abs() * dt;
+            predict::predict(&mut core.state, dt, &self.q);
+        }
+        core.state.t_s = t_s;
+    }
+
+    fn log_reset(&mut self, t_s: f64, reason: ResetReason, jump_m: f64) {
+        let slot = (self.event_count % EVENT_LOG as u64) as usize;
+        self.events[slot] = Some(ResetEvent {
+            t_s,
+            reason,
+            jump_m,
+        });
+        self.event_count = self.event_count.saturating_add(1);
+        self.counters.resets = self.counters.resets.saturating_add(1);
+    }
+
+    fn recent(t: Option<f64>, now: f64) -> bool {
+        t.is_some_and(|t| now - t <= SOURCE_RECENT_S)
+    }
+
+    // ---------------------------------------------------------------- per-source handlers
+
+    fn push_speed(&mut self, core: &mut Core, t_s: f64, mps: f64) -> Result<(), Rejection> {
+        let dt_prev = self.last_speed_t_s.map(|t| t_s - t);
+        self.last_speed_t_s = Some(t_s);
+        self.last_speed_mps = Some(mps);
+        let stopped = self.stop.observe(t_s, mps, self.settings.stop_speed_mps);
+        let _ = dt_prev;
+        let var = self.settings.speed_sigma_mps * self.settings.speed_sigma_mps;
+        let m = update_speed::speed(&core.state.x, mps, var);
+        apply(&mut core.state, &m, self.gates.one)?;
+        if stopped {
+            self.zero_rate(core, t_s);
+        }
+        Ok(())
+    }
+
+    /// While stopped, the vehicle does not turn: `ω = 0` (which also calibrates the gyro
+    /// bias). Silently skipped when it fails its gate.
+    fn zero_rate(&mut self, core: &mut Core, t_s: f64) {
+        if self
+            .last_zero_rate_t_s
+            .is_some_and(|t| t_s - t < ZERO_RATE_INTERVAL_S)
+        {
+            return;
+        }
+        self.last_zero_rate_t_s = Some(t_s);
+        let m = update_yaw::zero_rate(&core.state.x, ZERO_RATE_SIGMA_RAD_S * ZERO_RATE_SIGMA_RAD_S);
+        let _ = apply(&mut core.state, &m, self.gates.one);
+    }
+
+    fn push_yaw(&mut self, core: &mut Core, t_s: f64, rad_s: f64) -> Result<(), Rejection> {
+        self.last_gyro_t_s = Some(t_s);
+        let sigma = self.settings.yaw_rate_sigma_dps * PI / 180.0;
+        let m = update_yaw::gyro(&core.state.x, rad_s, sigma * sigma);
+        // Not gated: the turn-rate state is a random walk that a gyro must be free to pull
+        // through the steps of real driving (entering a turn); absurd rates were rejected as
+        // invalid already.
+        apply(&mut core.state, &m, f64::INFINITY)
+    }
+
+    fn push_heading(&mut self, core: &mut Core, obs: &HeadingObs) -> Result<Outcome, Rejection> {
+        let z = obs.heading_deg.to_radians();
+        self.last_compass = Some(CompassSample {
+            t_s: obs.t_s,
+            heading_rad: z,
+        });
+        if !self.bias_known {
+            // Waiting for course/compass pairs to start the bias.
+            return Ok(Outcome::Ignored);
+        }
+        let sigma = policy::heading_sigma_deg(obs, &self.settings)?.to_radians();
+        let dt_prev = self.last_heading_t_s.map(|t| obs.t_s - t);
+        let var =
+            policy::correlated_var(sigma * sigma, dt_prev, self.settings.heading_correlation_s);
+        if !self.heading_known {
+            // Start the heading from the compass and the known bias.
+            let psi = wrap_rad_pi(z + core.state.x[A]);
+            let var_psi = var + core.state.p[(A, A)];
+            set_heading(&mut core.state, psi, var_psi);
+            self.heading_known = true;
+            self.last_heading_t_s = Some(obs.t_s);
+            return Ok(Outcome::Accepted);
+        }
+        let m = update_heading::heading(&core.state.x, z, var);
+        apply(&mut core.state, &m, self.gates.one)?;
+        self.last_heading_t_s = Some(obs.t_s);
+        Ok(Outcome::Accepted)
+    }
+
+    fn fix_sigma_and_en(&self, fix: &GnssFix) -> Option<(f64, f64, f64)> {
+        let frame = self.frame.as_ref()?;
+        let (e, n) = frame.lat_lon_to_en(fix.lat_deg, fix.lon_deg);
+        (e.is_finite() && n.is_finite()).then(|| (e, n, policy::gnss_sigma_m(fix, &self.settings)))
+    }
+
+    /// Before initialisation: a chain of mutually consistent fixes starts the filter.
+    fn acquire_initial(&mut self, fix: &GnssFix) -> Outcome {
+        let sigma = policy::gnss_sigma_m(fix, &self.settings);
+        let anchor = *self.acquire_anchor.get_or_insert_with(|| {
+            LocalFrame::new(Geodetic {
+                lat_deg: fix.lat_deg,
+                lon_deg: fix.lon_deg,
+                height_m: 0.0,
+            })
+        });
+        let (e, n) = anchor.lat_lon_to_en(fix.lat_deg, fix.lon_deg);
+        if !(e.is_finite() && n.is_finite()) {
+            return Outcome::Rejected(Rejection::Invalid);
+        }
+        let v_bound = fix
+            .speed_mps
+            .filter(|v| v.is_finite())
+            .map_or(self.settings.max_speed_mps, |v| v.abs() + 10.0)
+            .min(self.settings.max_speed_mps);
+        let prev = self.acquire;
+        let len = self.acquire.offer(fix.t_s, e, n, sigma, v_bound, 10.0);
+        if len == 1 {
+            // A fresh chain: re-anchor it here.
+            self.acquire_anchor = Some(LocalFrame::new(Geodetic {
+                lat_deg: fix.lat_deg,
+                lon_deg: fix.lon_deg,
+                height_m: 0.0,
+            }));
+            self.acquire.off_e_m = 0.0;
+            self.acquire.off_n_m = 0.0;
+            return Outcome::Rejected(Rejection::Holdoff);
+        }
+        if len < CHAIN_FIXES {
+            return Outcome::Rejected(Rejection::Holdoff);
+        }
+        // Initialise at this fix.
+        let frame = LocalFrame::new(Geodetic {
+            lat_deg: fix.lat_deg,
+            lon_deg: fix.lon_deg,
+            height_m: fix
+                .alt_m
+                .filter(|h| h.is_finite() && h.abs() < 1e4)
+                .unwrap_or(0.0),
+        });
+        let s = &self.settings;
+        let mut x = Vector::zeros();
+        let mut p = Matrix::zeros();
+        let d2r = PI / 180.0;
+        x[K] = 1.0;
+        p[(E, E)] = sigma * sigma;
+        p[(NO, NO)] = sigma * sigma;
+        p[(PSI, PSI)] = UNKNOWN_HEADING_SIGMA_RAD * UNKNOWN_HEADING_SIGMA_RAD;
+        // Speed: GNSS, else the speed sensor, else unknown.
+        let (v, v_sigma) = match (fix.speed_mps.filter(|v| v.is_finite()), self.last_speed_mps) {
+            (Some(g), _) => (g.abs(), s.gnss_speed_sigma_mps),
+            (None, Some(m)) => (m, s.speed_sigma_mps + m.abs() * s.init_speed_scale_sigma),
+            (None, None) => (0.0, INIT_SPEED_SIGMA_MPS),
+        };
+        x[V] = v;
+        p[(V, V)] = v_sigma * v_sigma;
+        p[(W, W)] = INIT_YAW_RATE_SIGMA_RAD_S * INIT_YAW_RATE_SIGMA_RAD_S;
+        p[(K, K)] = s.init_speed_scale_sigma * s.init_speed_scale_sigma;
+        x[A] = s
+            .heading_bias_init_deg
+            .map_or(0.0, |b| wrap_rad_pi(b * d2r));
+        p[(A, A)] = sq(s.init_heading_bias_sigma_deg * d2r);
+        p[(BG, BG)] = sq(s.init_gyro_bias_sigma_dps * d2r);
+        p[(SG, SG)] = s.init_gyro_scale_sigma * s.init_gyro_scale_sigma;
+        for i in [DB, DC, DD, DE] {
+            p[(i, i)] = sq(s.init_deviation_sigma_deg * d2r);
+        }
+        let mut st = State { t_s: fix.t_s, x, p };
+        self.heading_known = false;
+        // Heading from the course, else from the displacement along the chain.
+        let course = fix
+            .course_deg
+            .filter(|c| c.is_finite())
+            .zip(fix.speed_mps)
+            .filter(|(_, sp)| sp.abs() >= s.course_min_speed_mps)
+            .map(|(c, sp)| (c.to_radians(), s.gnss_speed_sigma_mps / sp.abs()));
+        let disp = hypot(e - prev.off_e_m, n - prev.off_n_m);
+        let course = course.or_else(|| {
+            let tol = 4.0 * sqrt(sigma * sigma + prev.sigma_m * prev.sigma_m);
+            (disp > 3.0 * tol && fix.t_s - prev.last_t_s <= 2.0).then(|| {
+                (
+                    atan2(e - prev.off_e_m, n - prev.off_n_m),
+                    sqrt(sigma * sigma + prev.sigma_m * prev.sigma_m) / disp,
+                )
+            })
+        });
+        if let Some((c, sc)) = course {
+            let backwards = self.last_speed_mps.is_some_and(|m| m < 0.0);
+            let psi = if backwards { wrap_rad_pi(c + PI) } else { c };
+            set_heading(&mut st, psi, sq(sc.max(0.5 * d2r)));
+            if fix.speed_mps.is_none() {
+                let dt = (fix.t_s - prev.last_t_s).max(1e-3);
+                st.x[V] = if backwards { -disp / dt } else { disp / dt };
+            }
+            self.heading_known = true;
+        }
+        if !st.is_healthy() {
+            return Outcome::Rejected(Rejection::Numerical);
+        }
+        self.frame = Some(frame);
+        self.core = Some(Core {
+            state: st,
+            dist_since_fix_m: 0.0,
+        });
+        self.last_fix_t_s = Some(fix.t_s);
+        self.last_fix_seen_t_s = Some(fix.t_s);
+        self.acquire.clear();
+        self.acquire_anchor = None;
+        Outcome::Accepted
+    }
+
+    fn push_fix(&mut self, core: &mut Core, fix: &GnssFix) -> Result<(), Rejection> {
+        let Some((e, n, sigma)) = self.fix_sigma_and_en(fix) else {
+            return Err(Rejection::Invalid);
+        };
+        let s = self.settings;
+        let dt_prev = self.last_fix_seen_t_s.map(|t| fix.t_s - t);
+        self.last_fix_seen_t_s = Some(fix.t_s);
+        let var = policy::correlated_var(sigma * sigma, dt_prev, s.gnss_correlation_s);
+        let m = update_gnss::position(&core.state.x, e, n, var, s.gnss_latency_s);
+        let (off_e, off_n) = (m.y[0], m.y[1]);
+        let dist = hypot(off_e, off_n);
+        let since_fix = self.last_fix_t_s.map_or(f64::INFINITY, |t| fix.t_s - t);
+        let p = &core.state.p;
+        let pred_sigma = sqrt(p[(E, E)].max(p[(NO, NO)]).max(0.0));
+        let comb_sigma = hypot(sigma, pred_sigma);
+        let mut verdict = if policy::implausible_motion(dist, since_fix, comb_sigma, &s) {
+            Err(Rejection::ImplausibleMotion)
+        } else if since_fix > s.gnss_timeout_s {
+            // Reacquisition: the fix must agree with the one before it (both measured
+            // against the dead-reckoned track) before it pulls the estimate.
+            let drift = 0.5 + 0.02 * core.state.x[V].abs();
+            let len = self.acquire.offer(fix.t_s, off_e, off_n, sigma, drift, 5.0);
+            if len < CHAIN_FIXES {
+                Err(Rejection::Holdoff)
+            } else {
+                Ok(())
+            }
+        } else {
+            Ok(())
+        };
+        if verdict.is_ok() {
+            verdict = apply(&mut core.state, &m, self.gates.two).map(|_| ());
+        }
+        match verdict {
+            Ok(()) => {
+                self.disagree.clear();
+                self.acquire.clear();
+                self.last_fix_t_s = Some(fix.t_s);
+                core.dist_since_fix_m = 0.0;
+                self.fuse_motion(core, fix);
+                Ok(())
+            }
+            Err(Rejection::Holdoff) => Err(Rejection::Holdoff),
+            Err(r) => {
+                // Persistent, self-consistent disagreement ends in a reset.
+                let drift = 1.0 + 0.05 * core.state.x[V].abs();
+                self.disagree
+                    .offer(fix.t_s, off_e, off_n, sigma, drift, 3.0);
+                if self.disagree.duration_s() >= s.reset_after_s {
+                    reset_position(&mut core.state, e, n, sigma * sigma);
+                    self.log_reset(fix.t_s, ResetReason::PersistentDisagreement, dist);
+                    self.disagree.clear();
+                    self.acquire.clear();
+                    self.last_fix_t_s = Some(fix.t_s);
+                    core.dist_since_fix_m = 0.0;
+                    self.fuse_motion(core, fix);
+                    return Ok(());
+                }
+                Err(r)
+            }
+        }
+    }
+
+    /// Course and speed over ground from an accepted fix; heading and bias starts.
+    fn fuse_motion(&mut self, core: &mut Core, fix: &GnssFix) {
+        let s = self.settings;
+        let d2r = PI / 180.0;
+        let speed = fix.speed_mps.filter(|v| v.is_finite() && *v >= 0.0);
+        if let Some(sp) = speed {
+            let m = update_gnss::speed(&core.state.x, sp, sq(s.gnss_speed_sigma_mps));
+            let _ = apply(&mut core.state, &m, self.gates.one);
+            if sp < s.stop_speed_mps && !Self::recent(self.last_speed_t_s, fix.t_s) {
+                self.zero_rate(core, fix.t_s);
+            }
+        }
+        let Some((course, sp)) = fix
+            .course_deg
+            .filter(|c| c.is_finite())
+            .zip(speed)
+            .filter(|(_, sp)| *sp >= s.course_min_speed_mps)
+        else {
+            return;
+        };
+        let c = course * d2r;
+        let sc = (s.gnss_speed_sigma_mps / sp).max(0.3 * d2r);
+        let var = sc * sc;
+        if !self.heading_known {
+            let backwards = core.state.x[V] < 0.0;
+            set_heading(
+                &mut core.state,
+                if backwards { wrap_rad_pi(c + PI) } else { c },
+                var,
+            );
+            self.heading_known = true;
+        } else {
+            let m = update_gnss::course(&core.state.x, c, var);
+            let inno = m.y[0];
+            let sigma_psi = sqrt(core.state.p[(PSI, PSI)]);
+            if inno.abs() > 0.75 * PI && sigma_psi < 20.0 * d2r {
+                // Course opposite to a confident heading: reversing, when a speed sensor or
+                // a heading sensor backs the heading; otherwise the heading was wrong.
+                let backed = Self::recent(self.last_gyro_t_s, fix.t_s)
+                    || Self::recent(self.last_heading_t_s, fix.t_s);
+                if backed && !Self::recent(self.last_speed_t_s, fix.t_s) {
+                    flip_speed(&mut core.state);
+                } else if !backed && !Self::recent(self.last_speed_t_s, fix.t_s) {
+                    set_heading(&mut core.state, c, var);
+                }
+            } else {
+                let _ = apply(&mut core.state, &m, self.gates.one);
+            }
+        }
+        // Heading bias start: circular mean of (course − compass).
+        if !self.bias_known {
+            if let Some(cs) = self
+                .last_compass
+                .filter(|cs| (fix.t_s - cs.t_s).abs() <= PAIR_WINDOW_S)
+            {
+                let along = if core.state.x[V] < 0.0 { c + PI } else { c };
+                self.bias_mean.add(wrap_rad_pi(along - cs.heading_rad));
+                if self.bias_mean.count >= s.heading_bias_init_pairs {
+                    if let Some((mean, _r)) = self.bias_mean.mean() {
+                        let st = &mut core.state;
+                        for i in 0..state::N {
+                            st.p[(A, i)] = 0.0;
+                            st.p[(i, A)] = 0.0;
+                        }
+                        st.x[A] = mean;
+                        st.p[(A, A)] = sq(s.init_heading_bias_sigma_deg * d2r);
+                        self.bias_known = true;
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Source {
+    Gnss,
+    Heading,
+    Speed,
+    YawRate,
+}
+
+/// Applies a linearised measurement with the policy's rejection mapping.
+fn apply<const M: usize>(st: &mut State, m: &Linearised<M>, gate: f64) -> Result<(), Rejection> {
+    match update::apply(st, m, gate) {
+        Ok(_) => Ok(()),
+        Err(UpdateError::Gate { nis }) => Err(Rejection::Gate { nis }),
+        Err(UpdateError::Numerical) => Err(Rejection::Numerical),
+    }
+}
+
+/// Sets the heading outright (start from a course or a compass): no correlation with the rest.
+fn set_heading(st: &mut State, psi: f64, var: f64) {
+    for i in 0..state::N {
+        st.p[(PSI, i)] = 0.0;
+        st.p[(i, PSI)] = 0.0;
+    }
+    st.x[PSI] = wrap_rad_pi(psi);
+    st.p[(PSI, PSI)] = var;
+}
+
+/// Reverses the sign of the speed state (reverse gear detected from course).
+fn flip_speed(st: &mut State) {
+    st.x[V] = -st.x[V];
+    for i in 0..state::N {
+        if i != V {
+            st.p[(V, i)] = -st.p[(V, i)];
+            st.p[(i, V)] = -st.p[(i, V)];
+        }
+    }
+}
+
+/// Moves the position to `(e, n)` with variance `var` per axis, dropping its correlations.
+fn reset_position(st: &mut State, e: f64, n: f64, var: f64) {
+    for r in [E, NO] {
+        for i in 0..state::N {
+            st.p[(r, i)] = 0.0;
+            st.p[(i, r)] = 0.0;
+        }
+        st.p[(r, r)] = var;
+    }
+    st.x[E] = e;
+    st.x[NO] = n;
+}
+
+fn finite_input(input: &Input) -> bool {
+    match input {
+        Input::Speed { t_s, mps } => t_s.is_finite() && mps.is_finite(),
+        Input::YawRate { t_s, rad_s } => {
+            t_s.is_finite() && rad_s.is_finite() && rad_s.abs() <= MAX_YAW_RATE_RAD_S
+        }
+        Input::Heading(h) => {
+            h.t_s.is_finite()
+                && h.heading_deg.is_finite()
+                && (h.sigma_deg.is_finite() || h.sigma_deg.is_nan())
+        }
+        Input::Fix(f) => {
+            f.t_s.is_finite()
+                && f.lat_deg.is_finite()
+                && f.lon_deg.is_finite()
+                && f.lat_deg.abs() <= 90.0
+                && f.lon_deg.abs() <= 180.0
+        }
+    }
+}
+
+impl Navigator for Fusion {
+    fn name(&self) -> &'static str {
+        "fusion"
+    }
+
+    fn push(&mut self, input: &Input) -> Outcome {
+        let source = match input {
+            Input::Speed { .. } => Source::Speed,
+            Input::YawRate { .. } => Source::YawRate,
+            Input::Heading(_) => Source::Heading,
+            Input::Fix(_) => Source::Gnss,
+        };
+        if !finite_input(input) {
+            return self.count(source, Outcome::Rejected(Rejection::Invalid));
+        }
+        if let Input::Speed { mps, .. } = input {
+            if mps.abs() > self.settings.max_speed_mps {
+                return self.count(source, Outcome::Rejected(Rejection::Invalid));
+            }
+        }
+        if let Input::Fix(f) = input {
+            if !f.kind.is_gnss_position() {
+                return self.count(source, Outcome::Rejected(Rejection::NotGnss));
+            }
+        }
+        let t_in = input.t_s();
+        let now = match (&self.core, self.last_t_s) {
+            (Some(c), _) => c.state.t_s,
+            (None, Some(t)) => t,
+            (None, None) => t_in,
+        };
+        if t_in < now - self.settings.reorder_tolerance_s {
+            return self.count(source, Outcome::Rejected(Rejection::Stale));
+        }
+        let t = t_in.max(now);
+        self.last_t_s = Some(t);
+
+        let Some(saved) = self.core else {
+            // Not initialised: only fixes (and the latest speed and compass) matter.
+            let outcome = match input {
+                Input::Fix(f) => {
+                    let mut f2 = f.clone();
+                    f2.t_s = t;
+                    self.acquire_initial(&f2)
+                }
+                Input::Speed { mps, .. } => {
+                    self.last_speed_mps = Some(*mps);
+                    self.last_speed_t_s = Some(t);
+                    Outcome::Ignored
+                }
+                Input::Heading(h) => {
+                    self.last_compass = Some(CompassSample {
+                        t_s: t,
+                        heading_rad: h.heading_deg.to_radians(),
+                    });
+                    Outcome::Ignored
+                }
+                Input::YawRate { .. } => {
+                    self.last_gyro_t_s = Some(t);
+                    Outcome::Ignored
+                }
+            };
+            return self.count(source, outcome);
+        };
+        let mut core = saved;
+        self.predict_to(&mut core, t);
+        if !core.state.is_healthy() {
+            // Defence in depth: never let a broken state out; fall back to the last good one.
+            self.log_reset(t, ResetReason::Numerical, 0.0);
+            return self.count(source, Outcome::Rejected(Rejection::Numerical));
+        }
+        let result = match input {
+            Input::Speed { mps, .. } => self
+                .push_speed(&mut core, t, *mps)
+                .map(|_| Outcome::Accepted),
+            Input::YawRate { rad_s, .. } => self
+                .push_yaw(&mut core, t, *rad_s)
+                .map(|_| Outcome::Accepted),
+            Input::Heading(h) => {
+                let mut h2 = *h;
+                h2.t_s = t;
+                self.push_heading(&mut core, &h2)
+            }
+            Input::Fix(f) => {
+                let mut f2 = f.clone();
+                f2.t_s = t;
+                self.push_fix(&mut core, &f2).map(|_| Outcome::Accepted)
+            }
+        };
+        let outcome = match result {
+            Ok(o) => {
+                self.core = Some(core);
+                o
+            }
+            Err(r) => {
+                // A rejection leaves the state as it was (before the prediction too).
+                self.core = Some(saved);
+                Outcome::Rejected(r)
+            }
+        };
+        self.count(source, outcome)
+    }
+
+    fn estimate(&self, t_s: f64) -> Option<Estimate> {
+        let saved = self.core?;
+        let frame = self.frame.as_ref()?;
+        let mut core = saved;
+        if t_s.is_finite() {
+            self.predict_to(&mut core, t_s);
+        }
+        let st = &core.state;
+        if !st.x.iter().all(|v| v.is_finite()) || !st.p.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let (lat, lon) = frame.en_to_lat_lon(st.x[E], st.x[NO]);
+        let p = &st.p;
+        let r95 = radius95_m(p[(E, E)], p[(E, NO)], p[(NO, NO)]);
+        let since = self.last_fix_t_s.map_or(0.0, |t| (st.t_s - t).max(0.0));
+        let est = Estimate {
+            t_s: st.t_s,
+            lat_deg: lat,
+            lon_deg: lon,
+            heading_deg: wrap_deg_360(st.x[PSI].to_degrees()),
+            heading_sigma_deg: sqrt(p[(PSI, PSI)].max(0.0)).to_degrees(),
+            speed_mps: st.x[V],
+            sigma_e_m: sqrt(p[(E, E)].max(0.0)),
+            sigma_n_m: sqrt(p[(NO, NO)].max(0.0)),
+            radius95_m: r95,
+            mode: super::mode::mode(since, r95, &self.settings),
+            since_fix_s: since,
+            dist_since_fix_m: core.dist_since_fix_m,
+            counters: self.counters,
+        };
+        let finite = [
+            est.lat_deg,
+            est.lon_deg,
+            est.heading_deg,
+            est.heading_sigma_deg,
+            est.speed_mps,
+            est.sigma_e_m,
+            est.sigma_n_m,
+            est.radius95_m,
+            est.since_fix_s,
+            est.dist_since_fix_m,
+        ]
+        .iter()
+        .all(|v| v.is_finite());
+        finite.then_some(est)
+    }
+}
+
+#[inline]
+fn sq(x: f64) -> f64 {
+    x * x
+}

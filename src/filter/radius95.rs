@@ -1,0 +1,64 @@
+//! The radius of the circle around the estimate that holds 95 % of a 2-D Gaussian's mass.
+
+use crate::math::{exp, sqrt};
+
+/// Probability that a zero-mean Gaussian with principal variances `l1`, `l2` lies within `r`.
+/// With `tan θ = √(l2/l1) tan u` the polar integral becomes
+/// `P(r) = (1/2π) ∫₀^{2π} (1 − exp(−r² / (2 q(u)))) du`, `q(u) = l1 cos²u + l2 sin²u`:
+/// a bounded, smooth periodic integrand, taken by the midpoint rule on a quarter period.
+fn mass_within(r: f64, l1: f64, l2: f64) -> f64 {
+    const NODES: usize = 48;
+    let mut acc = 0.0;
+    for i in 0..NODES {
+        let u = (i as f64 + 0.5) * core::f64::consts::FRAC_PI_2 / NODES as f64;
+        let (s, c) = crate::math::sin_cos(u);
+        let q = l1 * c * c + l2 * s * s;
+        acc += 1.0 - exp(-0.5 * r * r / q);
+    }
+    acc / NODES as f64
+}
+
+/// 95 % horizontal radius, m, of the position covariance `[[ee, en], [en, nn]]` (m²).
+/// Returns `f64::INFINITY` for a non-finite or non-positive covariance.
+pub fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
+    if !(ee.is_finite() && en.is_finite() && nn.is_finite()) || ee <= 0.0 || nn <= 0.0 {
+        return f64::INFINITY;
+    }
+    let tr = 0.5 * (ee + nn);
+    let d = sqrt((0.5 * (ee - nn)) * (0.5 * (ee - nn)) + en * en);
+    let l1 = tr + d;
+    let l2 = (tr - d).max(l1 * 1e-12);
+    // 2.4477 = √(−2 ln 0.05): the isotropic answer; the true one lies in [1.96, 2.4477]·√l1.
+    let (mut lo, mut hi) = (1.959_963_985 * sqrt(l1), 2.447_746_831 * sqrt(l1));
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if mass_within(mid, l1, l2) < 0.95 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn isotropic_and_elongated() {
+        // Isotropic: r = σ √(−2 ln 0.05).
+        assert!((radius95_m(4.0, 0.0, 4.0) - 2.0 * 2.447_746_831).abs() < 1e-6);
+        // Nearly 1-D: r → 1.96 σ.
+        assert!((radius95_m(1.0, 0.0, 1e-10) - 1.959_964).abs() < 2e-2);
+        assert!((radius95_m(1.0, 0.0, 1e-4) - 1.960).abs() < 1e-2);
+        // Rotation invariance.
+        let a = radius95_m(5.0, 0.0, 1.0);
+        let (c, s) = (0.6f64, 0.8f64);
+        let ee = 5.0 * c * c + s * s;
+        let nn = 5.0 * s * s + c * c;
+        let en = (5.0 - 1.0) * c * s;
+        assert!((radius95_m(ee, en, nn) - a).abs() < 1e-6);
+        assert!(radius95_m(f64::NAN, 0.0, 1.0).is_infinite());
+    }
+}

@@ -1,0 +1,299 @@
+//! The fusion filter's settings: every tuning constant, with its unit in its name and a
+//! documented default, validated once by [`Fusion::new`](crate::filter::Fusion::new).
+//!
+//! Process-noise entries are the square roots of white-noise power spectral densities, so a
+//! random walk driven by `x_rw_..._per_sqrt_s` grows by that many units over one second
+//! (one sigma) and by `√t` times as much over `t` seconds.
+
+/// What to do with a compass reading flagged [`magnetic_disturbance`](crate::compass::CompassFlags::magnetic_disturbance).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DisturbedHeading {
+    /// Reject it (`Rejection::Flagged`).
+    Skip,
+    /// Fuse it with its sigma multiplied by this factor (> 1).
+    Inflate(f64),
+}
+
+/// Settings of [`Fusion`](crate::filter::Fusion). `FusionSettings::default()` suits a car
+/// with a 1–10 Hz GNSS receiver, a wheel or CAN speed and a MEMS yaw gyro or a compass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FusionSettings {
+    // --- process noise ---------------------------------------------------------------
+    /// Longitudinal acceleration noise driving the speed state, m/s² per √Hz. Default 1.0.
+    pub accel_sigma_mps2: f64,
+    /// Yaw acceleration noise driving the turn-rate state, rad/s² per √Hz. Default 0.3.
+    pub yaw_accel_sigma_rads2: f64,
+    /// Unmodelled position motion (side slip, lane changes the model misses), m per √s.
+    /// Default 0.05.
+    pub position_rw_m_per_sqrt_s: f64,
+    /// Random walk of the speed scale factor, 1 per √s. Default 1e-5.
+    pub speed_scale_rw_per_sqrt_s: f64,
+    /// Random walk of the heading bias, degrees per √s. Default 0.003.
+    pub heading_bias_rw_deg_per_sqrt_s: f64,
+    /// Random walk of the compass deviation coefficients (B, C, D, E), degrees per √s.
+    /// Default 0.0005.
+    pub deviation_rw_deg_per_sqrt_s: f64,
+    /// Random walk of the gyro bias, degrees/s per √s. Default 0.0005.
+    pub gyro_bias_rw_dps_per_sqrt_s: f64,
+    /// Random walk of the gyro scale error, 1 per √s. Default 1e-6.
+    pub gyro_scale_rw_per_sqrt_s: f64,
+
+    // --- initial uncertainty ---------------------------------------------------------
+    /// Initial speed-scale sigma, 1. Default 0.05 (5 %).
+    pub init_speed_scale_sigma: f64,
+    /// Heading-bias sigma after its circular-mean initialisation, degrees. Default 5.
+    pub init_heading_bias_sigma_deg: f64,
+    /// Initial sigma of each compass deviation coefficient, degrees. Default 2.
+    pub init_deviation_sigma_deg: f64,
+    /// Initial gyro-bias sigma, degrees/s. Default 0.5.
+    pub init_gyro_bias_sigma_dps: f64,
+    /// Initial gyro-scale-error sigma, 1. Default 0.02.
+    pub init_gyro_scale_sigma: f64,
+    /// Known heading bias (true heading − compass heading: mounting yaw plus declination for a
+    /// magnetic compass), degrees. `None` (default): learned from course over ground.
+    pub heading_bias_init_deg: Option<f64>,
+    /// Course/compass pairs whose circular mean starts the heading bias. Default 5.
+    pub heading_bias_init_pairs: u32,
+
+    // --- measurement noise -----------------------------------------------------------
+    /// Vehicle-speed noise, m/s (1 sigma per sample). Default 0.1.
+    pub speed_sigma_mps: f64,
+    /// Yaw-rate noise, degrees/s (1 sigma per sample). Default 0.3.
+    pub yaw_rate_sigma_dps: f64,
+    /// Smallest compass sigma used, degrees (the compass's own sigma is used when larger).
+    /// Default 1.0.
+    pub heading_sigma_floor_deg: f64,
+    /// Compass error correlation time, s: readings closer than this share their error, so
+    /// each is weighted as if they came this far apart. Default 1.0.
+    pub heading_correlation_s: f64,
+    /// Sigma multiplier for compass readings flagged `tilt_unreliable`. Default 2.
+    pub tilt_unreliable_sigma_factor: f64,
+    /// Handling of compass readings flagged `magnetic_disturbance`. Default `Skip`.
+    pub disturbed_heading: DisturbedHeading,
+    /// GNSS position sigma per axis when the fix gives neither sigma nor HDOP, m. Default 5.
+    pub gnss_sigma_default_m: f64,
+    /// User equivalent range error multiplying HDOP when the fix gives HDOP but no sigma, m.
+    /// Default 3.
+    pub gnss_uere_m: f64,
+    /// Smallest GNSS position sigma used, m. Default 0.5.
+    pub gnss_sigma_floor_m: f64,
+    /// GNSS position error correlation time, s (as for the compass). Default 1.0.
+    pub gnss_correlation_s: f64,
+    /// GNSS speed-over-ground noise, m/s. Default 0.2.
+    pub gnss_speed_sigma_mps: f64,
+    /// GNSS position latency: a fix stamped `t` describes the position at `t − latency`, s.
+    /// Default 0.
+    pub gnss_latency_s: f64,
+
+    // --- policy ------------------------------------------------------------------------
+    /// Probability of the chi-square innovation gate (per measurement). Default 0.9999.
+    pub gate_probability: f64,
+    /// Course over ground is used, and speed counts as moving, from this speed on, m/s.
+    /// Default 2.0.
+    pub course_min_speed_mps: f64,
+    /// Below this speed the vehicle is taken as stopped: heading held, turn rate zero, m/s.
+    /// Default 0.15.
+    pub stop_speed_mps: f64,
+    /// Fastest plausible vehicle speed, m/s, for the implausible-motion test. Default 90.
+    pub max_speed_mps: f64,
+    /// Persistent GNSS disagreement for this long ends in a logged position reset, s.
+    /// Default 8.
+    pub reset_after_s: f64,
+    /// No accepted fix for this long means dead reckoning, s. Default 2.5.
+    pub gnss_timeout_s: f64,
+    /// A 95 % radius beyond this means `degraded`, m. Default 50.
+    pub degraded_radius95_m: f64,
+    /// Longest single prediction step; longer gaps are subdivided, s. Default 0.2.
+    pub max_predict_step_s: f64,
+    /// An input up to this much older than the filter's time is taken as current, s.
+    /// Default 0.02.
+    pub reorder_tolerance_s: f64,
+}
+
+impl Default for FusionSettings {
+    fn default() -> Self {
+        Self {
+            accel_sigma_mps2: 1.0,
+            yaw_accel_sigma_rads2: 0.3,
+            position_rw_m_per_sqrt_s: 0.05,
+            speed_scale_rw_per_sqrt_s: 1e-5,
+            heading_bias_rw_deg_per_sqrt_s: 0.003,
+            deviation_rw_deg_per_sqrt_s: 0.0005,
+            gyro_bias_rw_dps_per_sqrt_s: 0.0005,
+            gyro_scale_rw_per_sqrt_s: 1e-6,
+            init_speed_scale_sigma: 0.05,
+            init_heading_bias_sigma_deg: 5.0,
+            init_deviation_sigma_deg: 2.0,
+            init_gyro_bias_sigma_dps: 0.5,
+            init_gyro_scale_sigma: 0.02,
+            heading_bias_init_deg: None,
+            heading_bias_init_pairs: 5,
+            speed_sigma_mps: 0.1,
+            yaw_rate_sigma_dps: 0.3,
+            heading_sigma_floor_deg: 1.0,
+            heading_correlation_s: 1.0,
+            tilt_unreliable_sigma_factor: 2.0,
+            disturbed_heading: DisturbedHeading::Skip,
+            gnss_sigma_default_m: 5.0,
+            gnss_uere_m: 3.0,
+            gnss_sigma_floor_m: 0.5,
+            gnss_correlation_s: 1.0,
+            gnss_speed_sigma_mps: 0.2,
+            gnss_latency_s: 0.0,
+            gate_probability: 0.9999,
+            course_min_speed_mps: 2.0,
+            stop_speed_mps: 0.15,
+            max_speed_mps: 90.0,
+            reset_after_s: 8.0,
+            gnss_timeout_s: 2.5,
+            degraded_radius95_m: 50.0,
+            max_predict_step_s: 0.2,
+            reorder_tolerance_s: 0.02,
+        }
+    }
+}
+
+/// A setting out of its range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SettingsError {
+    /// The field's name.
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// What it must be.
+    pub requirement: &'static str,
+}
+
+impl core::fmt::Display for SettingsError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "fusion setting {} = {} must be {}",
+            self.field, self.value, self.requirement
+        )
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for SettingsError {}
+
+fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    requirement: &'static str,
+) -> Result<(), SettingsError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(SettingsError {
+            field,
+            value,
+            requirement,
+        })
+    }
+}
+
+impl FusionSettings {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// The first field out of range, with its value and what it must be.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        const NN: &str = "finite and >= 0";
+        const POS: &str = "finite and > 0";
+        let s = self;
+        let nonneg: [(&'static str, f64); 11] = [
+            ("position_rw_m_per_sqrt_s", s.position_rw_m_per_sqrt_s),
+            ("speed_scale_rw_per_sqrt_s", s.speed_scale_rw_per_sqrt_s),
+            (
+                "heading_bias_rw_deg_per_sqrt_s",
+                s.heading_bias_rw_deg_per_sqrt_s,
+            ),
+            ("deviation_rw_deg_per_sqrt_s", s.deviation_rw_deg_per_sqrt_s),
+            ("gyro_bias_rw_dps_per_sqrt_s", s.gyro_bias_rw_dps_per_sqrt_s),
+            ("gyro_scale_rw_per_sqrt_s", s.gyro_scale_rw_per_sqrt_s),
+            ("init_deviation_sigma_deg", s.init_deviation_sigma_deg),
+            ("heading_correlation_s", s.heading_correlation_s),
+            ("gnss_correlation_s", s.gnss_correlation_s),
+            ("gnss_latency_s", s.gnss_latency_s),
+            ("reorder_tolerance_s", s.reorder_tolerance_s),
+        ];
+        for (f, v) in nonneg {
+            check(f, v, v >= 0.0, NN)?;
+        }
+        let positive: [(&'static str, f64); 21] = [
+            ("accel_sigma_mps2", s.accel_sigma_mps2),
+            ("yaw_accel_sigma_rads2", s.yaw_accel_sigma_rads2),
+            ("init_speed_scale_sigma", s.init_speed_scale_sigma),
+            ("init_heading_bias_sigma_deg", s.init_heading_bias_sigma_deg),
+            ("init_gyro_bias_sigma_dps", s.init_gyro_bias_sigma_dps),
+            ("init_gyro_scale_sigma", s.init_gyro_scale_sigma),
+            ("speed_sigma_mps", s.speed_sigma_mps),
+            ("yaw_rate_sigma_dps", s.yaw_rate_sigma_dps),
+            ("heading_sigma_floor_deg", s.heading_sigma_floor_deg),
+            ("gnss_sigma_default_m", s.gnss_sigma_default_m),
+            ("gnss_uere_m", s.gnss_uere_m),
+            ("gnss_sigma_floor_m", s.gnss_sigma_floor_m),
+            ("gnss_speed_sigma_mps", s.gnss_speed_sigma_mps),
+            ("course_min_speed_mps", s.course_min_speed_mps),
+            ("stop_speed_mps", s.stop_speed_mps),
+            ("max_speed_mps", s.max_speed_mps),
+            ("reset_after_s", s.reset_after_s),
+            ("gnss_timeout_s", s.gnss_timeout_s),
+            ("degraded_radius95_m", s.degraded_radius95_m),
+            ("max_predict_step_s", s.max_predict_step_s),
+            (
+                "tilt_unreliable_sigma_factor",
+                s.tilt_unreliable_sigma_factor,
+            ),
+        ];
+        for (f, v) in positive {
+            check(f, v, v > 0.0, POS)?;
+        }
+        check(
+            "gate_probability",
+            s.gate_probability,
+            s.gate_probability > 0.5 && s.gate_probability < 1.0 - 1e-12,
+            "in (0.5, 1)",
+        )?;
+        check(
+            "tilt_unreliable_sigma_factor",
+            s.tilt_unreliable_sigma_factor,
+            s.tilt_unreliable_sigma_factor >= 1.0,
+            ">= 1",
+        )?;
+        check(
+            "stop_speed_mps",
+            s.stop_speed_mps,
+            s.stop_speed_mps < s.course_min_speed_mps,
+            "below course_min_speed_mps",
+        )?;
+        check(
+            "max_predict_step_s",
+            s.max_predict_step_s,
+            s.max_predict_step_s <= 5.0,
+            "<= 5",
+        )?;
+        check(
+            "init_speed_scale_sigma",
+            s.init_speed_scale_sigma,
+            s.init_speed_scale_sigma < 0.5,
+            "< 0.5",
+        )?;
+        if let Some(b) = s.heading_bias_init_deg {
+            check("heading_bias_init_deg", b, true, "finite")?;
+        }
+        if s.heading_bias_init_pairs == 0 || s.heading_bias_init_pairs > 1000 {
+            return Err(SettingsError {
+                field: "heading_bias_init_pairs",
+                value: s.heading_bias_init_pairs as f64,
+                requirement: "in 1..=1000",
+            });
+        }
+        if let DisturbedHeading::Inflate(k) = s.disturbed_heading {
+            check("disturbed_heading", k, k >= 1.0, "Inflate(factor >= 1)")?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,100 @@
+//! The fusion filter's state vector and covariance (the model is in `docs/filter.md`).
+//!
+//! | index | symbol | meaning | unit |
+//! |---|---|---|---|
+//! | 0 | e | east of the local origin | m |
+//! | 1 | n | north of the local origin | m |
+//! | 2 | ψ | true heading of the body x axis, clockwise from north | rad, (−π, π] |
+//! | 3 | v | true speed along body x, negative in reverse | m/s |
+//! | 4 | ω | true yaw rate about body z (down), positive turning right | rad/s |
+//! | 5 | k | speed scale: measured speed = k · v | 1 |
+//! | 6 | A | heading bias: true = compass + A + deviation | rad |
+//! | 7 | b_g | gyro bias: gyro = (1 + s_g) ω + b_g | rad/s |
+//! | 8 | s_g | gyro scale error | 1 |
+//! | 9..=12 | B, C, D, E | compass deviation: Archibald Smith's coefficients, deviation = B sin ψ + C cos ψ + D sin 2ψ + E cos 2ψ | rad |
+
+use nalgebra::{SMatrix, SVector};
+
+/// Number of states.
+pub const N: usize = 13;
+/// East, m.
+pub const E: usize = 0;
+/// North, m.
+pub const NO: usize = 1;
+/// Heading, rad.
+pub const PSI: usize = 2;
+/// Speed, m/s.
+pub const V: usize = 3;
+/// Yaw rate, rad/s.
+pub const W: usize = 4;
+/// Speed scale.
+pub const K: usize = 5;
+/// Heading bias (Smith's A), rad.
+pub const A: usize = 6;
+/// Gyro bias, rad/s.
+pub const BG: usize = 7;
+/// Gyro scale error.
+pub const SG: usize = 8;
+/// Smith's B (sin ψ), rad.
+pub const DB: usize = 9;
+/// Smith's C (cos ψ), rad.
+pub const DC: usize = 10;
+/// Smith's D (sin 2ψ), rad.
+pub const DD: usize = 11;
+/// Smith's E (cos 2ψ), rad.
+pub const DE: usize = 12;
+
+/// State vector.
+pub type Vector = SVector<f64, N>;
+/// State covariance.
+pub type Matrix = SMatrix<f64, N, N>;
+
+/// State and covariance at one time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Time of the state, s.
+    pub t_s: f64,
+    /// State vector.
+    pub x: Vector,
+    /// Covariance.
+    pub p: Matrix,
+}
+
+impl State {
+    /// Whether every element of `x` and `P` is finite, `P` symmetric to rounding and positive
+    /// definite (its Cholesky factorisation succeeds).
+    pub fn is_healthy(&self) -> bool {
+        self.t_s.is_finite() && self.x.iter().all(|v| v.is_finite()) && is_spd(&self.p)
+    }
+}
+
+/// Whether `p` is finite, symmetric (to a relative 1e-9) and positive definite.
+pub fn is_spd(p: &Matrix) -> bool {
+    if !p.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    for i in 0..N {
+        if p[(i, i)] <= 0.0 {
+            return false;
+        }
+        for j in 0..i {
+            let tol = 1e-9 * crate::math::sqrt(p[(i, i)] * p[(j, j)]);
+            if (p[(i, j)] - p[(j, i)]).abs() > tol {
+                return false;
+            }
+        }
+    }
+    p.cholesky().is_some()
+}
+
+/// Makes `p` exactly symmetric: `(P + Pᵀ) / 2`.
+#[inline]
+pub fn symmetrise(p: &mut Matrix) {
+    for i in 0..N {
+        for j in 0..i {
+            let m = 0.5 * (p[(i, j)] + p[(j, i)]);
+            p[(i, j)] = m;
+            p[(j, i)] = m;
+        }
+    }
+}
