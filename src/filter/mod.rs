@@ -4,6 +4,7 @@
 //! A batch replay is an iterator over the same calls, not a second algorithm.
 
 pub mod chi2;
+pub mod baseline;
 pub mod estimate;
 pub mod fusion;
 pub mod input;
