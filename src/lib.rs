@@ -14,6 +14,8 @@ pub mod drift;
 #[cfg(feature = "std")]
 pub mod log;
 #[cfg(feature = "std")]
+pub mod pipeline;
+#[cfg(feature = "std")]
 pub mod sim;
 
 /// The crate's conventions: frames, signs, units and time. Every type that depends on one
