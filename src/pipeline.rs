@@ -204,8 +204,7 @@ impl Pipeline {
             Record::Fix(f) => {
                 if let Some(u) = f.utc {
                     self.utc_offset = Some((f.t_s, u));
-                    if f.kind.is_gnss_position() && f.lat_deg.is_finite() && f.lon_deg.is_finite()
-                    {
+                    if f.kind.is_gnss_position() && f.lat_deg.is_finite() && f.lon_deg.is_finite() {
                         self.refresh_field(f.lat_deg, f.lon_deg, f.alt_m.unwrap_or(0.0), u);
                     }
                 }

@@ -13,11 +13,13 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
+use deadreckon::compass::CompassConfig;
 use deadreckon::drift::{self, DriftConfig, Method, plot, report};
-use deadreckon::filter::Input;
 use deadreckon::filter::baseline::{ConstantVelocity, Hold, PaperDr};
+use deadreckon::filter::{Fusion, FusionSettings, Input};
 use deadreckon::log::Truth;
-use deadreckon::sim::{Scenario, SimConfig, reference::reference_inputs, simulate};
+use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::sim::{Scenario, SimConfig, simulate};
 
 /// Arguments of `drift`.
 #[derive(Args, Debug)]
@@ -60,10 +62,18 @@ pub struct DriftArgs {
 }
 
 /// The methods this build can run, in the default order.
-pub const AVAILABLE: [&str; 3] = ["paper", "cv", "hold"];
+pub const AVAILABLE: [&str; 4] = ["fusion", "paper", "cv", "hold"];
 
 fn make_method(name: &str) -> Option<Method> {
     Some(match name {
+        "fusion" => {
+            // Validated once here; the factory then cannot fail.
+            Fusion::new(FusionSettings::default()).ok()?;
+            Method::new("fusion", || match Fusion::new(FusionSettings::default()) {
+                Ok(f) => Box::new(f),
+                Err(_) => Box::new(Hold::new()),
+            })
+        }
         "paper" => Method::new("paper", || Box::new(PaperDr::new())),
         "cv" => Method::new("cv", || Box::new(ConstantVelocity::new())),
         "hold" => Method::new("hold", || Box::new(Hold::new())),
@@ -149,7 +159,26 @@ fn load(a: &DriftArgs) -> Result<(Vec<Input>, Vec<Truth>, String), CliError> {
         "simulated {scenario} drive, {} min, seed {}",
         a.minutes, a.seed
     );
-    Ok((reference_inputs(&d), d.truths(), what))
+    // The real record → input pipeline, with the vehicle's compass calibrated (the
+    // simulator's exact iron correction stands in for a `--cal` file).
+    let pcfg = PipelineConfig {
+        compass: CompassConfig {
+            iron: d.exact_iron_correction(),
+            ..CompassConfig::default()
+        },
+        ..PipelineConfig::default()
+    };
+    let mut pipe = Pipeline::new(pcfg).map_err(|e| CliError::Usage(format!("compass: {e}")))?;
+    let mut inputs = Vec::with_capacity(d.records.len());
+    let mut truths = Vec::new();
+    for r in &d.records {
+        match pipe.push(r) {
+            Some(Item::Input(i)) => inputs.push(i),
+            Some(Item::Truth(t)) => truths.push(t),
+            None => {}
+        }
+    }
+    Ok((inputs, truths, what))
 }
 
 /// Runs `drift`.

@@ -56,6 +56,25 @@ impl SimDrive {
             .collect()
     }
 
+    /// The hard- and soft-iron correction that undoes this drive's magnetometer model
+    /// exactly, `m = S⁻¹·(raw − h)`: what a perfect calibration of the vehicle would give.
+    /// The board's small mounting misalignment is not part of it.
+    pub fn exact_iron_correction(&self) -> crate::compass::IronCorrection {
+        let s = crate::sim::sensors::m3(&self.config.mag.soft_iron)
+            .try_inverse()
+            .unwrap_or_else(nalgebra::Matrix3::identity);
+        let mut soft_iron = [[0.0; 3]; 3];
+        for (r, row) in soft_iron.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v = s[(r, c)];
+            }
+        }
+        crate::compass::IronCorrection {
+            soft_iron,
+            hard_iron: self.config.mag.hard_iron_ut,
+        }
+    }
+
     /// Magnitude of the external magnetic anomaly (tunnels, bridges, buildings, trucks) the
     /// magnetometer saw at `st`, µT.
     pub fn mag_anomaly_at(&self, st: &crate::sim::TruthState) -> f64 {
