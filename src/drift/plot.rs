@@ -2,7 +2,8 @@
 //!
 //! - [`plot_error`]: horizontal error against time into the outage, one panel per outage
 //!   length, one curve per method: the median over outages with a band up to the 95th
-//!   percentile.
+//!   percentile, on a logarithmic error axis (hold's hundreds of metres and fusion's few
+//!   metres on one chart).
 //! - [`plot_track`]: the reference track in local east/north metres with the outage windows
 //!   of the longest length marked and each method's bridged path through them.
 
@@ -40,6 +41,9 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
 ];
+
+/// Bottom of the error axis (log scale), m: errors below are drawn on it.
+const Y_MIN_M: f64 = 0.5;
 
 /// `PATH.svg` → `PATH-track.svg`.
 pub fn track_path(path: &Path) -> PathBuf {
@@ -90,12 +94,12 @@ pub fn plot_error(r: &DriftResult, path: &Path, bin_s: f64) -> Result<(), PlotEr
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(60)
-            .build_cartesian_2d(0f64..*length_s, 0f64..ymax)
+            .build_cartesian_2d(0f64..*length_s, (Y_MIN_M..ymax).log_scale())
             .map_err(pe)?;
         chart
             .configure_mesh()
             .x_desc("time into outage, s")
-            .y_desc("horizontal error, m")
+            .y_desc("horizontal error, m (log scale)")
             .draw()
             .map_err(pe)?;
         for (m, c) in all.iter().enumerate() {
@@ -103,8 +107,9 @@ pub fn plot_error(r: &DriftResult, path: &Path, bin_s: f64) -> Result<(), PlotEr
                 continue;
             }
             let colour = COLOURS[m % COLOURS.len()];
-            let mut band: Vec<(f64, f64)> = c.iter().map(|p| (p.0, p.2)).collect();
-            band.extend(c.iter().rev().map(|p| (p.0, p.1)));
+            let y = |v: f64| v.max(Y_MIN_M);
+            let mut band: Vec<(f64, f64)> = c.iter().map(|p| (p.0, y(p.2))).collect();
+            band.extend(c.iter().rev().map(|p| (p.0, y(p.1))));
             chart
                 .draw_series(std::iter::once(Polygon::new(
                     band,
