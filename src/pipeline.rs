@@ -290,7 +290,7 @@ impl Pipeline {
         } else {
             None
         };
-        let Ok(reading) = self.compass.read(*ut, acc, vehicle) else {
+        let Ok(reading) = self.compass.heading(*ut, acc, vehicle) else {
             return self.drop(Dropped::NoHeading);
         };
         let (heading_deg, is_true) = match (reading.true_heading, reading.magnetic) {
