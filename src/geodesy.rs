@@ -45,7 +45,10 @@ pub fn ecef_to_geodetic(x: [f64; 3]) -> Geodetic {
     for _ in 0..4 {
         let beta = atan2((1.0 - WGS84_F) * sin(lat), cos(lat));
         let (sb, cb) = sin_cos(beta);
-        lat = atan2(x[2] + ep2 * b * sb * sb * sb, p - E2 * WGS84_A_M * cb * cb * cb);
+        lat = atan2(
+            x[2] + ep2 * b * sb * sb * sb,
+            p - E2 * WGS84_A_M * cb * cb * cb,
+        );
     }
     let sl = sin(lat);
     let n = WGS84_A_M / sqrt(1.0 - E2 * sl * sl);

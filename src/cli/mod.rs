@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 
+mod fixes;
+
 /// Errors that end a command, with the exit status they map to.
 #[derive(Debug)]
 pub enum CliError {
@@ -27,14 +29,21 @@ impl CliError {
 }
 
 #[derive(Parser)]
-#[command(name = "deadreckon", version, about = "Compass, NMEA and dead reckoning through GPS outages")]
+#[command(
+    name = "deadreckon",
+    version,
+    about = "Compass, NMEA and dead reckoning through GPS outages"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Print the GNSS epochs of a log as CSV (or JSON lines), with an accounting summary.
+    Fixes(fixes::FixesArgs),
+}
 
 /// Parses the arguments, runs the command, and returns the exit status.
 pub fn main() -> i32 {
@@ -46,7 +55,9 @@ pub fn main() -> i32 {
             return code;
         }
     };
-    let result: Result<(), CliError> = match cli.command {};
+    let result: Result<(), CliError> = match cli.command {
+        Command::Fixes(a) => fixes::run(a),
+    };
     match result {
         Ok(()) => 0,
         Err(e) => {

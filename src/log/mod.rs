@@ -1,7 +1,29 @@
 //! Reading logs and streams (std): NMEA 0183, the crate's own log format, Android GnssLogger,
 //! CSV. Every line ends accepted or rejected under a typed reason.
+//!
+//! Layers, each in its own file: [`framing`] (bytes to lines, `core` only, bounded memory),
+//! [`sentence`] (NMEA validation), [`epoch`] and [`time`] (sentences to [`GnssFix`]es on one
+//! clock), [`own`], [`gnsslogger`] and [`csv`] (the other formats), [`mount`] (sensor to
+//! vehicle frame), [`stats`] (accounting) and [`reader`] (the streaming [`Reader`]).
+//!
+//! [`GnssFix`]: crate::gnss::GnssFix
 
+pub mod csv;
+pub mod epoch;
+pub mod framing;
+pub mod gnsslogger;
+pub mod mount;
 pub mod own;
+pub mod reader;
 pub mod record;
+pub mod sentence;
+pub mod stats;
+pub mod time;
 
+pub use csv::CsvMapping;
+pub use epoch::EpochOptions;
+pub use mount::Mount;
+pub use reader::{Event, Format, ReadError, ReadOptions, Reader, detect_format, read_all};
 pub use record::{Record, Truth};
+pub use stats::{RejectReason, Rejection, Stats};
+pub use time::TimeOptions;

@@ -1,8 +1,9 @@
 //! The crate's own log format (`docs/log-format.md`): one record a line, comma-separated,
 //! `#` starts a comment line. This file holds the writer; reading goes through the same
-//! accounting as every other format.
+//! accounting as every other format; [`parse_line`] parses one line.
 
 use super::record::{Record, Truth};
+use super::stats::RejectReason;
 use crate::gnss::GnssFix;
 use std::io::{self, Write};
 
@@ -73,4 +74,164 @@ pub fn write_record<W: Write>(w: &mut W, r: &Record) -> io::Result<()> {
             opt(*speed_mps)
         ),
     }
+}
+
+/// One parsed line of the crate's own log.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OwnLine<'a> {
+    /// `T,NMEA,<sentence>`: the sentence still to be validated.
+    Nmea {
+        /// Logger time, s.
+        t_s: f64,
+        /// The NMEA sentence.
+        sentence: &'a str,
+    },
+    /// Any other record.
+    Record(Record),
+}
+
+fn field_f64(s: &str) -> Result<f64, RejectReason> {
+    opt_f64(s)?.ok_or(RejectReason::Malformed)
+}
+
+fn opt_f64(s: &str) -> Result<Option<f64>, RejectReason> {
+    if s.is_empty() {
+        return Ok(None);
+    }
+    // Rust's float syntax, as the writer produces it; `inf` and `NaN` are not values.
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(Some(v)),
+        Ok(_) => Err(RejectReason::OutOfRange),
+        Err(_) => Err(RejectReason::Malformed),
+    }
+}
+
+fn in_range(v: f64, lo: f64, hi: f64) -> Result<f64, RejectReason> {
+    if v >= lo && v <= hi {
+        Ok(v)
+    } else {
+        Err(RejectReason::OutOfRange)
+    }
+}
+
+fn opt_in_range(v: Option<f64>, lo: f64, hi: f64) -> Result<Option<f64>, RejectReason> {
+    v.map(|x| in_range(x, lo, hi)).transpose()
+}
+
+/// Largest magnitudes accepted for sensor axes: beyond any vehicle sensor's full scale.
+pub mod limits {
+    /// Magnetometer, µT (Earth's field is below 70 µT; 10 mT saturates any MEMS part).
+    pub const MAG_UT: f64 = 10_000.0;
+    /// Accelerometer, m/s² (about 100 g).
+    pub const ACC_MPS2: f64 = 1_000.0;
+    /// Gyroscope, rad/s (about 5700 °/s).
+    pub const GYR_RAD_S: f64 = 100.0;
+    /// Vehicle speed, m/s.
+    pub const SPEED_MPS: f64 = 150.0;
+}
+
+fn vec3(f: &[&str], max: f64) -> Result<[f64; 3], RejectReason> {
+    if f.len() != 3 {
+        return Err(RejectReason::Malformed);
+    }
+    let mut v = [0.0; 3];
+    for (o, s) in v.iter_mut().zip(f) {
+        *o = in_range(field_f64(s)?, -max, max)?;
+    }
+    Ok(v)
+}
+
+/// Parses one non-comment line of the crate's own log.
+///
+/// # Errors
+/// [`RejectReason::Malformed`] for syntax and field counts, [`RejectReason::Unsupported`]
+/// for an unknown record type, [`RejectReason::OutOfRange`] for non-finite or implausible
+/// values.
+pub fn parse_line(line: &str) -> Result<OwnLine<'_>, RejectReason> {
+    let (t, rest) = line.split_once(',').ok_or(RejectReason::Malformed)?;
+    let t_s = field_f64(t)?;
+    if t_s < 0.0 {
+        return Err(RejectReason::OutOfRange);
+    }
+    let (kind, rest) = rest.split_once(',').unwrap_or((rest, ""));
+    if kind == "NMEA" {
+        return Ok(OwnLine::Nmea {
+            t_s,
+            sentence: rest,
+        });
+    }
+    let f: Vec<&str> = rest.split(',').collect();
+    let rec = match kind {
+        "FIX" => {
+            if f.len() != 7 {
+                return Err(RejectReason::Malformed);
+            }
+            let utc = if f[0].is_empty() {
+                None
+            } else {
+                Some(
+                    chrono::DateTime::parse_from_rfc3339(f[0])
+                        .map_err(|_| RejectReason::Malformed)?
+                        .with_timezone(&chrono::Utc),
+                )
+            };
+            let mut fix = GnssFix::new(
+                t_s,
+                in_range(field_f64(f[1])?, -90.0, 90.0)?,
+                in_range(field_f64(f[2])?, -180.0, 180.0)?,
+            );
+            fix.utc = utc;
+            fix.alt_m = opt_in_range(opt_f64(f[3])?, -1000.0, 50_000.0)?;
+            fix.sigma_m = opt_in_range(opt_f64(f[4])?, 0.0, 1e6)?;
+            fix.speed_mps = opt_in_range(opt_f64(f[5])?, 0.0, 1000.0)?;
+            fix.course_deg = match opt_f64(f[6])? {
+                Some(c) if (0.0..360.0).contains(&c) => Some(c),
+                Some(_) => return Err(RejectReason::OutOfRange),
+                None => None,
+            };
+            Record::Fix(fix)
+        }
+        "MAG" => Record::Mag {
+            t_s,
+            ut: vec3(&f, limits::MAG_UT)?,
+        },
+        "ACC" => Record::Acc {
+            t_s,
+            mps2: vec3(&f, limits::ACC_MPS2)?,
+        },
+        "GYR" => Record::Gyr {
+            t_s,
+            rad_s: vec3(&f, limits::GYR_RAD_S)?,
+        },
+        "SPD" => {
+            if f.len() != 1 {
+                return Err(RejectReason::Malformed);
+            }
+            Record::Spd {
+                t_s,
+                mps: in_range(field_f64(f[0])?, -limits::SPEED_MPS, limits::SPEED_MPS)?,
+            }
+        }
+        "TRUTH" => {
+            if f.len() != 4 {
+                return Err(RejectReason::Malformed);
+            }
+            Record::Truth(Truth {
+                t_s,
+                lat_deg: in_range(field_f64(f[0])?, -90.0, 90.0)?,
+                lon_deg: in_range(field_f64(f[1])?, -180.0, 180.0)?,
+                heading_deg: match opt_f64(f[2])? {
+                    Some(h) if (0.0..360.0).contains(&h) => Some(h),
+                    Some(_) => return Err(RejectReason::OutOfRange),
+                    None => None,
+                },
+                speed_mps: opt_in_range(opt_f64(f[3])?, -limits::SPEED_MPS, limits::SPEED_MPS)?,
+            })
+        }
+        k if !k.is_empty() && k.bytes().all(|c| c.is_ascii_uppercase()) => {
+            return Err(RejectReason::Unsupported);
+        }
+        _ => return Err(RejectReason::Malformed),
+    };
+    Ok(OwnLine::Record(rec))
 }

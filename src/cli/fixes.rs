@@ -1,0 +1,240 @@
+//! `deadreckon fixes FILE|- [--format auto|nmea|log|gnsslogger|csv] [--date YYYY-MM-DD] [--json]`:
+//! one row per GNSS epoch on stdout, a summary of the accounting as the last stderr line.
+
+use super::CliError;
+use clap::Args;
+use deadreckon::gnss::GnssFix;
+use deadreckon::log::{CsvMapping, Format, Mount, ReadOptions, Reader, Record, Stats};
+use std::fs::File;
+use std::io::{self, BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
+
+/// The CSV header, exactly.
+pub const HEADER: &str = "time,lat,lon,alt_m,fix,sats,hdop,speed_mps,course_deg,sigma_m";
+
+/// How many rejected lines are shown on stderr before the summary.
+const EXAMPLES: usize = 5;
+
+/// Arguments of `fixes`.
+#[derive(Args, Debug)]
+pub struct FixesArgs {
+    /// Input file, `-` for stdin, or a directory (every file in it is read and the epochs
+    /// merged by time: Sensor Logger writes one CSV per sensor).
+    pub input: String,
+    /// Input format.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "nmea", "log", "gnsslogger", "csv"])]
+    pub format: String,
+    /// Date for inputs whose sentences carry none (GGA-only logs), YYYY-MM-DD.
+    #[arg(long)]
+    pub date: Option<String>,
+    /// One JSON object per line instead of CSV.
+    #[arg(long)]
+    pub json: bool,
+    /// CSV column mapping: `key=column[*scale],...`, or `@FILE` with one pair a line.
+    #[arg(long)]
+    pub map: Option<String>,
+    /// Sensor mounting (`x=-z,y=x,z=-y` or `rpy=ROLL,PITCH,YAW` degrees); fixes are not
+    /// affected, it is accepted so that one option set serves every command.
+    #[arg(long)]
+    pub mount: Option<String>,
+    /// Receiver dates before this are moved forward 1024 weeks (GPS week rollover),
+    /// YYYY-MM-DD. Default 2000-01-01.
+    #[arg(long)]
+    pub rollover_floor: Option<String>,
+    /// User-equivalent range error (1σ, m) for sigma_m from HDOP. Default 5.
+    #[arg(long)]
+    pub uere_m: Option<f64>,
+}
+
+fn parse_date(s: &str, what: &str) -> Result<chrono::NaiveDate, CliError> {
+    chrono::NaiveDate::parse_from_str(s, "%Y-%m-%d")
+        .map_err(|_| CliError::Usage(format!("{what} `{s}`: want YYYY-MM-DD")))
+}
+
+fn options(a: &FixesArgs) -> Result<ReadOptions, CliError> {
+    let mut o = ReadOptions {
+        format: a.format.parse::<Format>().map_err(CliError::Usage)?,
+        ..Default::default()
+    };
+    if let Some(d) = &a.date {
+        o.epoch.time.date = Some(parse_date(d, "--date")?);
+    }
+    if let Some(d) = &a.rollover_floor {
+        o.epoch.time.rollover_floor = parse_date(d, "--rollover-floor")?;
+    }
+    if let Some(u) = a.uere_m {
+        if !(u.is_finite() && u > 0.0) {
+            return Err(CliError::Usage(format!(
+                "--uere-m {u}: want a positive number"
+            )));
+        }
+        o.epoch.uere_m = u;
+    }
+    if let Some(m) = &a.mount {
+        o.mount = m
+            .parse::<Mount>()
+            .map_err(|e| CliError::Usage(e.to_string()))?;
+    }
+    if let Some(m) = &a.map {
+        let text = match m.strip_prefix('@') {
+            Some(path) => std::fs::read_to_string(path)
+                .map_err(|e| CliError::Usage(format!("--map {m}: {e}")))?,
+            None => m.clone(),
+        };
+        o.csv = Some(
+            text.parse::<CsvMapping>()
+                .map_err(|e| CliError::Usage(e.to_string()))?,
+        );
+    }
+    Ok(o)
+}
+
+fn cell(v: Option<f64>, decimals: usize) -> String {
+    v.map(|x| format!("{x:.decimals$}")).unwrap_or_default()
+}
+
+fn time_str(f: &GnssFix) -> Option<String> {
+    f.utc
+        .map(|u| u.to_rfc3339_opts(chrono::SecondsFormat::Millis, true))
+}
+
+/// One CSV row under [`HEADER`].
+pub fn csv_row(f: &GnssFix) -> String {
+    format!(
+        "{},{:.9},{:.9},{},{},{},{},{},{},{}",
+        time_str(f).unwrap_or_default(),
+        f.lat_deg,
+        f.lon_deg,
+        cell(f.alt_m, 3),
+        f.kind.as_str(),
+        f.sats.map(|s| s.to_string()).unwrap_or_default(),
+        f.hdop.map(|h| h.to_string()).unwrap_or_default(),
+        cell(f.speed_mps, 3),
+        cell(f.course_deg, 3),
+        cell(f.sigma_m, 3),
+    )
+}
+
+/// One JSON object with the same keys; unknown values are `null`.
+pub fn json_row(f: &GnssFix) -> String {
+    let num = |v: Option<f64>| {
+        v.map(serde_json::Value::from)
+            .unwrap_or(serde_json::Value::Null)
+    };
+    let mut m = serde_json::Map::new();
+    m.insert(
+        "time".into(),
+        time_str(f)
+            .map(serde_json::Value::from)
+            .unwrap_or(serde_json::Value::Null),
+    );
+    m.insert("lat".into(), num(Some(f.lat_deg)));
+    m.insert("lon".into(), num(Some(f.lon_deg)));
+    m.insert("alt_m".into(), num(f.alt_m));
+    m.insert("fix".into(), f.kind.as_str().into());
+    m.insert(
+        "sats".into(),
+        f.sats
+            .map(serde_json::Value::from)
+            .unwrap_or(serde_json::Value::Null),
+    );
+    m.insert("hdop".into(), num(f.hdop));
+    m.insert("speed_mps".into(), num(f.speed_mps));
+    m.insert("course_deg".into(), num(f.course_deg));
+    m.insert("sigma_m".into(), num(f.sigma_m));
+    serde_json::Value::Object(m).to_string()
+}
+
+fn write_fix(out: &mut impl Write, f: &GnssFix, json: bool) -> Result<(), CliError> {
+    let line = if json { json_row(f) } else { csv_row(f) };
+    writeln!(out, "{line}").map_err(|e| CliError::Io(format!("writing output: {e}")))
+}
+
+fn report(stats: &Stats) {
+    for r in stats.examples.iter().take(EXAMPLES) {
+        eprintln!("line {}: {}: {}", r.line, r.reason, r.excerpt);
+    }
+    eprintln!("{}", stats.summary_line());
+}
+
+/// Reads one source, writing fixes as they come (streaming).
+fn stream(
+    src: impl Read,
+    o: &ReadOptions,
+    out: &mut impl Write,
+    json: bool,
+) -> Result<Stats, CliError> {
+    let mut r = Reader::new(src, o);
+    loop {
+        match r.next_record() {
+            Ok(Some(Record::Fix(f))) => write_fix(out, &f, json)?,
+            Ok(Some(_)) => {}
+            Ok(None) => break,
+            Err(e) => {
+                report(r.stats());
+                return Err(CliError::Io(e.to_string()));
+            }
+        }
+    }
+    Ok(r.into_stats())
+}
+
+fn dir_files(p: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(p)
+        .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file())
+        .collect();
+    v.sort();
+    Ok(v)
+}
+
+/// Runs `fixes`.
+pub fn run(a: FixesArgs) -> Result<(), CliError> {
+    let o = options(&a)?;
+    let stdout = io::stdout();
+    let mut out = BufWriter::new(stdout.lock());
+    let emit_header = |out: &mut BufWriter<io::StdoutLock<'_>>| -> Result<(), CliError> {
+        if !a.json {
+            writeln!(out, "{HEADER}").map_err(|e| CliError::Io(format!("writing output: {e}")))?;
+        }
+        Ok(())
+    };
+    let stats = if a.input == "-" {
+        emit_header(&mut out)?;
+        stream(io::stdin().lock(), &o, &mut out, a.json)?
+    } else if Path::new(&a.input).is_dir() {
+        // Several files (one per sensor): read each, merge the epochs by time.
+        let mut all: Vec<GnssFix> = Vec::new();
+        let mut stats = Stats::default();
+        for p in dir_files(Path::new(&a.input))? {
+            let f = File::open(&p).map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
+            let (recs, s) = deadreckon::log::read_all(f, &o)
+                .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
+            stats.merge(&s);
+            all.extend(recs.into_iter().filter_map(|r| match r {
+                Record::Fix(f) => Some(f),
+                _ => None,
+            }));
+        }
+        all.sort_by(|x, y| x.t_s.total_cmp(&y.t_s));
+        emit_header(&mut out)?;
+        for f in &all {
+            write_fix(&mut out, f, a.json)?;
+        }
+        stats
+    } else {
+        let f = File::open(&a.input).map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?;
+        emit_header(&mut out)?;
+        stream(
+            io::BufReader::with_capacity(1 << 16, f),
+            &o,
+            &mut out,
+            a.json,
+        )?
+    };
+    out.flush()
+        .map_err(|e| CliError::Io(format!("writing output: {e}")))?;
+    report(&stats);
+    Ok(())
+}

@@ -1,0 +1,573 @@
+//! The streaming reader: any [`std::io::Read`] in, [`Record`]s and rejections out.
+//!
+//! Bytes go through the fixed-capacity [`Framer`] (memory stays bounded whatever the
+//! input), each line through its format's parser, NMEA sentences through
+//! [`parse_sentence`] and the [`EpochAssembler`]. Every line ends accepted or rejected
+//! ([`Stats`]); each rejection is also handed to the caller as an [`Event::Rejected`].
+//!
+//! Times: plain NMEA gives seconds since the Unix epoch (UTC) from the receiver's own time;
+//! the crate's own log gives the logger's `T`, which must never decrease; GnssLogger and
+//! CSV give their own timestamps (Unix seconds). In GnssLogger and CSV input, where sensors
+//! interleave, time must not decrease within each stream (fixes, magnetometer,
+//! accelerometer, gyroscope, speed, heading, truth); a decrease is `time_backwards`.
+
+use super::csv::{CsvMapping, CsvState};
+use super::epoch::{EpochAssembler, EpochOptions};
+use super::framing::{DEFAULT_MAX_LINE, Frame, FrameError, Framer};
+use super::gnsslogger::{GlLine, GnssLoggerState};
+use super::mount::Mount;
+use super::own::{self, OwnLine};
+use super::record::Record;
+use super::sentence::{Sentence, parse_sentence};
+use super::stats::{RejectReason, Rejection, Stats};
+use chrono::NaiveDate;
+use std::collections::VecDeque;
+use std::fmt;
+use std::io::{self, Read};
+use std::str::FromStr;
+
+/// Input formats. Names (for `--format`): `auto nmea log gnsslogger csv`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Format {
+    /// Decide from the first bytes.
+    #[default]
+    Auto,
+    /// NMEA 0183 text (binary runs are skipped and counted).
+    Nmea,
+    /// The crate's own log (`docs/log-format.md`).
+    Log,
+    /// Android GnssLogger text.
+    GnssLogger,
+    /// CSV with a column mapping (or a recognised app's header).
+    Csv,
+}
+
+impl Format {
+    /// The `--format` name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Format::Auto => "auto",
+            Format::Nmea => "nmea",
+            Format::Log => "log",
+            Format::GnssLogger => "gnsslogger",
+            Format::Csv => "csv",
+        }
+    }
+}
+
+impl FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Ok(match s {
+            "auto" => Format::Auto,
+            "nmea" => Format::Nmea,
+            "log" => Format::Log,
+            "gnsslogger" => Format::GnssLogger,
+            "csv" => Format::Csv,
+            _ => {
+                return Err(format!(
+                    "unknown format `{s}` (want auto, nmea, log, gnsslogger or csv)"
+                ));
+            }
+        })
+    }
+}
+
+impl fmt::Display for Format {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Reader settings.
+#[derive(Debug, Clone, Default)]
+pub struct ReadOptions {
+    /// Input format; [`Format::Auto`] by default.
+    pub format: Format,
+    /// Epoch assembly and time reconstruction (caller's date, week-rollover floor, UERE).
+    pub epoch: EpochOptions,
+    /// Sensor-to-body mounting applied to MAG, ACC and GYR samples.
+    pub mount: Mount,
+    /// CSV column mapping; `None` recognises Sensor Logger and SensorLog headers.
+    pub csv: Option<CsvMapping>,
+}
+
+impl ReadOptions {
+    /// Options with a date for inputs that carry none.
+    pub fn with_date(mut self, d: NaiveDate) -> Self {
+        self.epoch.time.date = Some(d);
+        self
+    }
+}
+
+/// What the reader hands on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// A sample.
+    Record(Record),
+    /// A rejected line.
+    Rejected(Rejection),
+}
+
+/// Errors that stop a read. Bad lines never do; they are counted.
+#[derive(Debug)]
+pub enum ReadError {
+    /// The source failed.
+    Io(io::Error),
+    /// The input cannot be read in the requested format (a CSV header without the mapped
+    /// columns).
+    Format(String),
+}
+
+impl fmt::Display for ReadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ReadError::Io(e) => write!(f, "read error: {e}"),
+            ReadError::Format(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for ReadError {}
+
+impl From<io::Error> for ReadError {
+    fn from(e: io::Error) -> Self {
+        ReadError::Io(e)
+    }
+}
+
+const READ_CHUNK: usize = 64 * 1024;
+
+/// Decides the format from the first bytes: GnssLogger headers or record names, the
+/// crate's `T,KIND,` lines, `$`/`!` sentences, or a CSV header (a recognised app's, or any
+/// header when the caller has a mapping, `has_mapping`); NMEA otherwise (binary captures).
+pub fn detect_format(head: &[u8], has_mapping: bool) -> Format {
+    let text = String::from_utf8_lossy(head);
+    for raw in text.split(['\n', '\r']).take(200) {
+        let line = raw.trim_start();
+        if line.is_empty() {
+            continue;
+        }
+        if line.starts_with("# Version: v") || line.starts_with("# Header Description") {
+            return Format::GnssLogger;
+        }
+        if line.starts_with('#') {
+            continue;
+        }
+        if line.starts_with('$') || line.starts_with('!') {
+            return Format::Nmea;
+        }
+        let mut parts = line.splitn(3, ',');
+        let first = parts.next().unwrap_or("");
+        let second = parts.next();
+        if super::gnsslogger::is_record_name(first) && second.is_some() {
+            return Format::GnssLogger;
+        }
+        if let Some(k) = second {
+            if first.parse::<f64>().is_ok()
+                && matches!(k, "NMEA" | "FIX" | "MAG" | "ACC" | "GYR" | "SPD" | "TRUTH")
+            {
+                return Format::Log;
+            }
+        }
+        if line.contains([',', ';'])
+            && line.bytes().any(|b| b.is_ascii_alphabetic())
+            && (has_mapping || CsvMapping::preset_for(line).is_some())
+        {
+            return Format::Csv;
+        }
+        // Something else: keep looking a little, then fall back to NMEA.
+    }
+    Format::Nmea
+}
+
+/// Per-stream monotonic time check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stream {
+    Fix = 0,
+    Mag,
+    Acc,
+    Gyr,
+    Spd,
+    Heading,
+    Truth,
+}
+
+fn stream_of(r: &Record) -> Stream {
+    match r {
+        Record::Fix(_) => Stream::Fix,
+        Record::Mag { .. } => Stream::Mag,
+        Record::Acc { .. } => Stream::Acc,
+        Record::Gyr { .. } => Stream::Gyr,
+        Record::Spd { .. } => Stream::Spd,
+        Record::Heading { .. } => Stream::Heading,
+        Record::Truth(_) => Stream::Truth,
+    }
+}
+
+/// Parses a `# Date: yyyy-mm-dd` header (gpsd also writes `2019-3-14`).
+pub fn header_date(line: &str) -> Option<NaiveDate> {
+    let rest = line
+        .strip_prefix('#')?
+        .trim_start()
+        .strip_prefix("Date:")?
+        .trim();
+    let mut it = rest.split('-');
+    let y = it.next()?.trim().parse::<i32>().ok()?;
+    let m = it.next()?.trim().parse::<u32>().ok()?;
+    let d = it.next()?.split_whitespace().next()?.parse::<u32>().ok()?;
+    if it.next().is_some() {
+        return None;
+    }
+    NaiveDate::from_ymd_opt(y, m, d)
+}
+
+struct Core {
+    format: Format,
+    mount: Mount,
+    epochs: EpochAssembler,
+    stats: Stats,
+    queue: VecDeque<Event>,
+    last_stream_t: [Option<f64>; 7],
+    last_log_t: Option<f64>,
+    gl: GnssLoggerState,
+    csv: CsvState,
+    fatal: Option<String>,
+}
+
+impl Core {
+    fn reject(&mut self, reason: RejectReason, bytes: &[u8]) {
+        let r = Rejection::new(self.stats.lines.saturating_add(1), reason, bytes);
+        self.stats.reject(&r);
+        self.queue.push_back(Event::Rejected(r));
+    }
+
+    fn frame(&mut self, f: Frame<'_>) {
+        match f {
+            Frame::Rejected(e) => {
+                let reason = match e {
+                    FrameError::Overlong => RejectReason::Overlong,
+                    FrameError::Binary => RejectReason::Binary,
+                    FrameError::Truncated => RejectReason::Truncated,
+                };
+                self.reject(reason, b"");
+            }
+            Frame::Line(bytes) => {
+                let r = match std::str::from_utf8(bytes) {
+                    Ok(text) => self.line(text),
+                    Err(_) => Err(RejectReason::Binary),
+                };
+                match r {
+                    Ok(()) => self.stats.accept(),
+                    Err(reason) => self.reject(reason, bytes),
+                }
+            }
+        }
+    }
+
+    fn line(&mut self, text: &str) -> Result<(), RejectReason> {
+        match self.format {
+            Format::Nmea | Format::Auto => {
+                if text.starts_with('#') {
+                    if let Some(d) = header_date(text) {
+                        self.epochs.set_header_date(d);
+                    }
+                    return Ok(());
+                }
+                self.nmea(text, None)
+            }
+            Format::Log => {
+                if text.starts_with('#') {
+                    return Ok(());
+                }
+                let parsed = own::parse_line(text)?;
+                let t = match &parsed {
+                    OwnLine::Nmea { t_s, .. } => *t_s,
+                    OwnLine::Record(r) => r.t_s(),
+                };
+                if self.last_log_t.is_some_and(|l| t < l) {
+                    return Err(RejectReason::TimeBackwards);
+                }
+                match parsed {
+                    OwnLine::Nmea { t_s, sentence } => self.nmea(sentence, Some(t_s))?,
+                    OwnLine::Record(r) => self.emit(r),
+                }
+                self.last_log_t = Some(t);
+                Ok(())
+            }
+            Format::GnssLogger => match self.gl.parse_line(text)? {
+                GlLine::Comment => Ok(()),
+                GlLine::Nmea { sentence, utc_date } => {
+                    if let Some(d) = utc_date {
+                        self.epochs.set_header_date(d);
+                    }
+                    self.nmea(sentence, None)
+                }
+                GlLine::Record(r) => self.checked_emit(r),
+            },
+            Format::Csv => {
+                let recs = match self.csv.parse_line(text) {
+                    Ok(r) => r,
+                    Err(super::csv::CsvLineError::Reject(r)) => return Err(r),
+                    Err(super::csv::CsvLineError::Fatal(m)) => {
+                        self.fatal = Some(m);
+                        return Err(RejectReason::Malformed);
+                    }
+                };
+                // All samples of a row share its time: check once, on the first stream.
+                for r in &recs {
+                    let s = stream_of(r) as usize;
+                    if self.last_stream_t[s].is_some_and(|l| r.t_s() < l) {
+                        return Err(RejectReason::TimeBackwards);
+                    }
+                }
+                for r in recs {
+                    self.checked_emit(r)?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    fn checked_emit(&mut self, r: Record) -> Result<(), RejectReason> {
+        let s = stream_of(&r) as usize;
+        let t = r.t_s();
+        if self.last_stream_t[s].is_some_and(|l| t < l) {
+            return Err(RejectReason::TimeBackwards);
+        }
+        self.last_stream_t[s] = Some(t);
+        self.emit(r);
+        Ok(())
+    }
+
+    fn emit(&mut self, r: Record) {
+        let r = if self.mount.is_identity() {
+            r
+        } else {
+            match r {
+                Record::Mag { t_s, ut } => Record::Mag {
+                    t_s,
+                    ut: self.mount.apply(ut),
+                },
+                Record::Acc { t_s, mps2 } => Record::Acc {
+                    t_s,
+                    mps2: self.mount.apply(mps2),
+                },
+                Record::Gyr { t_s, rad_s } => Record::Gyr {
+                    t_s,
+                    rad_s: self.mount.apply(rad_s),
+                },
+                other => other,
+            }
+        };
+        self.queue.push_back(Event::Record(r));
+    }
+
+    fn nmea(&mut self, text: &str, t_log: Option<f64>) -> Result<(), RejectReason> {
+        let s = parse_sentence(text)?;
+        if let Sentence::Heading(h) = s {
+            let t = t_log
+                .or_else(|| self.epochs.current_t_s())
+                .ok_or(RejectReason::NoTime)?;
+            if let Some(h) = h {
+                let r = Record::Heading {
+                    t_s: t,
+                    heading_deg: h.heading_deg,
+                    is_true: h.is_true,
+                };
+                if t_log.is_some() {
+                    self.emit(r);
+                } else {
+                    self.checked_emit(r)?;
+                }
+            }
+            return Ok(());
+        }
+        let queue = &mut self.queue;
+        let epochs_out = &mut self.stats.epochs;
+        self.epochs.push(&s, t_log, &mut |f| {
+            *epochs_out = epochs_out.saturating_add(1);
+            queue.push_back(Event::Record(Record::Fix(f)));
+        })?;
+        self.stats.week_rollover_corrected = self.epochs.rollovers_corrected;
+        Ok(())
+    }
+
+    fn finish(&mut self) {
+        let queue = &mut self.queue;
+        let epochs_out = &mut self.stats.epochs;
+        self.epochs.finish(&mut |f| {
+            *epochs_out = epochs_out.saturating_add(1);
+            queue.push_back(Event::Record(Record::Fix(f)));
+        });
+    }
+}
+
+/// A streaming reader over any [`Read`]. Memory is bounded: a 64 KiB read buffer, a
+/// 1 KiB line buffer and one epoch in progress.
+pub struct Reader<R: Read> {
+    src: R,
+    buf: Vec<u8>,
+    pos: usize,
+    filled: usize,
+    eof: bool,
+    detected: bool,
+    done: bool,
+    framer: Box<Framer<DEFAULT_MAX_LINE>>,
+    core: Core,
+}
+
+impl<R: Read> Reader<R> {
+    /// A reader with these options.
+    pub fn new(src: R, opts: &ReadOptions) -> Self {
+        let mut epochs = EpochAssembler::new(opts.epoch);
+        if let Some(d) = opts.epoch.time.date {
+            epochs.set_header_date(d);
+        }
+        Self {
+            src,
+            buf: vec![0; READ_CHUNK],
+            pos: 0,
+            filled: 0,
+            eof: false,
+            detected: opts.format != Format::Auto,
+            done: false,
+            framer: Box::new(Framer::new(opts.format == Format::Csv)),
+            core: Core {
+                format: opts.format,
+                mount: opts.mount,
+                epochs,
+                stats: Stats::default(),
+                queue: VecDeque::new(),
+                last_stream_t: [None; 7],
+                last_log_t: None,
+                gl: GnssLoggerState::default(),
+                csv: CsvState::new(opts.csv.clone()),
+                fatal: None,
+            },
+        }
+    }
+
+    /// The format being read (after detection; [`Format::Auto`] before the first read).
+    pub fn format(&self) -> Format {
+        self.core.format
+    }
+
+    /// The counters so far.
+    pub fn stats(&self) -> &Stats {
+        &self.core.stats
+    }
+
+    fn fill(&mut self) -> Result<(), ReadError> {
+        if self.pos == self.filled {
+            self.pos = 0;
+            self.filled = 0;
+        }
+        loop {
+            match self.src.read(&mut self.buf[self.filled..]) {
+                Ok(0) => {
+                    self.eof = true;
+                    return Ok(());
+                }
+                Ok(n) => {
+                    self.filled += n;
+                    return Ok(());
+                }
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(ReadError::Io(e)),
+            }
+        }
+    }
+
+    fn detect(&mut self) -> Result<(), ReadError> {
+        // Read up to 4 KiB (or the end) before deciding.
+        while !self.eof && self.filled < 4096 {
+            self.fill()?;
+        }
+        let f = detect_format(&self.buf[..self.filled], self.core.csv.has_mapping());
+        self.core.format = f;
+        *self.framer = Framer::new(f == Format::Csv);
+        self.detected = true;
+        Ok(())
+    }
+
+    /// The next sample or rejection; `Ok(None)` at the end of the input.
+    ///
+    /// # Errors
+    /// [`ReadError::Io`] when the source fails, [`ReadError::Format`] when a CSV header lacks
+    /// the mapped columns.
+    pub fn next_event(&mut self) -> Result<Option<Event>, ReadError> {
+        loop {
+            if let Some(m) = self.core.fatal.take() {
+                self.done = true;
+                self.core.queue.clear();
+                return Err(ReadError::Format(m));
+            }
+            if let Some(e) = self.core.queue.pop_front() {
+                return Ok(Some(e));
+            }
+            if self.done {
+                return Ok(None);
+            }
+            if !self.detected {
+                self.detect()?;
+            }
+            if self.pos == self.filled {
+                if self.eof {
+                    if let Some(f) = self.framer.finish() {
+                        self.core.frame(f);
+                    }
+                    self.core.finish();
+                    self.done = true;
+                    continue;
+                }
+                self.fill()?;
+                continue;
+            }
+            let (n, frame) = self.framer.push(&self.buf[self.pos..self.filled]);
+            self.pos += n;
+            if let Some(f) = frame {
+                self.core.frame(f);
+            }
+        }
+    }
+
+    /// The next sample, skipping rejections (they are still counted in [`Reader::stats`]).
+    ///
+    /// # Errors
+    /// As [`Reader::next_event`].
+    pub fn next_record(&mut self) -> Result<Option<Record>, ReadError> {
+        loop {
+            match self.next_event()? {
+                Some(Event::Record(r)) => return Ok(Some(r)),
+                Some(Event::Rejected(_)) => continue,
+                None => return Ok(None),
+            }
+        }
+    }
+
+    /// Consumes the reader, returning its counters.
+    pub fn into_stats(self) -> Stats {
+        self.core.stats
+    }
+}
+
+impl<R: Read> Iterator for Reader<R> {
+    type Item = Result<Record, ReadError>;
+    fn next(&mut self) -> Option<Self::Item> {
+        self.next_record().transpose()
+    }
+}
+
+/// Reads a whole log into memory.
+///
+/// # Errors
+/// As [`Reader::next_event`].
+pub fn read_all(reader: impl Read, opts: &ReadOptions) -> Result<(Vec<Record>, Stats), ReadError> {
+    let mut r = Reader::new(reader, opts);
+    let mut out = Vec::new();
+    while let Some(rec) = r.next_record()? {
+        out.push(rec);
+    }
+    Ok((out, r.into_stats()))
+}
