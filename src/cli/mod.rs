@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 mod declination;
 mod heading;
 mod simulate;
+mod fixes;
 
 /// Errors that end a command, with the exit status they map to.
 #[derive(Debug)]
@@ -49,6 +50,8 @@ enum Command {
     Declination(declination::DeclinationArgs),
     /// A simulated drive with ground truth, in the crate's own log format.
     Simulate(simulate::SimulateArgs),
+    /// Print the GNSS epochs of a log as CSV (or JSON lines), with an accounting summary.
+    Fixes(fixes::FixesArgs),
 }
 
 /// Parses the arguments, runs the command, and returns the exit status.
@@ -77,6 +80,7 @@ pub fn main() -> i32 {
         Command::Heading(a) => heading::run(&a),
         Command::Declination(a) => declination::run(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Fixes(a) => fixes::run(a),
     };
     match result {
         Ok(()) => 0,
