@@ -16,6 +16,8 @@ pub mod log;
 #[cfg(feature = "std")]
 pub mod pipeline;
 #[cfg(feature = "std")]
+pub mod replay;
+#[cfg(feature = "std")]
 pub mod sim;
 
 /// The crate's conventions: frames, signs, units and time. Every type that depends on one

@@ -124,7 +124,7 @@ impl Pipeline {
     /// # Errors
     /// When the compass configuration is invalid.
     pub fn new(cfg: PipelineConfig) -> Result<Self, CompassError> {
-        let compass = Compass::new(cfg.compass.clone())?;
+        let compass = Compass::new(cfg.compass)?;
         Ok(Self {
             fixed_declination: cfg.compass.declination.is_some(),
             compass,
@@ -167,7 +167,7 @@ impl Pipeline {
         let Ok(field) = wmm_field(lat_deg, lon_deg, alt_m, utc.date_naive()) else {
             return;
         };
-        let mut cc = self.cfg.compass.clone();
+        let mut cc = self.cfg.compass;
         cc.declination = Some(Declination::from_deg(field.declination_deg));
         cc.expected = Some(field);
         if let Ok(c) = Compass::new(cc) {
@@ -204,8 +204,7 @@ impl Pipeline {
             Record::Fix(f) => {
                 if let Some(u) = f.utc {
                     self.utc_offset = Some((f.t_s, u));
-                    if f.kind.is_gnss_position() && f.lat_deg.is_finite() && f.lon_deg.is_finite()
-                    {
+                    if f.kind.is_gnss_position() && f.lat_deg.is_finite() && f.lon_deg.is_finite() {
                         self.refresh_field(f.lat_deg, f.lon_deg, f.alt_m.unwrap_or(0.0), u);
                     }
                 }

@@ -4,9 +4,12 @@
 use clap::{Parser, Subcommand};
 
 mod declination;
-mod heading;
-mod simulate;
 mod fixes;
+mod heading;
+mod input;
+mod replay;
+mod simulate;
+mod track;
 
 /// Errors that end a command, with the exit status they map to.
 #[derive(Debug)]
@@ -52,6 +55,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Print the GNSS epochs of a log as CSV (or JSON lines), with an accounting summary.
     Fixes(fixes::FixesArgs),
+    /// Replay a log through a navigator: an estimate every few seconds, outages included.
+    Replay(replay::ReplayArgs),
 }
 
 /// Parses the arguments, runs the command, and returns the exit status.
@@ -81,6 +86,7 @@ pub fn main() -> i32 {
         Command::Declination(a) => declination::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Fixes(a) => fixes::run(a),
+        Command::Replay(a) => replay::run(a),
     };
     match result {
         Ok(()) => 0,
@@ -89,4 +95,15 @@ pub fn main() -> i32 {
             e.code()
         }
     }
+}
+
+/// Pipeline settings with a calibration file applied (`--cal`).
+pub fn calibration_for_pipeline(
+    path: &str,
+    cfg: deadreckon::pipeline::PipelineConfig,
+) -> Result<deadreckon::pipeline::PipelineConfig, CliError> {
+    let _ = cfg;
+    Err(CliError::Usage(format!(
+        "--cal {path}: calibration files are not supported yet"
+    )))
 }

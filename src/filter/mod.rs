@@ -3,11 +3,13 @@
 //! Every navigator takes the same [`Input`]s one at a time and reports an [`Estimate`].
 //! A batch replay is an iterator over the same calls, not a second algorithm.
 
-pub mod chi2;
 pub mod baseline;
+pub mod chi2;
 pub mod estimate;
 pub mod fusion;
 pub mod input;
+#[cfg(feature = "std")]
+pub mod methods;
 pub mod mode;
 pub mod policy;
 pub mod predict;
