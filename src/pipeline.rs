@@ -124,7 +124,7 @@ impl Pipeline {
     /// # Errors
     /// When the compass configuration is invalid.
     pub fn new(cfg: PipelineConfig) -> Result<Self, CompassError> {
-        let compass = Compass::new(cfg.compass.clone())?;
+        let compass = Compass::new(cfg.compass)?;
         Ok(Self {
             fixed_declination: cfg.compass.declination.is_some(),
             compass,
@@ -167,7 +167,7 @@ impl Pipeline {
         let Ok(field) = wmm_field(lat_deg, lon_deg, alt_m, utc.date_naive()) else {
             return;
         };
-        let mut cc = self.cfg.compass.clone();
+        let mut cc = self.cfg.compass;
         cc.declination = Some(Declination::from_deg(field.declination_deg));
         cc.expected = Some(field);
         if let Ok(c) = Compass::new(cc) {
@@ -289,7 +289,7 @@ impl Pipeline {
         } else {
             None
         };
-        let Ok(reading) = self.compass.read(*ut, acc, vehicle) else {
+        let Ok(reading) = self.compass.heading(*ut, acc, vehicle) else {
             return self.drop(Dropped::NoHeading);
         };
         let (heading_deg, is_true) = match (reading.true_heading, reading.magnetic) {

@@ -13,19 +13,24 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
+use super::input::{InputArgs, Source, read_dir_records};
 use deadreckon::compass::CompassConfig;
 use deadreckon::drift::{self, DriftConfig, Method, plot, report};
-use deadreckon::filter::baseline::{ConstantVelocity, Hold, PaperDr};
-use deadreckon::filter::{Fusion, FusionSettings, Input};
-use deadreckon::log::Truth;
+use deadreckon::filter::baseline::Hold;
+use deadreckon::filter::methods::{METHODS, navigator};
+use deadreckon::filter::{FusionSettings, Input};
+use deadreckon::log::{Record, Truth, read_all};
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 
 /// Arguments of `drift`.
 #[derive(Args, Debug)]
 pub struct DriftArgs {
-    /// A log to replay with injected outages; without it, a simulated drive.
-    pub file: Option<PathBuf>,
+    /// A log (file, `-` for stdin, or a directory of per-sensor files) to replay with
+    /// injected outages; without it, a simulated drive.
+    pub file: Option<String>,
+    #[command(flatten)]
+    pub read: InputArgs,
     /// Outage lengths, s, comma-separated.
     #[arg(long, default_value = "30,60,120")]
     pub outage: String,
@@ -46,13 +51,7 @@ pub struct DriftArgs {
     pub plot: Option<PathBuf>,
     /// Compass calibration file (for FILE input).
     #[arg(long)]
-    pub cal: Option<PathBuf>,
-    /// Sensor mounting (for FILE input).
-    #[arg(long)]
-    pub mount: Option<String>,
-    /// Input format (for FILE input).
-    #[arg(long)]
-    pub format: Option<String>,
+    pub cal: Option<String>,
     /// Scenario of the simulated drive (without FILE).
     #[arg(long, default_value = "mixed")]
     pub scenario: String,
@@ -61,24 +60,14 @@ pub struct DriftArgs {
     pub minutes: f64,
 }
 
-/// The methods this build can run, in the default order.
-pub const AVAILABLE: [&str; 4] = ["fusion", "paper", "cv", "hold"];
-
+/// A method by name from [`METHODS`], its factory validated once.
 fn make_method(name: &str) -> Option<Method> {
-    Some(match name {
-        "fusion" => {
-            // Validated once here; the factory then cannot fail.
-            Fusion::new(FusionSettings::default()).ok()?;
-            Method::new("fusion", || match Fusion::new(FusionSettings::default()) {
-                Ok(f) => Box::new(f),
-                Err(_) => Box::new(Hold::new()),
-            })
-        }
-        "paper" => Method::new("paper", || Box::new(PaperDr::new())),
-        "cv" => Method::new("cv", || Box::new(ConstantVelocity::new())),
-        "hold" => Method::new("hold", || Box::new(Hold::new())),
-        _ => return None,
-    })
+    let name: &'static str = METHODS.iter().copied().find(|m| *m == name)?;
+    let settings = FusionSettings::default();
+    navigator(name, &settings)?;
+    Some(Method::new(name, move || {
+        navigator(name, &settings).unwrap_or_else(|| Box::new(Hold::new()))
+    }))
 }
 
 fn parse_outages(s: &str) -> Result<Vec<f64>, CliError> {
@@ -109,7 +98,7 @@ fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
             .map(|x| x.trim().to_ascii_lowercase())
             .filter(|x| !x.is_empty())
             .collect(),
-        None => AVAILABLE.iter().map(|s| s.to_string()).collect(),
+        None => METHODS.iter().map(|s| s.to_string()).collect(),
     };
     let mut out: Vec<Method> = Vec::new();
     for n in &names {
@@ -120,8 +109,8 @@ fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
             Some(m) => out.push(m),
             None => {
                 return Err(CliError::Usage(format!(
-                    "--methods: unknown or unavailable method {n:?} (available: {})",
-                    AVAILABLE.join(",")
+                    "--methods: unknown method {n:?} (available: {})",
+                    METHODS.join(",")
                 )));
             }
         }
@@ -132,13 +121,46 @@ fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
     Ok(out)
 }
 
-/// The inputs and truth to benchmark on.
+/// Records → inputs and truths through the real pipeline.
+fn through_pipeline(
+    records: &[Record],
+    cfg: PipelineConfig,
+) -> Result<(Vec<Input>, Vec<Truth>), CliError> {
+    let mut pipe =
+        Pipeline::new(cfg).map_err(|e| CliError::Usage(format!("compass settings: {e}")))?;
+    let mut inputs = Vec::with_capacity(records.len());
+    let mut truths = Vec::new();
+    for r in records {
+        match pipe.push(r) {
+            Some(Item::Input(i)) => inputs.push(i),
+            Some(Item::Truth(t)) => truths.push(t),
+            None => {}
+        }
+    }
+    Ok((inputs, truths))
+}
+
+/// The inputs and truth to benchmark on, and a line saying what they are.
 fn load(a: &DriftArgs) -> Result<(Vec<Input>, Vec<Truth>, String), CliError> {
-    if let Some(p) = &a.file {
-        return Err(CliError::Usage(format!(
-            "{}: replaying a log needs the log reader and pipeline, not in this build yet; run `deadreckon drift` without FILE for the simulated drive",
-            p.display()
-        )));
+    if let Some(file) = &a.file {
+        let o = a.read.read_options()?;
+        let (records, stats) = match Source::open(file)? {
+            Source::Dir(files) => read_dir_records(&files, &o)?,
+            Source::File(f, _) => read_all(io::BufReader::with_capacity(1 << 16, f), &o)
+                .map_err(|e| CliError::Io(format!("{file}: {e}")))?,
+            Source::Stdin => {
+                read_all(io::stdin().lock(), &o).map_err(|e| CliError::Io(format!("stdin: {e}")))?
+            }
+        };
+        eprintln!("{}", stats.summary_line());
+        let cfg = super::replay::pipeline_config(a.cal.as_deref())?;
+        let (inputs, truths) = through_pipeline(&records, cfg)?;
+        return Ok((inputs, truths, format!("log {file}")));
+    }
+    if a.cal.is_some() || a.read.mount.is_some() {
+        return Err(CliError::Usage(
+            "--cal and --mount apply to a log FILE only".into(),
+        ));
     }
     let scenario: Scenario = a
         .scenario
@@ -155,12 +177,8 @@ fn load(a: &DriftArgs) -> Result<(Vec<Input>, Vec<Truth>, String), CliError> {
         ..SimConfig::default()
     };
     let d = simulate(scenario, &cfg, a.seed).map_err(|e| CliError::Usage(e.to_string()))?;
-    let what = format!(
-        "simulated {scenario} drive, {} min, seed {}",
-        a.minutes, a.seed
-    );
-    // The real record → input pipeline, with the vehicle's compass calibrated (the
-    // simulator's exact iron correction stands in for a `--cal` file).
+    // The vehicle's compass is calibrated: the simulator's exact iron correction stands in
+    // for a `--cal` file. The board's small mounting misalignment stays uncorrected.
     let pcfg = PipelineConfig {
         compass: CompassConfig {
             iron: d.exact_iron_correction(),
@@ -168,16 +186,11 @@ fn load(a: &DriftArgs) -> Result<(Vec<Input>, Vec<Truth>, String), CliError> {
         },
         ..PipelineConfig::default()
     };
-    let mut pipe = Pipeline::new(pcfg).map_err(|e| CliError::Usage(format!("compass: {e}")))?;
-    let mut inputs = Vec::with_capacity(d.records.len());
-    let mut truths = Vec::new();
-    for r in &d.records {
-        match pipe.push(r) {
-            Some(Item::Input(i)) => inputs.push(i),
-            Some(Item::Truth(t)) => truths.push(t),
-            None => {}
-        }
-    }
+    let (inputs, truths) = through_pipeline(&d.records, pcfg)?;
+    let what = format!(
+        "simulated {scenario} drive, {} min, seed {}",
+        a.minutes, a.seed
+    );
     Ok((inputs, truths, what))
 }
 
@@ -191,11 +204,6 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
         )));
     }
     let methods = parse_methods(a.methods.as_deref())?;
-    if a.file.is_none() && (a.cal.is_some() || a.mount.is_some() || a.format.is_some()) {
-        return Err(CliError::Usage(
-            "--cal, --mount and --format apply to a log FILE only".into(),
-        ));
-    }
     let (inputs, truths, what) = load(a)?;
     let cfg = DriftConfig {
         outages_s,
@@ -272,6 +280,6 @@ mod tests {
             ["paper", "hold"]
         );
         assert!(parse_methods(Some("magic")).is_err());
-        assert_eq!(parse_methods(None).unwrap().len(), AVAILABLE.len());
+        assert_eq!(parse_methods(None).unwrap().len(), METHODS.len());
     }
 }

@@ -5,8 +5,12 @@ use clap::{Parser, Subcommand};
 
 mod declination;
 mod drift;
+mod fixes;
 mod heading;
+mod input;
+mod replay;
 mod simulate;
+mod track;
 
 /// Errors that end a command, with the exit status they map to.
 #[derive(Debug)]
@@ -52,6 +56,10 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// How far each method drifts through GNSS outages (the drift benchmark).
     Drift(drift::DriftArgs),
+    /// Print the GNSS epochs of a log as CSV (or JSON lines), with an accounting summary.
+    Fixes(fixes::FixesArgs),
+    /// Replay a log through a navigator: an estimate every few seconds, outages included.
+    Replay(replay::ReplayArgs),
 }
 
 /// Parses the arguments, runs the command, and returns the exit status.
@@ -81,6 +89,8 @@ pub fn main() -> i32 {
         Command::Declination(a) => declination::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Drift(a) => drift::run(&a),
+        Command::Fixes(a) => fixes::run(a),
+        Command::Replay(a) => replay::run(a),
     };
     match result {
         Ok(()) => 0,
@@ -89,4 +99,15 @@ pub fn main() -> i32 {
             e.code()
         }
     }
+}
+
+/// Pipeline settings with a calibration file applied (`--cal`).
+pub fn calibration_for_pipeline(
+    path: &str,
+    cfg: deadreckon::pipeline::PipelineConfig,
+) -> Result<deadreckon::pipeline::PipelineConfig, CliError> {
+    let _ = cfg;
+    Err(CliError::Usage(format!(
+        "--cal {path}: calibration files are not supported yet"
+    )))
 }

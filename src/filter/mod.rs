@@ -8,6 +8,8 @@ pub mod chi2;
 pub mod estimate;
 pub mod fusion;
 pub mod input;
+#[cfg(feature = "std")]
+pub mod methods;
 pub mod mode;
 pub mod policy;
 pub mod predict;
