@@ -1,0 +1,65 @@
+//! The drift benchmark on a real log with injected outages (opt-in: needs `../shared/data`,
+//! folder from `DR_DATA`). Scored against the withheld fixes, as the log has no truth.
+
+use std::path::PathBuf;
+
+use deadreckon::drift::{self, DriftConfig, Method, ReferenceKind, report};
+use deadreckon::filter::Navigator;
+use deadreckon::filter::methods::{METHODS, navigator};
+use deadreckon::filter::{FusionSettings, Input};
+use deadreckon::log::{ReadOptions, Record, read_all};
+use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+
+fn data() -> PathBuf {
+    PathBuf::from(std::env::var("DR_DATA").unwrap_or_else(|_| "../shared/data".into()))
+}
+
+#[test]
+#[ignore]
+fn pixel6a_drive_with_injected_outages() {
+    let dir = data().join("real/pixel6a_sensorlogger/20230806_144805");
+    let mut records: Vec<Record> = Vec::new();
+    for f in ["gps.csv", "magnetometer.csv", "imu.csv"] {
+        let file = std::fs::File::open(dir.join(f)).unwrap();
+        let (r, _) = read_all(std::io::BufReader::new(file), &ReadOptions::default()).unwrap();
+        records.extend(r);
+    }
+    records.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
+    let mut pipe = Pipeline::new(PipelineConfig::default()).unwrap();
+    let inputs: Vec<Input> = records
+        .iter()
+        .filter_map(|r| match pipe.push(r) {
+            Some(Item::Input(i)) => Some(i),
+            _ => None,
+        })
+        .collect();
+    let methods: Vec<Method> = METHODS
+        .iter()
+        .map(|&m| {
+            Method::new(m, move || -> Box<dyn Navigator> {
+                navigator(m, &FusionSettings::default()).unwrap()
+            })
+        })
+        .collect();
+    let cfg = DriftConfig {
+        outages_s: vec![30.0, 60.0],
+        ..DriftConfig::default()
+    };
+    let r = drift::run(&inputs, &[], &methods, &cfg, &mut |_, _| {}).unwrap();
+    assert_eq!(r.reference, ReferenceKind::WithheldFixes);
+    // 8 516 s of driving holds dozens of windows per length.
+    assert!(r.windows.iter().all(|(_, w)| w.len() >= 20));
+    let mut table = Vec::new();
+    report::write_table(&mut table, &r).unwrap();
+    eprintln!("{}", String::from_utf8_lossy(&table));
+    for l in [30.0, 60.0] {
+        let hold = report::summary_of(&r, "hold", l).unwrap();
+        let cv = report::summary_of(&r, "cv", l).unwrap();
+        // Holding the last fix: the end error is the straight-line distance driven, which
+        // cannot exceed the path (d/S ≤ 100 % up to fix noise).
+        let h = hold.d_over_s_median_pct.unwrap();
+        assert!((80.0..=101.0).contains(&h), "hold {h}");
+        // Constant velocity beats holding on a car drive.
+        assert!(cv.d_over_s_median_pct.unwrap() < h);
+    }
+}
