@@ -30,22 +30,22 @@ impl Window {
     }
 }
 
-/// How outage windows are placed. Defaults in brackets.
+/// How outage windows are placed. Defaults in parentheses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OutageConfig {
     /// No window starts earlier than this after the first fix, s, so navigators can learn
-    /// [180].
+    /// (180).
     pub lead_in_s: f64,
-    /// Good GNSS required before each window (and after a log gap), s [60].
+    /// Good GNSS required before each window (and after a log gap), s (60).
     pub recover_s: f64,
     /// A gap between consecutive fixes longer than this many times the median fix interval
-    /// (and at least 2 s) is the log's own outage [3].
+    /// (and at least 2 s) is the log's own outage (3).
     pub gap_factor: f64,
-    /// The vehicle must move at least this fast at the window's start, m/s [2].
+    /// The vehicle must move at least this fast at the window's start, m/s (2).
     pub min_start_speed_mps: f64,
-    /// and average at least this over the window, m/s [3].
+    /// and average at least this over the window, m/s (3).
     pub min_mean_speed_mps: f64,
-    /// Random extra spacing before each window, up to this, s [40].
+    /// Random extra spacing before each window, up to this, s (40).
     pub jitter_s: f64,
 }
 

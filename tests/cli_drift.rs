@@ -1,0 +1,139 @@
+//! `deadreckon simulate` and `deadreckon drift` end to end.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_deadreckon"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("deadreckon-drift-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name)
+}
+
+#[test]
+fn simulate_writes_the_own_log_format_deterministically() {
+    let run = || {
+        bin()
+            .args(["simulate", "hills", "--seed", "4", "--minutes", "1"])
+            .output()
+            .expect("run simulate")
+    };
+    let (a, b) = (run(), run());
+    assert!(a.status.success());
+    assert_eq!(a.stdout, b.stdout);
+    let text = String::from_utf8(a.stdout).unwrap();
+    for kind in [",FIX,", ",MAG,", ",ACC,", ",GYR,", ",SPD,", ",TRUTH,"] {
+        assert!(text.lines().any(|l| l.contains(kind)), "{kind}");
+    }
+    // 60 s of TRUTH at 10 Hz, both ends included.
+    assert_eq!(text.lines().filter(|l| l.contains(",TRUTH,")).count(), 601);
+    let bad = bin().args(["simulate", "moon"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("city highway hills tunnel canyon mixed")
+    );
+}
+
+#[test]
+fn drift_prints_the_table_and_writes_json_and_plots() {
+    let json = tmp("drift.json");
+    let svg = tmp("drift.svg");
+    let out = bin()
+        .args([
+            "drift",
+            "--scenario",
+            "city",
+            "--minutes",
+            "10",
+            "--outage",
+            "30,60",
+        ])
+        .arg("--json")
+        .arg(&json)
+        .arg("--plot")
+        .arg(&svg)
+        .output()
+        .expect("run drift");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("outage 30 s") && text.contains("outage 60 s"));
+    for m in ["fusion", "paper", "cv", "hold"] {
+        assert!(text.lines().any(|l| l.starts_with(m)), "{m}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(v["outages"].as_u64().unwrap() > 0);
+    assert!(v["methods"]["fusion"]["60"]["d_over_s_median_pct"].is_number());
+    let track = tmp("drift-track.svg");
+    for p in [&svg, &track] {
+        let s = std::fs::read_to_string(p).unwrap();
+        assert!(
+            s.starts_with("<svg") && s.contains("polyline"),
+            "{}",
+            p.display()
+        );
+    }
+}
+
+#[test]
+fn drift_replays_a_log_file() {
+    let log = tmp("tunnel.log");
+    assert!(
+        bin()
+            .args([
+                "simulate",
+                "tunnel",
+                "--seed",
+                "2",
+                "--minutes",
+                "8",
+                "--out"
+            ])
+            .arg(&log)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = bin()
+        .arg("drift")
+        .arg(&log)
+        .args(["--outage", "30", "--methods", "paper,hold"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    // The log carries TRUTH records: scored against them.
+    assert!(text.contains("errors against truth"), "{text}");
+    assert!(!text.lines().any(|l| l.starts_with("fusion")));
+}
+
+#[test]
+fn drift_rejects_bad_arguments_clearly() {
+    for args in [
+        vec!["drift", "--outage", "abc"],
+        vec!["drift", "--every", "0"],
+        vec!["drift", "--methods", "kalman"],
+        vec!["drift", "--minutes", "-3"],
+    ] {
+        let out = bin().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(
+            String::from_utf8_lossy(&out.stderr).lines().count(),
+            1,
+            "{args:?}"
+        );
+    }
+    let out = bin().args(["drift", "/no/such/log"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+}
