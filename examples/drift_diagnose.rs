@@ -52,10 +52,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let r = drift::run(&inputs, &truths, &methods, &cfg, &mut |_, _| {})?;
     println!(
-        "seed {seed}, GNSS error correlation {} s: coverage",
+        "seed {seed}, GNSS error correlation {} s: radius95 coverage and median error/radius95 by time into 60 s outages",
         sim.gnss.error_corr_s
     );
-    println!(" of radius95 and median error/radius95 by time into 60 s outages");
     for m in &r.methods {
         let l = &m.lengths[0];
         let mut line = format!("{:<7}", m.name);
