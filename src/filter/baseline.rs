@@ -9,9 +9,10 @@
 //! None of them gates a fix: every valid GNSS position is taken as it is. Each reports an
 //! [`Estimate`] whose `radius95_m` grows with what the method cannot know:
 //!
-//! - `hold`: `r95 = 2.45·σ_fix + S`, with `S` the distance driven since the fix (from the speed
-//!   inputs; without any, from the fix's speed). The vehicle cannot be farther than the path
-//!   it drove, so this bounds the error.
+//! - `hold`: `r95 = 2.45·σ_fix + S`, with `S` the distance driven since the fix from the
+//!   speed inputs: the vehicle cannot be farther than the path it drove, so this bounds the
+//!   error. Without speed inputs `S` is extrapolated from the fix's speed, plus `½·a·τ²`
+//!   for an acceleration up to `hold_accel_mps2` since then.
 //! - `cv`: `r95 = 2.45·√(σ_fix² + σ_a² + σ_c²)` with along-track `σ_a = ½·a_σ·τ²` (unknown
 //!   acceleration `a_σ`) and cross-track `σ_c = v·τ·√(σ_ψ0² + q_ψ·τ)` (the course wanders as a
 //!   random walk of density `q_ψ` once the road bends); capped by the path bound
@@ -43,6 +44,8 @@ pub struct BaselineConfig {
     pub degraded_radius95_m: f64,
     /// Longest time a speed or heading is held when inputs stop coming, s.
     pub max_hold_s: f64,
+    /// `hold` without speed inputs: the largest sustained acceleration allowed for, m/s².
+    pub hold_accel_mps2: f64,
     /// `cv`: sigma of the unknown sustained acceleration, m/s².
     pub cv_accel_sigma_mps2: f64,
     /// `cv`: course random-walk density, rad²/s (how fast roads bend away from a line).
@@ -62,6 +65,7 @@ impl Default for BaselineConfig {
             dr_after_s: 2.5,
             degraded_radius95_m: 150.0,
             max_hold_s: 2.0,
+            hold_accel_mps2: 0.5,
             cv_accel_sigma_mps2: 0.4,
             cv_course_walk_rad2_per_s: 0.003,
             cv_course_sigma_deg: 2.0,
@@ -296,7 +300,13 @@ impl Navigator for Hold {
             return None;
         }
         let t = t_s.max(self.base.t_s);
-        let r95 = K95 * a.sigma_m + self.base.dist_at(&a, t);
+        let tau = t - a.t_s;
+        let accel = if self.base.speed.is_some() {
+            0.0
+        } else {
+            0.5 * self.base.cfg.hold_accel_mps2 * tau * tau
+        };
+        let r95 = K95 * a.sigma_m + self.base.dist_at(&a, t) + accel;
         self.base.estimate(
             &a,
             t,
@@ -579,6 +589,16 @@ mod tests {
         assert_eq!(e.mode, Mode::Degraded);
         assert_eq!(e.counters.gnss.accepted, 1);
         assert_eq!(h.push(&heading(61.0, 0.0)), Outcome::Ignored);
+    }
+
+    #[test]
+    fn hold_without_speed_inputs_allows_for_acceleration() {
+        let mut h = Hold::new();
+        h.push(&fix(0.0, 10.0, 90.0));
+        let e = h.estimate(10.0).unwrap();
+        // 2.45·2 m + 10 m/s · 10 s + ½ · 0.5 m/s² · (10 s)².
+        assert!((e.radius95_m - (K95 * 2.0 + 100.0 + 25.0)).abs() < 1e-9);
+        assert!((e.dist_since_fix_m - 100.0).abs() < 1e-9);
     }
 
     #[test]
