@@ -81,8 +81,50 @@ pub fn summary_of<'a>(r: &'a DriftResult, method: &str, length_s: f64) -> Option
         .map(|l| &l.summary)
 }
 
+fn write_rows<W: Write>(w: &mut W, rows: &[(&str, &Summary)]) -> io::Result<()> {
+    let ds_of = |name: &str| {
+        rows.iter()
+            .find(|(n, _)| *n == name)
+            .and_then(|(_, s)| s.d_over_s_median_pct)
+    };
+    for (name, s) in rows {
+        let at = |t: f64| {
+            s.err_at_s
+                .iter()
+                .find(|(x, _)| *x == t)
+                .and_then(|(_, v)| *v)
+        };
+        let ratio = |base: Option<f64>| match (s.d_over_s_median_pct, base) {
+            (Some(a), Some(b)) if b > 0.0 => Some(a / b),
+            _ => None,
+        };
+        writeln!(
+            w,
+            "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
+            name,
+            s.count,
+            cell(s.err_end_median_m, 1),
+            cell(s.err_end_max_m, 1),
+            cell(s.d_over_s_median_pct, 2),
+            cell(s.d_over_s_p95_pct, 2),
+            cell(s.cep50_m, 1),
+            cell(s.cep95_m, 1),
+            cell(at(10.0), 1),
+            cell(at(30.0), 1),
+            cell(at(60.0), 1),
+            cell(at(120.0), 1),
+            cell(s.heading_err_rms_deg, 2),
+            cell(s.consistency, 3),
+            cell(ratio(ds_of("paper")), 3),
+            cell(ratio(ds_of("hold")), 3),
+        )?;
+    }
+    Ok(())
+}
+
 /// Prints the table: one block per outage length, one row per method, with each method's
-/// median d/S as a ratio of `paper`'s and `hold`'s on the same outages.
+/// median d/S as a ratio of `paper`'s and `hold`'s on the same outages; then, when the log
+/// has truth and gaps of its own (tunnels), the same figures on those.
 ///
 /// # Errors
 /// When writing fails.
@@ -96,65 +138,56 @@ pub fn write_table<W: Write>(w: &mut W, r: &DriftResult) -> io::Result<()> {
         "drift benchmark: {} outages, errors against {reference}",
         r.outage_count()
     )?;
+    let header = format!(
+        "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
+        "method",
+        "n",
+        "end_med_m",
+        "end_max_m",
+        "dS_med%",
+        "dS_p95%",
+        "cep50_m",
+        "cep95_m",
+        "@10s_m",
+        "@30s_m",
+        "@60s_m",
+        "@120s_m",
+        "hdg_rms°",
+        "r95_cov",
+        "vs_paper",
+        "vs_hold"
+    );
     for (length_s, wins) in &r.windows {
         writeln!(w)?;
         writeln!(w, "outage {length_s} s ({} windows)", wins.len())?;
+        writeln!(w, "{header}")?;
+        let rows: Vec<(&str, &Summary)> = r
+            .methods
+            .iter()
+            .filter_map(|m| Some((m.name.as_str(), summary_of(r, &m.name, *length_s)?)))
+            .collect();
+        write_rows(w, &rows)?;
+    }
+    if let Some(first) = r.natural.first().and_then(|m| m.lengths.first()) {
+        writeln!(w)?;
         writeln!(
             w,
-            "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
-            "method",
-            "n",
-            "end_med_m",
-            "end_max_m",
-            "dS_med%",
-            "dS_p95%",
-            "cep50_m",
-            "cep95_m",
-            "@10s_m",
-            "@30s_m",
-            "@60s_m",
-            "@120s_m",
-            "hdg_rms°",
-            "r95_cov",
-            "vs_paper",
-            "vs_hold"
+            "the log's own GNSS gaps ({} of {:.0}–{:.0} s), nothing withheld",
+            first.outages.len(),
+            first
+                .outages
+                .iter()
+                .map(|o| o.window.length_s())
+                .fold(f64::INFINITY, f64::min),
+            first.length_s
         )?;
-        let ds_of = |name: &str| summary_of(r, name, *length_s).and_then(|s| s.d_over_s_median_pct);
-        for m in &r.methods {
-            let Some(s) = summary_of(r, &m.name, *length_s) else {
-                continue;
-            };
-            let at = |t: f64| {
-                s.err_at_s
-                    .iter()
-                    .find(|(x, _)| *x == t)
-                    .and_then(|(_, v)| *v)
-            };
-            let ratio = |base: Option<f64>| match (s.d_over_s_median_pct, base) {
-                (Some(a), Some(b)) if b > 0.0 => Some(a / b),
-                _ => None,
-            };
-            writeln!(
-                w,
-                "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
-                m.name,
-                s.count,
-                cell(s.err_end_median_m, 1),
-                cell(s.err_end_max_m, 1),
-                cell(s.d_over_s_median_pct, 2),
-                cell(s.d_over_s_p95_pct, 2),
-                cell(s.cep50_m, 1),
-                cell(s.cep95_m, 1),
-                cell(at(10.0), 1),
-                cell(at(30.0), 1),
-                cell(at(60.0), 1),
-                cell(at(120.0), 1),
-                cell(s.heading_err_rms_deg, 2),
-                cell(s.consistency, 3),
-                cell(ratio(ds_of("paper")), 3),
-                cell(ratio(ds_of("hold")), 3),
-            )?;
-        }
+        writeln!(w, "{header}")?;
+        let rows: Vec<(&str, &Summary)> = r
+            .natural
+            .iter()
+            .filter_map(|m| Some((m.name.as_str(), &m.lengths.first()?.summary)))
+            .collect();
+        write_rows(w, &rows)?;
     }
     Ok(())
 }
@@ -194,6 +227,7 @@ mod tests {
                     summary,
                 }],
             }],
+            natural: vec![],
             track: vec![],
         }
     }

@@ -10,6 +10,9 @@ use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;
 use crate::log::Truth;
 
+/// Shortest log gap scored as a natural outage, s.
+pub const NATURAL_MIN_S: f64 = 10.0;
+
 /// Makes a fresh navigator for each run.
 pub type NavFactory = Box<dyn Fn() -> Box<dyn Navigator>>;
 
@@ -93,6 +96,10 @@ pub struct DriftResult {
     pub windows: Vec<(f64, Vec<Window>)>,
     /// Per method.
     pub methods: Vec<MethodResult>,
+    /// Per method, on the log's own GNSS gaps of at least [`NATURAL_MIN_S`] (tunnels),
+    /// nothing withheld; scored only when the log has truth. One [`LengthResult`] each, whose
+    /// `length_s` is the longest gap. Empty without truth or gaps.
+    pub natural: Vec<MethodResult>,
     /// The reference track `(t_s, latitude, longitude)`, for plots.
     pub track: Vec<(f64, f64, f64)>,
 }
@@ -355,69 +362,9 @@ pub fn run(
             .collect();
         for (m, res) in methods.iter().zip(results.iter_mut()) {
             let mut nav = (m.make)();
-            let mut scores: Vec<OutageScore> = plans
-                .iter()
-                .map(|(w, _, d)| OutageScore {
-                    window: *w,
-                    dist_m: *d,
-                    epochs: Vec::new(),
-                })
-                .collect();
-            let mut wi = 0usize; // current window
-            let mut si = 0usize; // next sample in it
-            let mut sample_until =
-                |t_next: f64, nav: &dyn Navigator, wi: &mut usize, si: &mut usize| {
-                    while *wi < plans.len() {
-                        let (w, ts, _) = &plans[*wi];
-                        if *si >= ts.len() {
-                            *wi += 1;
-                            *si = 0;
-                            continue;
-                        }
-                        let t = ts[*si];
-                        if t >= t_next {
-                            break;
-                        }
-                        *si += 1;
-                        let (Some(est), Some(r)) = (nav.estimate(t), reference.at(t)) else {
-                            continue;
-                        };
-                        let frame = LocalFrame::new(Geodetic {
-                            lat_deg: r.lat_deg,
-                            lon_deg: r.lon_deg,
-                            height_m: 0.0,
-                        });
-                        let err = horizontal_error_m(&frame, est.lat_deg, est.lon_deg);
-                        if !err.is_finite() {
-                            continue;
-                        }
-                        scores[*wi].epochs.push(Epoch {
-                            t_into_s: t - w.start_s,
-                            err_m: err,
-                            radius95_m: est.radius95_m,
-                            heading_err_deg: r.heading_deg.map(|h| diff_deg(est.heading_deg, h)),
-                            lat_deg: est.lat_deg,
-                            lon_deg: est.lon_deg,
-                        });
-                    }
-                };
-            for (k, input) in inputs.iter().enumerate() {
-                let t = input.t_s();
-                // Sample everything due strictly before this input (ends included: an end
-                // sample at t is taken before an input at t is pushed only if it is a fix,
-                // and fixes at the end are withheld anyway).
-                sample_until(t, nav.as_ref(), &mut wi, &mut si);
-                if let Input::Fix(f) = input {
-                    if plans.iter().any(|(w, _, _)| w.contains(f.t_s)) {
-                        continue;
-                    }
-                }
-                nav.push(input);
-                if k % 20_000 == 0 {
-                    progress(done + k as u64, total);
-                }
-            }
-            sample_until(f64::INFINITY, nav.as_ref(), &mut wi, &mut si);
+            let scores = score_method(inputs, &reference, &plans, nav.as_mut(), true, &mut |k| {
+                progress(done + k, total)
+            });
             done += inputs.len() as u64;
             progress(done, total);
             let summary = summarize(*length_s, &scores, tol);
@@ -428,12 +375,126 @@ pub fn run(
             });
         }
     }
+
+    // The log's own outages (tunnels), nothing withheld, when there is truth to score them.
+    let mut natural = Vec::new();
+    if reference.kind() == ReferenceKind::Truth {
+        let gaps: Vec<Window> = super::outage::log_gaps(&fix_times, &cfg.outage)
+            .into_iter()
+            .filter(|g| g.length_s() >= NATURAL_MIN_S)
+            .map(|g| Window {
+                start_s: g.start_s,
+                end_s: g.end_s - 1e-3,
+            })
+            .collect();
+        if !gaps.is_empty() {
+            let longest = gaps.iter().map(|g| g.length_s()).fold(0.0, f64::max);
+            let plans: Vec<(Window, Vec<f64>, f64)> = gaps
+                .iter()
+                .map(|w| {
+                    let (ts, d) = reference.schedule(w, cfg.every_s);
+                    (*w, ts, d)
+                })
+                .collect();
+            for m in methods {
+                let mut nav = (m.make)();
+                let scores =
+                    score_method(inputs, &reference, &plans, nav.as_mut(), false, &mut |_| {});
+                let summary = summarize(longest, &scores, tol);
+                natural.push(MethodResult {
+                    name: m.name.clone(),
+                    lengths: vec![LengthResult {
+                        length_s: longest,
+                        outages: scores,
+                        summary,
+                    }],
+                });
+            }
+        }
+    }
     Ok(DriftResult {
         reference: reference.kind(),
         windows,
         methods: results,
+        natural,
         track,
     })
+}
+
+/// Runs one navigator over `inputs`, withholding the fixes inside `plans`' windows when
+/// `withhold`, and scores its estimates at each window's sample times.
+fn score_method(
+    inputs: &[Input],
+    reference: &Reference<'_>,
+    plans: &[(Window, Vec<f64>, f64)],
+    nav: &mut dyn Navigator,
+    withhold: bool,
+    progress: &mut dyn FnMut(u64),
+) -> Vec<OutageScore> {
+    let mut scores: Vec<OutageScore> = plans
+        .iter()
+        .map(|(w, _, d)| OutageScore {
+            window: *w,
+            dist_m: *d,
+            epochs: Vec::new(),
+        })
+        .collect();
+    let mut wi = 0usize; // current window
+    let mut si = 0usize; // next sample in it
+    // Takes every sample due strictly before `t_next`.
+    let mut sample_until = |t_next: f64, nav: &dyn Navigator, wi: &mut usize, si: &mut usize| {
+        while *wi < plans.len() {
+            let (w, ts, _) = &plans[*wi];
+            if *si >= ts.len() {
+                *wi += 1;
+                *si = 0;
+                continue;
+            }
+            let t = ts[*si];
+            if t >= t_next {
+                break;
+            }
+            *si += 1;
+            let (Some(est), Some(r)) = (nav.estimate(t), reference.at(t)) else {
+                continue;
+            };
+            let frame = LocalFrame::new(Geodetic {
+                lat_deg: r.lat_deg,
+                lon_deg: r.lon_deg,
+                height_m: 0.0,
+            });
+            let err = horizontal_error_m(&frame, est.lat_deg, est.lon_deg);
+            if !err.is_finite() {
+                continue;
+            }
+            scores[*wi].epochs.push(Epoch {
+                t_into_s: t - w.start_s,
+                err_m: err,
+                radius95_m: est.radius95_m,
+                heading_err_deg: r.heading_deg.map(|h| diff_deg(est.heading_deg, h)),
+                lat_deg: est.lat_deg,
+                lon_deg: est.lon_deg,
+            });
+        }
+    };
+    for (k, input) in inputs.iter().enumerate() {
+        // Samples at a time equal to an input's are taken after it (an input at the end of
+        // a window is never a fix: fixes there are withheld).
+        sample_until(input.t_s(), nav, &mut wi, &mut si);
+        if withhold {
+            if let Input::Fix(f) = input {
+                if plans.iter().any(|(w, _, _)| w.contains(f.t_s)) {
+                    continue;
+                }
+            }
+        }
+        nav.push(input);
+        if k % 20_000 == 0 {
+            progress(k as u64);
+        }
+    }
+    sample_until(f64::INFINITY, nav, &mut wi, &mut si);
+    scores
 }
 
 #[cfg(test)]
@@ -530,6 +591,32 @@ mod tests {
             assert!((o.dist_m - 900.0).abs() < 0.5, "{}", o.dist_m);
             assert!((o.epochs.last().unwrap().t_into_s - 60.0).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn the_logs_own_gaps_are_scored_against_truth() {
+        let (mut inputs, truths) = straight(2.0);
+        // A 40 s tunnel: no fixes from 600 s to 640 s.
+        inputs.retain(|i| !matches!(i, Input::Fix(f) if f.t_s > 600.5 && f.t_s < 639.5));
+        let cfg = DriftConfig {
+            outages_s: vec![30.0],
+            ..DriftConfig::default()
+        };
+        let r = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        // Injected windows keep clear of it.
+        for w in &r.windows[0].1 {
+            assert!(w.end_s + 5.0 < 600.0 || w.start_s - 60.0 > 640.0, "{w:?}");
+        }
+        assert_eq!(r.natural.len(), 3);
+        let p = &r.natural[0].lengths[0];
+        assert_eq!(p.outages.len(), 1);
+        assert!((p.length_s - 40.0).abs() < 0.01);
+        // 2° compass error over 600 m: d/S = 200·sin 1° %.
+        let d = p.summary.d_over_s_median_pct.unwrap();
+        assert!((d - 200.0 * 1f64.to_radians().sin()).abs() < 0.05, "{d}");
+        // Without truth nothing natural is scored.
+        let r = run(&inputs, &[], &methods(), &cfg, &mut |_, _| {}).unwrap();
+        assert!(r.natural.is_empty());
     }
 
     #[test]
