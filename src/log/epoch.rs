@@ -506,7 +506,8 @@ impl EpochAssembler {
         }
     }
 
-    /// Ends the input: hands on the epoch in progress and any held epochs.
+    /// Hands on the epoch in progress and any held epochs now (before a fix from another
+    /// source, so that fixes stay in time order), or at the end of the input.
     pub fn finish(&mut self, out: &mut impl FnMut(GnssFix)) {
         self.flush(out);
         self.release(out);

@@ -290,7 +290,13 @@ impl Core {
                 }
                 match parsed {
                     OwnLine::Nmea { t_s, sentence } => self.nmea(sentence, Some(t_s))?,
-                    OwnLine::Record(r) => self.emit(r),
+                    OwnLine::Record(r) => {
+                        if matches!(r, Record::Fix(_)) {
+                            // Keep the fix stream in time order: close the NMEA epoch first.
+                            self.finish();
+                        }
+                        self.emit(r)
+                    }
                 }
                 self.last_log_t = Some(t);
                 Ok(())
