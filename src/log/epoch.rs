@@ -8,8 +8,9 @@
 //! different, another date) is rejected as [`RejectReason::EpochConflict`] and changes
 //! nothing.
 //!
-//! Position, speed and course: the last sentence of the epoch that gives them wins (as in
-//! gpsd; receivers repeat one value, so this only matters for re-sent data). Fix kind by
+//! Position: from RMC or GLL (the last of them), else GNS or GGA, as gpsd chooses; speed and
+//! course: the last sentence that gives them (receivers repeat one value, so this only
+//! matters for re-sent data and for the decimals). Fix kind by
 //! priority GGA, GNS, RMC, GLL; altitude from GGA, else GNS; HDOP from GGA/GNS, else GSA. Any receiver
 //! dead-reckoning flag (GGA quality 6, FAA mode `E`, RMC status `E`) makes the epoch
 //! [`FixKind::Dr`]. The position sigma is GST's `sqrt((σ_lat² + σ_lon²)/2)` when present,
@@ -332,10 +333,19 @@ impl EpochAssembler {
                         return Err(RejectReason::EpochConflict);
                     }
                 }
-                // The last position of the epoch wins, as in gpsd (receivers normally repeat
-                // one position; a plotter re-sending several sources may not).
-                p.pos = Some(q);
-                p.pos_p = pr;
+                // RMC and GLL positions win over GNS and GGA, the last of equal rank wins:
+                // gpsd's choice (receivers repeat one position, sometimes with fewer decimals
+                // in RMC; a plotter re-sending several sources may not).
+                let rank = if pr == P_RMC || pr == P_GLL { 0 } else { 1 };
+                let old_rank = if p.pos_p == P_RMC || p.pos_p == P_GLL {
+                    0
+                } else {
+                    1
+                };
+                if p.pos.is_none() || rank <= old_rank {
+                    p.pos = Some(q);
+                    p.pos_p = pr;
+                }
             }
             if kind == FixKind::Dr {
                 p.dr = true;

@@ -793,6 +793,10 @@ pub fn parse_sentence(line: &str) -> R<Sentence> {
             // GSV's parser is sound: a failure is a bad sentence. Other parsers of the crate
             // reject valid sentences (GBS with empty fields): a sentence epochs do not use
             // and the crate cannot parse is `unsupported`.
+            // `$GPGSV,1,1,00` (no satellite in view) is valid; the crate refuses it.
+            Err(_) if kind == "GSV" && f.n == 3 && num(f.get(2))? == Some(0.0) => {
+                Ok(Sentence::Other)
+            }
             Err(_) if kind == "GSV" => Err(RejectReason::Malformed),
             Err(_) => Err(RejectReason::Unsupported),
         },
