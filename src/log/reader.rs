@@ -504,13 +504,13 @@ impl<R: Read> Reader<R> {
     /// the mapped columns.
     pub fn next_event(&mut self) -> Result<Option<Event>, ReadError> {
         loop {
-            if let Some(m) = self.core.fatal.take() {
-                self.done = true;
-                self.core.queue.clear();
-                return Err(ReadError::Format(m));
-            }
+            // Events queued before a fatal error are handed on first.
             if let Some(e) = self.core.queue.pop_front() {
                 return Ok(Some(e));
+            }
+            if let Some(m) = self.core.fatal.take() {
+                self.done = true;
+                return Err(ReadError::Format(m));
             }
             if self.done {
                 return Ok(None);
@@ -528,6 +528,9 @@ impl<R: Read> Reader<R> {
                     continue;
                 }
                 self.fill()?;
+                continue;
+            }
+            if self.core.fatal.is_some() {
                 continue;
             }
             let (n, frame) = self.framer.push(&self.buf[self.pos..self.filled]);
