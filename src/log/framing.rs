@@ -74,6 +74,21 @@ fn is_binary(b: u8, allow_8bit: bool) -> bool {
     (b < 0x20 && b != b'\t') || b == 0x7f || (b >= 0x80 && !allow_8bit)
 }
 
+/// Bytes that need the state machine inside a line (everything else is copied in bulk):
+/// line ends, sentence starts, blanks (leading blanks are dropped), control bytes, DEL
+/// and bytes ≥ 0x80.
+const fn special_table() -> [bool; 256] {
+    let mut t = [false; 256];
+    let mut i = 0;
+    while i < 256 {
+        let b = i as u8;
+        t[i] = b < 0x21 || b == b'$' || b == b'!' || b >= 0x7f;
+        i += 1;
+    }
+    t
+}
+static SPECIAL: [bool; 256] = special_table();
+
 /// Whether `line` ends like a complete sentence: `*` and two more bytes.
 fn looks_complete(line: &[u8]) -> bool {
     line.len() >= 4 && line[line.len() - 3] == b'*'
@@ -107,6 +122,30 @@ impl<const N: usize> Framer<N> {
         }
         let mut i = 0;
         while i < input.len() {
+            if self.state == State::Line && self.len > 0 {
+                // Fast path: copy a run of ordinary bytes at once.
+                let run = input[i..]
+                    .iter()
+                    .position(|&b| SPECIAL[usize::from(b)])
+                    .unwrap_or(input.len() - i);
+                if run > 0 {
+                    if self.len + run > N {
+                        // Fill up to the capacity; the next byte reports the overflow.
+                        let fit = N - self.len;
+                        self.buf[self.len..N].copy_from_slice(&input[i..i + fit]);
+                        self.len = N;
+                        i += fit;
+                    } else {
+                        self.buf[self.len..self.len + run].copy_from_slice(&input[i..i + run]);
+                        self.len += run;
+                        i += run;
+                        continue;
+                    }
+                    if i >= input.len() {
+                        break;
+                    }
+                }
+            }
             let b = input[i];
             i += 1;
             match self.state {

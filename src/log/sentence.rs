@@ -200,13 +200,21 @@ impl<'a> Fields<'a> {
     fn split(data: &'a str) -> R<Self> {
         let mut f = [""; MAX_FIELDS];
         let mut n = 0;
-        for part in data.split(',') {
-            if n == MAX_FIELDS {
-                return Err(RejectReason::Malformed);
+        let mut start = 0;
+        let b = data.as_bytes();
+        // Commas are ASCII, so slicing at them keeps `str` boundaries.
+        for (i, &c) in b.iter().enumerate() {
+            if c == b',' {
+                if n == MAX_FIELDS - 1 {
+                    return Err(RejectReason::Malformed);
+                }
+                f[n] = &data[start..i];
+                n += 1;
+                start = i + 1;
             }
-            f[n] = part;
-            n += 1;
         }
+        f[n] = &data[start..];
+        n += 1;
         Ok(Self { f, n })
     }
     /// Field `i`, empty when absent.
@@ -243,18 +251,23 @@ fn envelope(line: &str) -> R<(&str, &str)> {
     };
     let want = (hex(b[star + 1])? << 4) | hex(b[star + 2])?;
     let body = &b[1..star];
-    let got = body.iter().fold(0u8, |a, c| a ^ c);
+    let mut got = 0u8;
+    let mut bad = false;
+    for &c in body {
+        got ^= c;
+        bad |= c == b'*' || c >= 0x80;
+    }
     if got != want {
         return Err(RejectReason::Checksum);
     }
-    if body.contains(&b'*') || !body.is_ascii() {
+    if bad {
         return Err(RejectReason::Malformed);
     }
     if b[0] == b'!' {
         return Err(RejectReason::Unsupported);
     }
     let body = &line[1..star];
-    let (addr, data) = match body.find(',') {
+    let (addr, data) = match body.as_bytes().iter().position(|&c| c == b',') {
         Some(c) => (&body[..c], &body[c + 1..]),
         None => return Err(RejectReason::Malformed),
     };
@@ -279,18 +292,36 @@ pub fn num(f: &str) -> R<Option<f64>> {
         return Ok(None);
     }
     let b = f.as_bytes();
-    let start = usize::from(b[0] == b'-');
-    let mut digits = 0;
+    let neg = b[0] == b'-';
+    let start = usize::from(neg);
+    let mut digits = 0u32;
     let mut dots = 0;
+    let mut frac_digits = 0u32;
+    let mut mantissa = 0u64;
     for &c in &b[start..] {
         match c {
-            b'0'..=b'9' => digits += 1,
+            b'0'..=b'9' => {
+                digits += 1;
+                if dots == 1 {
+                    frac_digits += 1;
+                }
+                mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(c - b'0'));
+            }
             b'.' => dots += 1,
             _ => return Err(RejectReason::Malformed),
         }
     }
     if digits == 0 || dots > 1 {
         return Err(RejectReason::Malformed);
+    }
+    if digits <= 15 {
+        // mantissa < 2^53 and 10^k exact: one correctly rounded division, the same value
+        // `str::parse` gives.
+        const POW10: [f64; 16] = [
+            1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+        ];
+        let v = mantissa as f64 / POW10[frac_digits as usize];
+        return Ok(Some(if neg { -v } else { v }));
     }
     match f.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(Some(v)),
@@ -412,7 +443,7 @@ fn hdop_field(f: &str) -> R<Option<f64>> {
     match num(f)? {
         // 0 means "unknown" on many receivers without a fix.
         Some(0.0) => Ok(None),
-        Some(v) if v > 0.0 && v < 100.0 => Ok(Some(v)),
+        Some(v) if v > 0.0 && v < 1000.0 => Ok(Some(v)),
         Some(_) => Err(RejectReason::OutOfRange),
         None => Ok(None),
     }
@@ -612,6 +643,16 @@ fn parse_gsa(line: &str, f: &Fields<'_>) -> R<Sentence> {
     for i in 2..f.n {
         num(f.get(i))?;
     }
+    // 12 PRN fields: pdop, hdop, vdop follow (and a system id in NMEA 4.1).
+    if f.n == 17 || f.n == 18 {
+        // All fields checked above; the crate's GSA parser refuses valid sentences with
+        // an empty VDOP, so it is not the gate here.
+        let hdop = hdop_field(f.get(15))?;
+        return Ok(Sentence::Gsa(Gsa {
+            mode: mode as u8,
+            hdop,
+        }));
+    }
     let hdop = match nmea::parse_str(line) {
         Ok(nmea::ParseResult::GSA(g)) => match g.hdop {
             // f32 from the crate: go through its shortest decimal form so 1.4 stays 1.4.
@@ -773,6 +814,23 @@ fn parse_heading(kind: &str, f: &Fields<'_>) -> R<Sentence> {
 pub fn parse_sentence(line: &str) -> R<Sentence> {
     let (addr, data) = envelope(line)?;
     let kind = &addr[2..];
+    if !matches!(
+        kind,
+        "GGA"
+            | "RMC"
+            | "GNS"
+            | "GSA"
+            | "GST"
+            | "ZDA"
+            | "VTG"
+            | "GLL"
+            | "HDG"
+            | "HDM"
+            | "HDT"
+            | "THS"
+    ) {
+        return parse_other(line, kind, data);
+    }
     let f = Fields::split(data)?;
     match kind {
         "GGA" => parse_gga(line, &f),
@@ -783,22 +841,159 @@ pub fn parse_sentence(line: &str) -> R<Sentence> {
         "ZDA" => parse_zda(line, &f),
         "VTG" => parse_vtg(&f),
         "GLL" => parse_gll(&f),
-        "HDG" | "HDM" | "HDT" | "THS" => parse_heading(kind, &f),
-        _ => match nmea::parse_str(line) {
-            Ok(nmea::ParseResult::Unsupported(_)) => Err(RejectReason::Unsupported),
-            Ok(_) => Ok(Sentence::Other),
-            Err(nmea::Error::Unknown(_))
-            | Err(nmea::Error::Unsupported(_))
-            | Err(nmea::Error::DisabledSentence) => Err(RejectReason::Unsupported),
-            // GSV's parser is sound: a failure is a bad sentence. Other parsers of the crate
-            // reject valid sentences (GBS with empty fields): a sentence epochs do not use
-            // and the crate cannot parse is `unsupported`.
-            // `$GPGSV,1,1,00` (no satellite in view) is valid; the crate refuses it.
-            Err(_) if kind == "GSV" && f.n == 3 && num(f.get(2))? == Some(0.0) => {
+        _ => parse_heading(kind, &f),
+    }
+}
+
+/// A sentence epochs do not use: the crate's parser decides.
+fn parse_other(line: &str, kind: &str, data: &str) -> R<Sentence> {
+    match nmea::parse_str(line) {
+        Ok(nmea::ParseResult::Unsupported(_)) => Err(RejectReason::Unsupported),
+        Ok(_) => Ok(Sentence::Other),
+        Err(nmea::Error::Unknown(_))
+        | Err(nmea::Error::Unsupported(_))
+        | Err(nmea::Error::DisabledSentence) => Err(RejectReason::Unsupported),
+        // GSV's parser is sound: a failure is a bad sentence. Other parsers of the crate
+        // reject valid sentences (GBS with empty fields): a sentence epochs do not use
+        // and the crate cannot parse is `unsupported`.
+        // `$GPGSV,1,1,00` (no satellite in view) is valid; the crate refuses it.
+        Err(_) if kind == "GSV" => {
+            let f = Fields::split(data)?;
+            if f.n == 3 && num(f.get(2))? == Some(0.0) {
                 Ok(Sentence::Other)
+            } else {
+                Err(RejectReason::Malformed)
             }
-            Err(_) if kind == "GSV" => Err(RejectReason::Malformed),
-            Err(_) => Err(RejectReason::Unsupported),
-        },
+        }
+        Err(_) => Err(RejectReason::Unsupported),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn strict_numbers() {
+        for bad in ["nan", "inf", "1e5", "+5", "5.5.5", "-", ".", "0x10", " 1"] {
+            assert!(num(bad).is_err(), "{bad}");
+        }
+        assert_eq!(num("").unwrap(), None);
+        assert_eq!(num("-0").unwrap(), Some(0.0));
+        assert_eq!(num(".5").unwrap(), Some(0.5));
+        assert_eq!(num("5.").unwrap(), Some(5.0));
+        assert!(tod("0927nan").is_err());
+        assert!(tod("235960").unwrap().unwrap().is_leap());
+        assert!(tod("125960").is_err());
+        assert!(!tod("235959.9999999999").unwrap().unwrap().is_leap());
+        assert!(
+            lat_lon_field("4870.038", "N", true).is_err(),
+            "minutes >= 60"
+        );
+        assert!(lat_lon_field("9959.9999", "N", true).is_err());
+        assert!(lat_lon_field("25500.0000", "E", false).is_err());
+    }
+
+    #[test]
+    fn sentences_nmea_gets_wrong() {
+        let cs = |b: &str| {
+            let x = b.bytes().fold(0u8, |a, c| a ^ c);
+            format!("${b}*{x:02X}")
+        };
+        // VTG with km/h only.
+        match parse_sentence(&cs("GPVTG,054.7,T,034.4,M,,N,036.0,K,A")).unwrap() {
+            Sentence::Vtg(v) => assert!((v.speed_mps.unwrap() - 10.0).abs() < 1e-12),
+            s => panic!("{s:?}"),
+        }
+        // NMEA 2.x GLL without the mode field.
+        assert!(matches!(
+            parse_sentence(&cs("GPGLL,4916.45,N,12311.12,W,225444,A")).unwrap(),
+            Sentence::Gll(_)
+        ));
+        // HDG: deviation and variation signs.
+        match parse_sentence(&cs("HCHDG,101.1,2.0,W,7.1,E")).unwrap() {
+            Sentence::Heading(Some(h)) => {
+                assert!((h.heading_deg - 99.1).abs() < 1e-9 && !h.is_true);
+                assert_eq!(h.variation_deg, Some(7.1));
+            }
+            s => panic!("{s:?}"),
+        }
+        assert!(matches!(
+            parse_sentence(&cs("GPTHS,77.5,V")).unwrap(),
+            Sentence::Heading(None)
+        ));
+        // Leap second accepted in GGA.
+        match parse_sentence(&cs(
+            "GPGGA,235960,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",
+        )) {
+            Ok(Sentence::Gga(g)) => assert!(g.tod.unwrap().is_leap()),
+            s => panic!("{s:?}"),
+        }
+        // Values nmea accepts that are wrong.
+        for bad in [
+            "GPGGA,123519,9959.99,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",
+            "GPGGA,123519,4807.038,N,25500.000,W,1,08,0.9,545.4,M,46.9,M,,",
+            "GPRMC,123519,A,4807.038,N,01131.000,E,-5.0,084.4,230394,003.1,W",
+            "GPRMC,123519,A,4807.038,N,01131.000,E,nan,084.4,230394,003.1,W",
+            "GPRMC,123519,A,4807.038,N,01131.000,E,5.0,720.0,230394,003.1,W",
+            "GPGGA,0927nan,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",
+            "GPGGA,123519,4807.038,N,01131.000,E,1,08,-1,545.4,M,46.9,M,,",
+        ] {
+            assert!(parse_sentence(&cs(bad)).is_err(), "{bad}");
+        }
+        let good = cs("GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,");
+        assert_eq!(
+            parse_sentence(&format!("{good}GARBAGE")),
+            Err(RejectReason::TrailingBytes)
+        );
+        assert_eq!(
+            parse_sentence(&good.replace("*", "*+")[..good.len()]),
+            Err(RejectReason::Malformed)
+        );
+        assert_eq!(
+            parse_sentence(
+                &good
+                    .to_lowercase()
+                    .replace("$gpgga", "$GPGGA")
+                    .replace(",n,", ",N,")
+                    .replace(",e,", ",E,")
+                    .replace(",m,", ",M,")
+            )
+            .map(|_| ()),
+            Ok(())
+        );
+        assert_eq!(parse_sentence("$PSRF105,1"), Err(RejectReason::NoChecksum));
+        // Receiver dead reckoning is labelled.
+        match parse_sentence(&cs(
+            "GPRMC,123519,A,4807.038,N,01131.000,E,5.0,84.4,230324,003.1,W,E",
+        )) {
+            Ok(Sentence::Rmc(r)) => assert_eq!(r.kind, FixKind::Dr),
+            s => panic!("{s:?}"),
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn fast_number_path_matches_std(m in 0u64..1_000_000_000_000_000, k in 0usize..15, neg in any::<bool>()) {
+            let digits = m.to_string();
+            let s = if k > 0 && k < digits.len() {
+                format!("{}{}.{}", if neg { "-" } else { "" }, &digits[..digits.len() - k], &digits[digits.len() - k..])
+            } else {
+                format!("{}{digits}", if neg { "-" } else { "" })
+            };
+            prop_assert_eq!(num(&s).unwrap(), Some(s.parse::<f64>().unwrap()));
+        }
+
+        #[test]
+        fn corrupted_checksum_is_always_rejected(i in 1usize..60, b in 0x20u8..0x7f) {
+            let good = "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47";
+            let mut v = good.as_bytes().to_vec();
+            let i = i % (v.len() - 4) + 1;
+            prop_assume!(v[i] != b);
+            v[i] = b;
+            let s = String::from_utf8(v).unwrap();
+            prop_assert!(parse_sentence(&s).is_err());
+        }
     }
 }
