@@ -1,7 +1,7 @@
 //! The fusion navigator: an extended Kalman filter over speed, yaw rate, compass heading and
 //! GNSS, with the policies that decide what it fuses. Model and Jacobians: `docs/filter.md`.
 
-use super::policy::{self, Chain, CircularMean, Gates, StopDetector};
+use super::policy::{self, AccelTracker, Chain, CircularMean, Gates, StopDetector};
 use super::predict::{self, ProcessNoise};
 use super::radius95::radius95_m;
 use super::settings::{FusionSettings, SettingsError};
@@ -27,10 +27,14 @@ const EVENT_LOG: usize = 8;
 const MAX_YAW_RATE_RAD_S: f64 = 10.0;
 /// Sigma of the zero-rate pseudo-measurement while stopped, rad/s.
 const ZERO_RATE_SIGMA_RAD_S: f64 = 0.003;
+/// The zero-rate pseudo-measurement is skipped while the turn-rate estimate exceeds this, rad/s.
+const ZERO_RATE_MAX_RAD_S: f64 = 0.03;
 /// Interval between zero-rate pseudo-measurements while stopped, s.
 const ZERO_RATE_INTERVAL_S: f64 = 0.1;
 /// A compass reading is paired with a course for the bias start when this close in time, s.
 const PAIR_WINDOW_S: f64 = 0.5;
+/// Course/compass pairs for the bias start are taken below this horizontal acceleration, m/s².
+const STEADY_ACCEL_MPS2: f64 = 0.5;
 /// A source counts as present when it has been heard within this time, s.
 const SOURCE_RECENT_S: f64 = 2.0;
 /// Initial yaw-rate sigma, rad/s.
@@ -139,6 +143,7 @@ pub struct Fusion {
     last_zero_rate_t_s: Option<f64>,
     last_speed_mps: Option<f64>,
     stop: StopDetector,
+    accel: AccelTracker,
     /// Chain of fixes towards initialisation or reacquisition.
     acquire: Chain,
     /// Geodetic anchor of the acquisition chain before initialisation.
@@ -188,6 +193,7 @@ impl Fusion {
             last_zero_rate_t_s: None,
             last_speed_mps: None,
             stop: StopDetector::default(),
+            accel: AccelTracker::default(),
             acquire: Chain::default(),
             acquire_anchor: None,
             disagree: Chain::default(),
@@ -310,6 +316,7 @@ impl Fusion {
         let var = self.settings.speed_sigma_mps * self.settings.speed_sigma_mps;
         let m = update_speed::speed(&core.state.x, mps, var);
         apply(&mut core.state, &m, self.gates.one)?;
+        self.accel.observe(t_s, core.state.x[V]);
         if stopped {
             self.zero_rate(core, t_s);
         }
@@ -323,6 +330,10 @@ impl Fusion {
             .last_zero_rate_t_s
             .is_some_and(|t| t_s - t < ZERO_RATE_INTERVAL_S)
         {
+            return;
+        }
+        if core.state.x[W].abs() > ZERO_RATE_MAX_RAD_S {
+            // The gyro says it turns: not stopped after all (creeping below the cut-off).
             return;
         }
         self.last_zero_rate_t_s = Some(t_s);
@@ -351,6 +362,11 @@ impl Fusion {
             return Ok(Outcome::Ignored);
         }
         let sigma = policy::heading_sigma_deg(obs, &self.settings)?.to_radians();
+        let a_h = self.horizontal_accel_mps2(core);
+        let sigma = hypot(
+            sigma,
+            (self.settings.heading_sigma_per_accel_deg_per_mps2 * a_h).to_radians(),
+        );
         let dt_prev = self.last_heading_t_s.map(|t| obs.t_s - t);
         let var =
             policy::correlated_var(sigma * sigma, dt_prev, self.settings.heading_correlation_s);
@@ -364,9 +380,19 @@ impl Fusion {
             return Ok(Outcome::Accepted);
         }
         let m = update_heading::heading(&core.state.x, z, var);
-        apply(&mut core.state, &m, self.gates.one)?;
+        let r_gate = nalgebra::SMatrix::<f64, 1, 1>::new(sigma * sigma);
+        match update::apply_gated_with(&mut core.state, &m, &r_gate, self.gates.one) {
+            Ok(_) => {}
+            Err(UpdateError::Gate { nis }) => return Err(Rejection::Gate { nis }),
+            Err(UpdateError::Numerical) => return Err(Rejection::Numerical),
+        }
         self.last_heading_t_s = Some(obs.t_s);
         Ok(Outcome::Accepted)
+    }
+
+    /// Horizontal acceleration, m/s²: longitudinal from the speed estimate, lateral `v·ω`.
+    fn horizontal_accel_mps2(&self, core: &Core) -> f64 {
+        hypot(self.accel.accel_mps2, core.state.x[V] * core.state.x[W])
     }
 
     fn fix_sigma_and_en(&self, fix: &GnssFix) -> Option<(f64, f64, f64)> {
@@ -521,7 +547,12 @@ impl Fusion {
             Ok(())
         };
         if verdict.is_ok() {
-            verdict = apply(&mut core.state, &m, self.gates.two).map(|_| ());
+            let r_gate = nalgebra::SMatrix::<f64, 2, 2>::identity() * (sigma * sigma);
+            verdict = match update::apply_gated_with(&mut core.state, &m, &r_gate, self.gates.two) {
+                Ok(_) => Ok(()),
+                Err(UpdateError::Gate { nis }) => Err(Rejection::Gate { nis }),
+                Err(UpdateError::Numerical) => Err(Rejection::Numerical),
+            };
         }
         match verdict {
             Ok(()) => {
@@ -585,7 +616,7 @@ impl Fusion {
             );
             self.heading_known = true;
         } else {
-            let m = update_gnss::course(&core.state.x, c, var);
+            let m = update_gnss::course(&core.state.x, c, var, s.gnss_latency_s);
             let inno = m.y[0];
             let sigma_psi = sqrt(core.state.p[(PSI, PSI)]);
             if inno.abs() > 0.75 * PI && sigma_psi < 20.0 * d2r {
@@ -604,9 +635,11 @@ impl Fusion {
         }
         // Heading bias start: circular mean of (course − compass).
         if !self.bias_known {
+            let steady = self.horizontal_accel_mps2(core) < STEADY_ACCEL_MPS2
+                && core.state.x[W].abs() < 0.05;
             if let Some(cs) = self
                 .last_compass
-                .filter(|cs| (fix.t_s - cs.t_s).abs() <= PAIR_WINDOW_S)
+                .filter(|cs| steady && (fix.t_s - cs.t_s).abs() <= PAIR_WINDOW_S)
             {
                 let along = if core.state.x[V] < 0.0 { c + PI } else { c };
                 self.bias_mean.add(wrap_rad_pi(along - cs.heading_rad));

@@ -207,3 +207,33 @@ impl StopDetector {
         self.slow_since_s.is_some_and(|t0| t_s - t0 >= Self::HOLD_S)
     }
 }
+
+/// The vehicle's longitudinal acceleration from successive speed estimates, low-passed over
+/// `TAU_S`: the compass's tilt errors follow it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AccelTracker {
+    last: Option<(f64, f64)>,
+    /// Filtered longitudinal acceleration, m/s².
+    pub accel_mps2: f64,
+}
+
+impl AccelTracker {
+    /// Low-pass time constant, s.
+    pub const TAU_S: f64 = 0.5;
+
+    /// Takes the speed estimate `v_mps` at `t_s`.
+    pub fn observe(&mut self, t_s: f64, v_mps: f64) {
+        if let Some((t0, v0)) = self.last {
+            let dt = t_s - t0;
+            if dt <= 0.0 {
+                return;
+            }
+            let a = (v_mps - v0) / dt;
+            let g = (dt / Self::TAU_S).min(1.0);
+            if a.is_finite() {
+                self.accel_mps2 += g * (a - self.accel_mps2);
+            }
+        }
+        self.last = Some((t_s, v_mps));
+    }
+}

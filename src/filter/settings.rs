@@ -21,7 +21,7 @@ pub struct FusionSettings {
     // --- process noise ---------------------------------------------------------------
     /// Longitudinal acceleration noise driving the speed state, m/s² per √Hz. Default 1.0.
     pub accel_sigma_mps2: f64,
-    /// Yaw acceleration noise driving the turn-rate state, rad/s² per √Hz. Default 0.3.
+    /// Yaw acceleration noise driving the turn-rate state, rad/s² per √Hz. Default 1.0.
     pub yaw_accel_sigma_rads2: f64,
     /// Unmodelled position motion (side slip, lane changes the model misses), m per √s.
     /// Default 0.05.
@@ -33,7 +33,7 @@ pub struct FusionSettings {
     /// Random walk of the compass deviation coefficients (B, C, D, E), degrees per √s.
     /// Default 0.0005.
     pub deviation_rw_deg_per_sqrt_s: f64,
-    /// Random walk of the gyro bias, degrees/s per √s. Default 0.0005.
+    /// Random walk of the gyro bias, degrees/s per √s. Default 0.002 (consumer MEMS).
     pub gyro_bias_rw_dps_per_sqrt_s: f64,
     /// Random walk of the gyro scale error, 1 per √s. Default 1e-6.
     pub gyro_scale_rw_per_sqrt_s: f64,
@@ -52,7 +52,8 @@ pub struct FusionSettings {
     /// Known heading bias (true heading − compass heading: mounting yaw plus declination for a
     /// magnetic compass), degrees. `None` (default): learned from course over ground.
     pub heading_bias_init_deg: Option<f64>,
-    /// Course/compass pairs whose circular mean starts the heading bias. Default 5.
+    /// Course/compass pairs (taken in steady, straight driving) whose circular mean starts the
+    /// heading bias. Default 10.
     pub heading_bias_init_pairs: u32,
 
     // --- measurement noise -----------------------------------------------------------
@@ -64,10 +65,14 @@ pub struct FusionSettings {
     /// Default 1.0.
     pub heading_sigma_floor_deg: f64,
     /// Compass error correlation time, s: readings closer than this share their error, so
-    /// each is weighted as if they came this far apart. Default 1.0.
+    /// each is weighted as if they came this far apart. Default 2.0.
     pub heading_correlation_s: f64,
     /// Sigma multiplier for compass readings flagged `tilt_unreliable`. Default 2.
     pub tilt_unreliable_sigma_factor: f64,
+    /// Extra compass sigma per m/s² of horizontal acceleration (longitudinal from the speed,
+    /// lateral `v·ω`): an accelerometer that reads the vehicle's acceleration as tilt turns it
+    /// into heading error, degrees per m/s². Default 8.
+    pub heading_sigma_per_accel_deg_per_mps2: f64,
     /// Handling of compass readings flagged `magnetic_disturbance`. Default `Skip`.
     pub disturbed_heading: DisturbedHeading,
     /// GNSS position sigma per axis when the fix gives neither sigma nor HDOP, m. Default 5.
@@ -77,12 +82,15 @@ pub struct FusionSettings {
     pub gnss_uere_m: f64,
     /// Smallest GNSS position sigma used, m. Default 0.5.
     pub gnss_sigma_floor_m: f64,
-    /// GNSS position error correlation time, s (as for the compass). Default 1.0.
+    /// GNSS position error correlation time, s (as for the compass): receiver position errors
+    /// wander over tens of seconds, so a run of fixes is not averaged below their own sigma.
+    /// Gating still uses each fix's own sigma. Default 30.
     pub gnss_correlation_s: f64,
     /// GNSS speed-over-ground noise, m/s. Default 0.2.
     pub gnss_speed_sigma_mps: f64,
     /// GNSS position latency: a fix stamped `t` describes the position at `t − latency`, s.
-    /// Default 0.
+    /// Applied to position and course. Default 0.15 (the typical delivery delay of consumer
+    /// receivers, 0.1–0.2 s; set 0 when the time stamps are the receiver's own epoch times).
     pub gnss_latency_s: f64,
 
     // --- policy ------------------------------------------------------------------------
@@ -114,12 +122,12 @@ impl Default for FusionSettings {
     fn default() -> Self {
         Self {
             accel_sigma_mps2: 1.0,
-            yaw_accel_sigma_rads2: 0.3,
+            yaw_accel_sigma_rads2: 1.0,
             position_rw_m_per_sqrt_s: 0.05,
             speed_scale_rw_per_sqrt_s: 1e-5,
             heading_bias_rw_deg_per_sqrt_s: 0.003,
             deviation_rw_deg_per_sqrt_s: 0.0005,
-            gyro_bias_rw_dps_per_sqrt_s: 0.0005,
+            gyro_bias_rw_dps_per_sqrt_s: 0.002,
             gyro_scale_rw_per_sqrt_s: 1e-6,
             init_speed_scale_sigma: 0.05,
             init_heading_bias_sigma_deg: 5.0,
@@ -127,19 +135,20 @@ impl Default for FusionSettings {
             init_gyro_bias_sigma_dps: 0.5,
             init_gyro_scale_sigma: 0.02,
             heading_bias_init_deg: None,
-            heading_bias_init_pairs: 5,
+            heading_bias_init_pairs: 10,
             speed_sigma_mps: 0.1,
             yaw_rate_sigma_dps: 0.3,
             heading_sigma_floor_deg: 1.0,
-            heading_correlation_s: 1.0,
+            heading_correlation_s: 2.0,
             tilt_unreliable_sigma_factor: 2.0,
+            heading_sigma_per_accel_deg_per_mps2: 8.0,
             disturbed_heading: DisturbedHeading::Skip,
             gnss_sigma_default_m: 5.0,
             gnss_uere_m: 3.0,
             gnss_sigma_floor_m: 0.5,
-            gnss_correlation_s: 1.0,
+            gnss_correlation_s: 30.0,
             gnss_speed_sigma_mps: 0.2,
-            gnss_latency_s: 0.0,
+            gnss_latency_s: 0.15,
             gate_probability: 0.9999,
             course_min_speed_mps: 2.0,
             stop_speed_mps: 0.15,
@@ -203,7 +212,11 @@ impl FusionSettings {
         const NN: &str = "finite and >= 0";
         const POS: &str = "finite and > 0";
         let s = self;
-        let nonneg: [(&'static str, f64); 11] = [
+        let nonneg: [(&'static str, f64); 12] = [
+            (
+                "heading_sigma_per_accel_deg_per_mps2",
+                s.heading_sigma_per_accel_deg_per_mps2,
+            ),
             ("position_rw_m_per_sqrt_s", s.position_rw_m_per_sqrt_s),
             ("speed_scale_rw_per_sqrt_s", s.speed_scale_rw_per_sqrt_s),
             (
@@ -268,6 +281,12 @@ impl FusionSettings {
             s.stop_speed_mps,
             s.stop_speed_mps < s.course_min_speed_mps,
             "below course_min_speed_mps",
+        )?;
+        check(
+            "gnss_latency_s",
+            s.gnss_latency_s,
+            s.gnss_latency_s <= 2.0,
+            "<= 2",
         )?;
         check(
             "max_predict_step_s",

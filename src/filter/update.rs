@@ -50,13 +50,38 @@ pub fn apply<const M: usize>(
     m: &Linearised<M>,
     gate: f64,
 ) -> Result<f64, UpdateError> {
+    apply_gated_with(state, m, &m.r, gate)
+}
+
+/// As [`apply`], but the gate's NIS uses the noise covariance `r_gate` while the update uses
+/// `m.r`. A reading whose error is correlated in time is weighted with an inflated `m.r`
+/// (so that a run of them is not trusted as independent) yet gated with its own, smaller
+/// one (so that a jump of one reading still stands out).
+///
+/// # Errors
+/// As [`apply`].
+pub fn apply_gated_with<const M: usize>(
+    state: &mut State,
+    m: &Linearised<M>,
+    r_gate: &SMatrix<f64, M, M>,
+    gate: f64,
+) -> Result<f64, UpdateError> {
     let p = &state.p;
     let ph_t = p * m.h.transpose(); // N×M
-    let s = m.h * ph_t + m.r; // M×M
+    let hph = m.h * ph_t; // M×M
+    let nis = if r_gate == &m.r {
+        None
+    } else {
+        let Some(cg) = (hph + r_gate).cholesky() else {
+            return Err(UpdateError::Numerical);
+        };
+        Some(m.y.dot(&cg.solve(&m.y)))
+    };
+    let s = hph + m.r; // M×M
     let Some(chol) = s.cholesky() else {
         return Err(UpdateError::Numerical);
     };
-    let nis = m.y.dot(&chol.solve(&m.y));
+    let nis = nis.unwrap_or_else(|| m.y.dot(&chol.solve(&m.y)));
     if !nis.is_finite() {
         return Err(UpdateError::Numerical);
     }

@@ -1,7 +1,7 @@
 //! GNSS measurement models (maths only): position (with latency), course and speed over
 //! ground. See `docs/filter.md`.
 
-use super::state::{E, N, NO, PSI, V, Vector};
+use super::state::{E, N, NO, PSI, V, Vector, W};
 use super::update::Linearised;
 use crate::angle::wrap_rad_pi;
 use crate::math::sin_cos;
@@ -32,16 +32,18 @@ pub fn position(x: &Vector, e_m: f64, n_m: f64, var_m2: f64, latency_s: f64) -> 
     }
 }
 
-/// Course over ground, rad: the heading when moving forward, the heading + π in reverse
-/// (the sign of the speed state decides). Innovation wrapped to (−π, π].
-pub fn course(x: &Vector, course_rad: f64, var_rad2: f64) -> Linearised<1> {
+/// Course over ground, rad: the heading `latency_s` ago (`ψ − ω L`) when moving forward, that
+/// + π in reverse (the sign of the speed state decides). Innovation wrapped to (−π, π].
+pub fn course(x: &Vector, course_rad: f64, var_rad2: f64, latency_s: f64) -> Linearised<1> {
+    let back = x[PSI] - x[W] * latency_s;
     let pred = if x[V] < 0.0 {
-        x[PSI] + core::f64::consts::PI
+        back + core::f64::consts::PI
     } else {
-        x[PSI]
+        back
     };
     let mut h = SMatrix::<f64, 1, N>::zeros();
     h[(0, PSI)] = 1.0;
+    h[(0, W)] = -latency_s;
     Linearised {
         y: SVector::<f64, 1>::new(wrap_rad_pi(course_rad - pred)),
         h,

@@ -84,7 +84,7 @@ fn gnss_jacobians() {
         assert_close("position", &lin(&x).h, &numeric(&x, h_of(z, lin)));
     }
     let z = SVector::<f64, 1>::new(0.75);
-    let lin = |x: &Vector| update_gnss::course(x, z[0], 1e-3);
+    let lin = |x: &Vector| update_gnss::course(x, z[0], 1e-3, 0.15);
     assert_close("course", &lin(&x).h, &numeric(&x, h_of(z, lin)));
     let z = SVector::<f64, 1>::new(10.5);
     let lin = |x: &Vector| update_gnss::speed(x, z[0], 0.04);
@@ -115,7 +115,7 @@ fn reverse_course_and_speed_jacobians() {
     let mut x = sample_state();
     x[state::V] = -3.0;
     let z = SVector::<f64, 1>::new(0.7 + core::f64::consts::PI - 0.05);
-    let lin = |x: &Vector| update_gnss::course(x, z[0], 1e-3);
+    let lin = |x: &Vector| update_gnss::course(x, z[0], 1e-3, 0.15);
     assert_close("course reverse", &lin(&x).h, &numeric(&x, h_of(z, lin)));
     let z = SVector::<f64, 1>::new(3.1);
     let lin = |x: &Vector| update_gnss::speed(x, z[0], 0.04);
