@@ -10,6 +10,7 @@ use drive::*;
 fn stats(label: &str, mk: impl Fn(u64) -> Sensors, seeds: u64) -> (f64, f64, f64) {
     let mut ds = Vec::new();
     let (mut ep, mut cov) = (0usize, 0usize);
+    let mut gnss_err = 0.0f64;
     for seed in 0..seeds {
         let truth = integrate(&city_phases(seed, 40), 30.0);
         let end = truth.last().unwrap().t_s;
@@ -21,6 +22,7 @@ fn stats(label: &str, mk: impl Fn(u64) -> Sensors, seeds: u64) -> (f64, f64, f64
         let sc = run(&mut f, &drive, &outages);
         ds.extend(sc.d_over_s_pct());
         ep += sc.epochs;
+        gnss_err = gnss_err.max(sc.max_gnss_err_m);
         cov += sc.covered;
     }
     let n = ds.len();
@@ -28,7 +30,7 @@ fn stats(label: &str, mk: impl Fn(u64) -> Sensors, seeds: u64) -> (f64, f64, f64
     let p = p95(&mut ds);
     let c = cov as f64 / ep.max(1) as f64;
     println!(
-        "{label:28} outages {n:4}  d/S median {med:.3}%  p95 {p:.3}%  coverage {:.1}%",
+        "{label:28} outages {n:4}  d/S median {med:.3}%  p95 {p:.3}%  coverage {:.1}%  max GNSS-mode error {gnss_err:.1} m",
         100.0 * c
     );
     (med, p, c)

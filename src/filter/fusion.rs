@@ -21,6 +21,8 @@ use core::f64::consts::PI;
 const MAX_STEPS: u32 = 20_000;
 /// Fixes needed in a consistent chain to initialise or to reacquire after an outage.
 const CHAIN_FIXES: u32 = 2;
+/// Consecutive course rejections that end in a heading reset.
+const COURSE_CONFLICTS_FOR_RESET: u32 = 3;
 /// Reset events kept.
 const EVENT_LOG: usize = 8;
 /// Yaw rate beyond which a reading is invalid, rad/s (about 570 °/s).
@@ -41,6 +43,8 @@ const SOURCE_RECENT_S: f64 = 2.0;
 const INIT_YAW_RATE_SIGMA_RAD_S: f64 = 0.3;
 /// Initial speed sigma when nothing measured it, m/s.
 const INIT_SPEED_SIGMA_MPS: f64 = 10.0;
+/// Beyond this heading sigma the heading counts as lost, rad (60°).
+const HEADING_LOST_SIGMA_RAD: f64 = PI / 3.0;
 /// Heading sigma while the heading is unknown, rad.
 const UNKNOWN_HEADING_SIGMA_RAD: f64 = PI;
 
@@ -49,6 +53,9 @@ const UNKNOWN_HEADING_SIGMA_RAD: f64 = PI;
 pub enum ResetReason {
     /// GNSS disagreed with the estimate, consistently, for `reset_after_s`.
     PersistentDisagreement,
+    /// GNSS course disagreed with the heading for several fixes in a row; the heading (or the
+    /// direction of travel) was taken from the course.
+    CourseDisagreement,
     /// The state stopped being finite or positive definite (defence in depth).
     Numerical,
 }
@@ -124,7 +131,10 @@ struct Core {
 #[derive(Debug, Clone)]
 pub struct Fusion {
     settings: FusionSettings,
+    /// Process noise with a yaw-rate gyro present.
     q: ProcessNoise,
+    /// Process noise without one (a steadier turn rate).
+    q_free: ProcessNoise,
     gates: Gates,
     frame: Option<LocalFrame>,
     core: Option<Core>,
@@ -143,6 +153,7 @@ pub struct Fusion {
     last_zero_rate_t_s: Option<f64>,
     last_speed_mps: Option<f64>,
     stop: StopDetector,
+    course_conflicts: u32,
     accel: AccelTracker,
     /// Chain of fixes towards initialisation or reacquisition.
     acquire: Chain,
@@ -166,6 +177,7 @@ impl Fusion {
         let q = ProcessNoise {
             accel: sq(settings.accel_sigma_mps2),
             yaw_accel: sq(settings.yaw_accel_sigma_rads2),
+            heading: 0.0,
             position: sq(settings.position_rw_m_per_sqrt_s),
             speed_scale: sq(settings.speed_scale_rw_per_sqrt_s),
             heading_bias: sq(settings.heading_bias_rw_deg_per_sqrt_s * d2r),
@@ -176,6 +188,11 @@ impl Fusion {
         Ok(Self {
             gates: Gates::new(settings.gate_probability),
             settings,
+            q_free: ProcessNoise {
+                yaw_accel: sq(settings.yaw_accel_sigma_no_gyro_rads2),
+                heading: sq(settings.heading_rw_no_gyro_deg_per_sqrt_s * d2r),
+                ..q
+            },
             q,
             frame: None,
             core: None,
@@ -193,6 +210,7 @@ impl Fusion {
             last_zero_rate_t_s: None,
             last_speed_mps: None,
             stop: StopDetector::default(),
+            course_conflicts: 0,
             accel: AccelTracker::default(),
             acquire: Chain::default(),
             acquire_anchor: None,
@@ -283,9 +301,14 @@ impl Fusion {
         let steps = libm::ceil(gap / self.settings.max_predict_step_s).clamp(1.0, MAX_STEPS as f64);
         let dt = gap / steps;
         let n = steps as u32;
+        let q = if Self::recent(self.last_gyro_t_s, core.state.t_s) {
+            &self.q
+        } else {
+            &self.q_free
+        };
         for _ in 0..n {
             core.dist_since_fix_m += core.state.x[V].abs() * dt;
-            predict::predict(&mut core.state, dt, &self.q);
+            predict::predict(&mut core.state, dt, q);
         }
         core.state.t_s = t_s;
     }
@@ -536,7 +559,7 @@ impl Fusion {
         } else if since_fix > s.gnss_timeout_s {
             // Reacquisition: the fix must agree with the one before it (both measured
             // against the dead-reckoned track) before it pulls the estimate.
-            let drift = 0.5 + 0.02 * core.state.x[V].abs();
+            let drift = dr_drift_mps(&core.state);
             let len = self.acquire.offer(fix.t_s, off_e, off_n, sigma, drift, 5.0);
             if len < CHAIN_FIXES {
                 Err(Rejection::Holdoff)
@@ -566,7 +589,7 @@ impl Fusion {
             Err(Rejection::Holdoff) => Err(Rejection::Holdoff),
             Err(r) => {
                 // Persistent, self-consistent disagreement ends in a reset.
-                let drift = 1.0 + 0.05 * core.state.x[V].abs();
+                let drift = dr_drift_mps(&core.state);
                 self.disagree
                     .offer(fix.t_s, off_e, off_n, sigma, drift, 3.0);
                 if self.disagree.duration_s() >= s.reset_after_s {
@@ -615,23 +638,45 @@ impl Fusion {
                 var,
             );
             self.heading_known = true;
+            self.course_conflicts = 0;
         } else {
             let m = update_gnss::course(&core.state.x, c, var, s.gnss_latency_s);
-            let inno = m.y[0];
-            let sigma_psi = sqrt(core.state.p[(PSI, PSI)]);
-            if inno.abs() > 0.75 * PI && sigma_psi < 20.0 * d2r {
-                // Course opposite to a confident heading: reversing, when a speed sensor or
-                // a heading sensor backs the heading; otherwise the heading was wrong.
-                let backed = Self::recent(self.last_gyro_t_s, fix.t_s)
-                    || Self::recent(self.last_heading_t_s, fix.t_s);
-                if backed && !Self::recent(self.last_speed_t_s, fix.t_s) {
-                    flip_speed(&mut core.state);
-                } else if !backed && !Self::recent(self.last_speed_t_s, fix.t_s) {
-                    set_heading(&mut core.state, c, var);
-                }
+            let opposite = m.y[0].abs() > 0.75 * PI;
+            let accepted = !opposite && apply(&mut core.state, &m, self.gates.one).is_ok();
+            if accepted {
+                self.course_conflicts = 0;
             } else {
-                let _ = apply(&mut core.state, &m, self.gates.one);
+                self.course_conflicts = self.course_conflicts.saturating_add(1);
             }
+            if self.course_conflicts >= COURSE_CONFLICTS_FOR_RESET {
+                // Course has disagreed with the heading for several fixes in a row: never
+                // reject forever. Opposite with a heading sensor and no speed sensor: the
+                // vehicle reverses. Otherwise the heading is wrong: take it from the course
+                // (adjusted for the sign of a measured speed).
+                let heading_sensor = Self::recent(self.last_gyro_t_s, fix.t_s)
+                    || Self::recent(self.last_heading_t_s, fix.t_s);
+                let speed_sensor = Self::recent(self.last_speed_t_s, fix.t_s);
+                if opposite && heading_sensor && !speed_sensor {
+                    flip_speed(&mut core.state);
+                } else {
+                    if !speed_sensor && core.state.x[V] < 0.0 {
+                        flip_speed(&mut core.state);
+                    }
+                    let psi = if core.state.x[V] < 0.0 { c + PI } else { c };
+                    set_heading(&mut core.state, psi, var);
+                }
+                self.log_reset(fix.t_s, ResetReason::CourseDisagreement, 0.0);
+                self.course_conflicts = 0;
+            }
+        }
+        // Without speed or heading sensors reverse cannot be told from a U-turn: forward.
+        if core.state.x[V] < 0.0
+            && !Self::recent(self.last_speed_t_s, fix.t_s)
+            && !Self::recent(self.last_gyro_t_s, fix.t_s)
+            && !Self::recent(self.last_heading_t_s, fix.t_s)
+        {
+            flip_speed(&mut core.state);
+            core.state.x[PSI] = wrap_rad_pi(core.state.x[PSI] + PI);
         }
         // Heading bias start: circular mean of (course − compass).
         if !self.bias_known {
@@ -685,6 +730,29 @@ fn set_heading(st: &mut State, psi: f64, var: f64) {
     }
     st.x[PSI] = wrap_rad_pi(psi);
     st.p[(PSI, PSI)] = var;
+}
+
+/// How fast the offset between GNSS and the dead-reckoned track may change, m/s: cross-track
+/// from the heading uncertainty, along-track from the speed uncertainty (3 sigma), plus slack.
+fn dr_drift_mps(st: &State) -> f64 {
+    let v = st.x[V].abs();
+    let sigma_psi = sqrt(st.p[(PSI, PSI)].max(0.0)).min(PI);
+    let sigma_v = sqrt(st.p[(V, V)].max(0.0));
+    0.5 + 0.02 * v + 3.0 * (v * sigma_psi + sigma_v)
+}
+
+/// The heading is unknown: its variance capped at the "lost" level and its correlations
+/// dropped; the turn rate back to zero with its initial uncertainty.
+fn forget_heading(st: &mut State) {
+    for i in 0..state::N {
+        for r in [PSI, W] {
+            st.p[(r, i)] = 0.0;
+            st.p[(i, r)] = 0.0;
+        }
+    }
+    st.p[(PSI, PSI)] = sq(HEADING_LOST_SIGMA_RAD);
+    st.x[W] = 0.0;
+    st.p[(W, W)] = sq(INIT_YAW_RATE_SIGMA_RAD_S);
 }
 
 /// Reverses the sign of the speed state (reverse gear detected from course).
@@ -798,6 +866,12 @@ impl Navigator for Fusion {
         };
         let mut core = saved;
         self.predict_to(&mut core, t);
+        if core.state.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD) {
+            // Dead reckoning without a heading sensor has lost the heading: a linearisation
+            // about it means nothing any more. Start it afresh from the next course or compass.
+            self.heading_known = false;
+            forget_heading(&mut core.state);
+        }
         if !core.state.is_healthy() {
             // Defence in depth: never let a broken state out; fall back to the last good one.
             self.log_reset(t, ResetReason::Numerical, 0.0);
@@ -848,7 +922,11 @@ impl Navigator for Fusion {
         }
         let (lat, lon) = frame.en_to_lat_lon(st.x[E], st.x[NO]);
         let p = &st.p;
-        let r95 = radius95_m(p[(E, E)], p[(E, NO)], p[(NO, NO)]);
+        let mut r95 = radius95_m(p[(E, E)], p[(E, NO)], p[(NO, NO)]);
+        if !self.heading_known {
+            // Without a heading the vehicle may be anywhere it could have driven to.
+            r95 = r95.max(core.dist_since_fix_m);
+        }
         let since = self.last_fix_t_s.map_or(0.0, |t| (st.t_s - t).max(0.0));
         let est = Estimate {
             t_s: st.t_s,

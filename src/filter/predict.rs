@@ -15,6 +15,9 @@ pub struct ProcessNoise {
     pub accel: f64,
     /// Yaw acceleration, (rad/s²)²/Hz.
     pub yaw_accel: f64,
+    /// Heading random walk, rad²/s (used without a gyro: turns begin faster than a steady
+    /// turn-rate state follows).
+    pub heading: f64,
     /// Position random walk, m²/s.
     pub position: f64,
     /// Speed scale, 1/s.
@@ -81,7 +84,7 @@ pub fn process_noise(x: &Vector, dt: f64, q: &ProcessNoise) -> Matrix {
     m[(V, V)] = qa * dt;
     // Heading and yaw rate.
     let qw = q.yaw_accel;
-    m[(PSI, PSI)] = qw * dt3 / 3.0;
+    m[(PSI, PSI)] = qw * dt3 / 3.0 + q.heading * dt;
     m[(PSI, W)] = qw * dt2 / 2.0;
     m[(W, PSI)] = qw * dt2 / 2.0;
     m[(W, W)] = qw * dt;

@@ -21,8 +21,15 @@ pub struct FusionSettings {
     // --- process noise ---------------------------------------------------------------
     /// Longitudinal acceleration noise driving the speed state, m/s² per √Hz. Default 1.0.
     pub accel_sigma_mps2: f64,
-    /// Yaw acceleration noise driving the turn-rate state, rad/s² per √Hz. Default 1.0.
+    /// Yaw acceleration noise driving the turn-rate state while a yaw-rate gyro reports (the
+    /// state must follow the gyro into and out of turns), rad/s² per √Hz. Default 1.0.
     pub yaw_accel_sigma_rads2: f64,
+    /// The same without a gyro: the turn rate then comes from course or compass changes and is
+    /// carried through outages, rad/s² per √Hz. Default 0.3.
+    pub yaw_accel_sigma_no_gyro_rads2: f64,
+    /// Heading random walk without a gyro, so that the heading can follow the start of a turn
+    /// faster than the steady turn-rate state does, degrees per √s. Default 1.0.
+    pub heading_rw_no_gyro_deg_per_sqrt_s: f64,
     /// Unmodelled position motion (side slip, lane changes the model misses), m per √s.
     /// Default 0.05.
     pub position_rw_m_per_sqrt_s: f64,
@@ -123,6 +130,8 @@ impl Default for FusionSettings {
         Self {
             accel_sigma_mps2: 1.0,
             yaw_accel_sigma_rads2: 1.0,
+            yaw_accel_sigma_no_gyro_rads2: 0.3,
+            heading_rw_no_gyro_deg_per_sqrt_s: 1.0,
             position_rw_m_per_sqrt_s: 0.05,
             speed_scale_rw_per_sqrt_s: 1e-5,
             heading_bias_rw_deg_per_sqrt_s: 0.003,
@@ -212,7 +221,11 @@ impl FusionSettings {
         const NN: &str = "finite and >= 0";
         const POS: &str = "finite and > 0";
         let s = self;
-        let nonneg: [(&'static str, f64); 12] = [
+        let nonneg: [(&'static str, f64); 13] = [
+            (
+                "heading_rw_no_gyro_deg_per_sqrt_s",
+                s.heading_rw_no_gyro_deg_per_sqrt_s,
+            ),
             (
                 "heading_sigma_per_accel_deg_per_mps2",
                 s.heading_sigma_per_accel_deg_per_mps2,
@@ -235,7 +248,11 @@ impl FusionSettings {
         for (f, v) in nonneg {
             check(f, v, v >= 0.0, NN)?;
         }
-        let positive: [(&'static str, f64); 21] = [
+        let positive: [(&'static str, f64); 22] = [
+            (
+                "yaw_accel_sigma_no_gyro_rads2",
+                s.yaw_accel_sigma_no_gyro_rads2,
+            ),
             ("accel_sigma_mps2", s.accel_sigma_mps2),
             ("yaw_accel_sigma_rads2", s.yaw_accel_sigma_rads2),
             ("init_speed_scale_sigma", s.init_speed_scale_sigma),

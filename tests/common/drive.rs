@@ -275,6 +275,7 @@ pub fn sense(truth: &[Truth], s: &Sensors, seed: u64) -> Drive {
     let (mut gm_e, mut gm_n) = (s.gnss_gm_m * g(&mut rng), s.gnss_gm_m * g(&mut rng));
     let mut gyro_bias = s.gyro_bias_rad_s;
     let mut last_t_gnss = -1.0;
+    let mut bogus_left: Vec<f64> = s.bogus.clone();
     for tr in truth {
         let t = tr.t_s;
         // GNSS correlated error: first-order Gauss-Markov at the truth rate.
@@ -340,7 +341,9 @@ pub fn sense(truth: &[Truth], s: &Sensors, seed: u64) -> Drive {
                 }
             }
             let (mut lat, mut lon) = frame.en_to_lat_lon(e, n);
-            if s.bogus.iter().any(|&tb| (t - tb).abs() < 0.5 * DT) {
+            // A bogus fix replaces the first real one at or after each bogus time.
+            if let Some(i) = bogus_left.iter().position(|&tb| t >= tb) {
+                bogus_left.remove(i);
                 lat = -33.9;
                 lon = 151.2;
             }
