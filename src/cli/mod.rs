@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 
 mod declination;
 mod heading;
+mod simulate;
 
 /// Errors that end a command, with the exit status they map to.
 #[derive(Debug)]
@@ -46,6 +47,8 @@ enum Command {
     Heading(heading::HeadingArgs),
     /// Declination and the expected field from the World Magnetic Model.
     Declination(declination::DeclinationArgs),
+    /// A simulated drive with ground truth, in the crate's own log format.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Parses the arguments, runs the command, and returns the exit status.
@@ -73,6 +76,7 @@ pub fn main() -> i32 {
     let result: Result<(), CliError> = match cli.command {
         Command::Heading(a) => heading::run(&a),
         Command::Declination(a) => declination::run(&a),
+        Command::Simulate(a) => simulate::run(&a),
     };
     match result {
         Ok(()) => 0,
