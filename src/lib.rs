@@ -3,6 +3,7 @@
 #![warn(missing_docs)]
 
 pub mod angle;
+pub mod calibration;
 pub mod compass;
 pub mod filter;
 pub mod geodesy;

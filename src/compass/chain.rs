@@ -15,7 +15,7 @@ use crate::math::{atan, atan2, sin, sqrt};
 
 /// Settings of the [`Compass`], validated once by [`Compass::new`].
 /// Frames and signs: [conventions](crate::conventions).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CompassConfig {
     /// Hard- and soft-iron correction applied to the raw body-frame field.
     /// Default: identity.
@@ -116,7 +116,7 @@ pub struct CompassHeading {
 /// assert!((r.true_heading.unwrap().deg() - 92.0).abs() < 1e-9);
 /// assert!(!r.flags.any());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Compass {
     cfg: CompassConfig,
     /// The declination in use (configured, else the expected field's).
@@ -218,11 +218,12 @@ impl Compass {
                 value: cfg.min_horizontal_nt,
             });
         }
+        let pole_dip_sin2 = ssq(clamp_deg_sin(cfg.max_dip_deg));
         let mut c = Compass {
             cfg,
             declination: None,
             dip_sin_band: None,
-            pole_dip_sin2: ssq(clamp_deg_sin(cfg.max_dip_deg)),
+            pole_dip_sin2,
             field2_band: None,
             expected_near_pole: false,
         };

@@ -1,0 +1,342 @@
+//! Compass deviation from GNSS course: the classic curve a ship's compass adjuster uses,
+//!
+//! ```text
+//! δ(ψ) = A + B·sin ψ + C·cos ψ + D·sin 2ψ + E·cos 2ψ        corrected = ψ + δ(ψ)
+//! ```
+//!
+//! with ψ the compass (magnetic) heading and δ = reference − compass; and a 16-sector table of
+//! mean deviations. The reference is the GNSS course turned magnetic with the declination,
+//! taken only while moving straight at speed ([`DeviationGate`], the policy, kept apart from
+//! the fit).
+
+use super::error::CalibrationError;
+use crate::angle::{diff_deg, wrap_deg_360};
+use crate::math::{atan2, cos, sin, sqrt};
+use nalgebra::{SMatrix, SVector};
+
+/// The deviation curve's coefficients, degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DeviationCurve {
+    /// A: constant (index error, mounting yaw).
+    pub a_deg: f64,
+    /// B: coefficient of sin ψ (fore-aft hard iron).
+    pub b_deg: f64,
+    /// C: coefficient of cos ψ (athwartships hard iron).
+    pub c_deg: f64,
+    /// D: coefficient of sin 2ψ (soft iron).
+    pub d_deg: f64,
+    /// E: coefficient of cos 2ψ (soft iron).
+    pub e_deg: f64,
+}
+
+impl DeviationCurve {
+    /// δ(ψ), degrees.
+    pub fn deviation_deg(&self, compass_deg: f64) -> f64 {
+        let p = compass_deg.to_radians();
+        self.a_deg
+            + self.b_deg * sin(p)
+            + self.c_deg * cos(p)
+            + self.d_deg * sin(2.0 * p)
+            + self.e_deg * cos(2.0 * p)
+    }
+
+    /// The corrected heading ψ + δ(ψ), `[0, 360)` degrees.
+    pub fn apply(&self, compass_deg: f64) -> f64 {
+        wrap_deg_360(compass_deg + self.deviation_deg(compass_deg))
+    }
+}
+
+/// Mean deviation per 22.5° sector of compass heading (sector k centred on k·22.5°), degrees;
+/// `None` where no data fell.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SectorTable {
+    /// Deviation per sector, degrees.
+    pub deviation_deg: [Option<f64>; 16],
+}
+
+impl SectorTable {
+    /// δ at a compass heading, interpolated linearly between the two neighbouring sector
+    /// centres that have data; `None` when neither has.
+    pub fn deviation_deg(&self, compass_deg: f64) -> Option<f64> {
+        let h = wrap_deg_360(compass_deg);
+        let k0 = ((h / 22.5) as usize).min(15);
+        let k1 = (k0 + 1) % 16;
+        let t = (h - k0 as f64 * 22.5) / 22.5;
+        match (self.deviation_deg[k0], self.deviation_deg[k1]) {
+            (Some(a), Some(b)) => Some(a + t * diff_deg(b, a)),
+            (Some(a), None) => Some(a),
+            (None, Some(b)) => Some(b),
+            (None, None) => None,
+        }
+    }
+}
+
+/// When a (compass, course) pair may enter the fit: moving and going straight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeviationGate {
+    /// Slowest speed, m/s: GNSS course is noise below it. Default 5.
+    pub min_speed_mps: f64,
+    /// Fastest course change, degrees/s: in turns the compass and course disagree by lag
+    /// and side slip. Default 3.
+    pub max_turn_rate_deg_s: f64,
+}
+
+impl Default for DeviationGate {
+    fn default() -> Self {
+        DeviationGate {
+            min_speed_mps: 5.0,
+            max_turn_rate_deg_s: 3.0,
+        }
+    }
+}
+
+impl DeviationGate {
+    /// Whether a pair taken at this speed and course change rate may be used.
+    pub fn accept(&self, speed_mps: f64, turn_rate_deg_s: f64) -> bool {
+        speed_mps.is_finite()
+            && turn_rate_deg_s.is_finite()
+            && speed_mps >= self.min_speed_mps
+            && turn_rate_deg_s.abs() <= self.max_turn_rate_deg_s
+    }
+}
+
+/// Quality of a deviation fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeviationStats {
+    /// Pairs used.
+    pub samples: usize,
+    /// 45° compass-heading sectors with data (0–8).
+    pub coverage_8: u8,
+    /// RMS of reference − compass before correction, degrees.
+    pub rms_before_deg: f64,
+    /// RMS after the curve, degrees.
+    pub rms_after_deg: f64,
+    /// RMS after the sector table, degrees.
+    pub rms_after_table_deg: f64,
+    /// Whether the full five-term curve was fitted (else only A, for want of coverage).
+    pub full_curve: bool,
+}
+
+/// Accumulates (compass, reference) pairs; no heap.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeviationFit {
+    ata: SMatrix<f64, 5, 5>,
+    atb: SVector<f64, 5>,
+    n: usize,
+    sum_sq: f64,
+    sec_sin: [f64; 16],
+    sec_cos: [f64; 16],
+    sec_n: [u32; 16],
+    // for the constant-only fallback
+    mean_sin: f64,
+    mean_cos: f64,
+}
+
+impl Default for DeviationFit {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn basis(p_deg: f64) -> SVector<f64, 5> {
+    let p = p_deg.to_radians();
+    SVector::<f64, 5>::from([1.0, sin(p), cos(p), sin(2.0 * p), cos(2.0 * p)])
+}
+
+impl DeviationFit {
+    /// Empty.
+    pub fn new() -> Self {
+        DeviationFit {
+            ata: SMatrix::zeros(),
+            atb: SVector::zeros(),
+            n: 0,
+            sum_sq: 0.0,
+            sec_sin: [0.0; 16],
+            sec_cos: [0.0; 16],
+            sec_n: [0; 16],
+            mean_sin: 0.0,
+            mean_cos: 0.0,
+        }
+    }
+
+    /// Adds one pair: the compass heading and the reference (magnetic) heading, degrees.
+    /// Non-finite pairs are ignored; returns whether the pair was taken.
+    pub fn push(&mut self, compass_deg: f64, reference_deg: f64) -> bool {
+        if !(compass_deg.is_finite() && reference_deg.is_finite()) {
+            return false;
+        }
+        let d = diff_deg(reference_deg, compass_deg);
+        let phi = basis(compass_deg);
+        self.ata += phi * phi.transpose();
+        self.atb += phi * d;
+        self.n += 1;
+        self.sum_sq += d * d;
+        let k = ((wrap_deg_360(compass_deg + 11.25) / 22.5) as usize).min(15);
+        let dr = d.to_radians();
+        self.sec_sin[k] += sin(dr);
+        self.sec_cos[k] += cos(dr);
+        self.sec_n[k] += 1;
+        self.mean_sin += sin(dr);
+        self.mean_cos += cos(dr);
+        true
+    }
+
+    /// Pairs taken so far.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Whether no pair was taken.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    fn coverage_8(&self) -> u8 {
+        let mut c = 0;
+        for k8 in 0..8 {
+            // 16-sector k covers the 8-sector k/2 (sector 15 and 0 straddle north)
+            if self.sec_n[(2 * k8) % 16] > 0 || self.sec_n[(2 * k8 + 1) % 16] > 0 {
+                c += 1;
+            }
+        }
+        c
+    }
+
+    /// The curve and the table. With at least 5 of 8 sectors covered the five-term curve is
+    /// fitted; with less only the constant A (the rest would be extrapolation).
+    ///
+    /// # Errors
+    /// [`CalibrationError::TooFewSamples`] below 10 pairs; [`CalibrationError::Collinear`]
+    /// when the five-term system is singular.
+    pub fn solve(&self) -> Result<(DeviationCurve, SectorTable), CalibrationError> {
+        if self.n < 10 {
+            return Err(CalibrationError::TooFewSamples {
+                got: self.n,
+                need: 10,
+            });
+        }
+        let curve = if self.coverage_8() >= 5 {
+            let eig = self.ata.symmetric_eigenvalues();
+            let condition = eig.min() / eig.max();
+            let x = self
+                .ata
+                .cholesky()
+                .filter(|_| condition > 1e-10)
+                .ok_or(CalibrationError::Collinear { condition })?
+                .solve(&self.atb);
+            DeviationCurve {
+                a_deg: x[0],
+                b_deg: x[1],
+                c_deg: x[2],
+                d_deg: x[3],
+                e_deg: x[4],
+            }
+        } else {
+            DeviationCurve {
+                a_deg: atan2(self.mean_sin, self.mean_cos).to_degrees(),
+                ..DeviationCurve::default()
+            }
+        };
+        let mut table = SectorTable::default();
+        for k in 0..16 {
+            if self.sec_n[k] > 0 {
+                table.deviation_deg[k] = Some(atan2(self.sec_sin[k], self.sec_cos[k]).to_degrees());
+            }
+        }
+        Ok((curve, table))
+    }
+
+    /// The fit with its statistics, evaluated on the pairs given again (the accumulator keeps
+    /// no pairs).
+    ///
+    /// # Errors
+    /// As [`DeviationFit::solve`].
+    pub fn solve_with_stats(
+        &self,
+        pairs: impl Iterator<Item = (f64, f64)> + Clone,
+    ) -> Result<(DeviationCurve, SectorTable, DeviationStats), CalibrationError> {
+        let (curve, table) = self.solve()?;
+        let (mut n, mut b, mut a, mut t) = (0usize, 0.0, 0.0, 0.0);
+        for (c, r) in pairs.filter(|(c, r)| c.is_finite() && r.is_finite()) {
+            n += 1;
+            let d0 = diff_deg(r, c);
+            b += d0 * d0;
+            let d1 = diff_deg(r, curve.apply(c));
+            a += d1 * d1;
+            let d2 = diff_deg(r, wrap_deg_360(c + table.deviation_deg(c).unwrap_or(0.0)));
+            t += d2 * d2;
+        }
+        let rms = |s: f64| if n > 0 { sqrt(s / n as f64) } else { 0.0 };
+        Ok((
+            curve,
+            table,
+            DeviationStats {
+                samples: self.n,
+                coverage_8: self.coverage_8(),
+                rms_before_deg: rms(b),
+                rms_after_deg: rms(a),
+                rms_after_table_deg: rms(t),
+                full_curve: self.coverage_8() >= 5,
+            },
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_a_known_curve() {
+        let truth = DeviationCurve {
+            a_deg: 1.5,
+            b_deg: -4.0,
+            c_deg: 2.5,
+            d_deg: 0.8,
+            e_deg: -1.2,
+        };
+        let mut f = DeviationFit::new();
+        let mut pairs = vec![];
+        for i in 0..720 {
+            let compass = i as f64 * 0.5;
+            let reference = truth.apply(compass);
+            f.push(compass, reference);
+            pairs.push((compass, reference));
+        }
+        let (c, table, stats) = f.solve_with_stats(pairs.iter().copied()).unwrap();
+        for (got, want) in [
+            (c.a_deg, 1.5),
+            (c.b_deg, -4.0),
+            (c.c_deg, 2.5),
+            (c.d_deg, 0.8),
+            (c.e_deg, -1.2),
+        ] {
+            assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+        }
+        assert!(stats.rms_before_deg > 3.0 && stats.rms_after_deg < 1e-9);
+        assert!(
+            stats.rms_after_table_deg < 0.5,
+            "{}",
+            stats.rms_after_table_deg
+        );
+        assert!(table.deviation_deg.iter().all(|d| d.is_some()));
+        assert_eq!(stats.coverage_8, 8);
+    }
+
+    #[test]
+    fn partial_coverage_fits_the_constant_only() {
+        let mut f = DeviationFit::new();
+        for i in 0..50 {
+            f.push(80.0 + i as f64 * 0.5, 83.0 + i as f64 * 0.5);
+        }
+        let (c, table) = f.solve().unwrap();
+        assert!((c.a_deg - 3.0).abs() < 1e-9 && c.b_deg == 0.0);
+        assert!(table.deviation_deg(90.0).is_some());
+        assert!(table.deviation_deg(270.0).is_none());
+        let few = DeviationFit::new();
+        assert!(few.solve().is_err());
+        assert!(!DeviationGate::default().accept(2.0, 0.0));
+        assert!(!DeviationGate::default().accept(10.0, 5.0));
+        assert!(DeviationGate::default().accept(10.0, 1.0));
+    }
+}

@@ -1,0 +1,31 @@
+//! Magnetometer calibration for vehicles: the paper's min/max, 2-D ellipse, 3-D sphere and
+//! ellipsoid fits with an automatic choice and a quality report; the compass deviation curve
+//! from GNSS course; online hard-iron tracking and disturbance detection; the calibration
+//! file (std).
+//!
+//! Every fit produces the one correction type of the compass,
+//! [`IronCorrection`](crate::compass::IronCorrection) (`m = S·(raw − h)`, body frame, before
+//! levelling). Frames and signs: [conventions](crate::conventions).
+
+pub mod deviation;
+pub mod ellipse;
+pub mod ellipsoid;
+pub mod error;
+#[cfg(feature = "std")]
+pub mod file;
+pub mod fit;
+pub mod lm;
+pub mod normalise;
+pub mod online;
+pub mod report;
+pub mod sphere;
+pub mod unit_fit;
+
+#[cfg(test)]
+mod tests;
+
+pub use deviation::{DeviationCurve, DeviationFit, SectorTable};
+pub use error::CalibrationError;
+pub use fit::{Calibration, FitSettings, Method, fit, fit_auto};
+pub use online::{OnlineCalibrator, OnlineOutcome, OnlineSettings};
+pub use report::CalibrationReport;

@@ -1,0 +1,83 @@
+//! Conditioning of the samples before a fit: finite samples only, centred on their mean and
+//! scaled to unit RMS distance, so that the algebraic fits see numbers near 1.
+
+use super::error::CalibrationError;
+
+/// Mean and scale of a sample set: `u = (p − mean) / scale`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Normaliser {
+    /// Mean of the samples, input unit.
+    pub mean: [f64; 3],
+    /// RMS distance from the mean, input unit (> 0).
+    pub scale: f64,
+    /// Finite samples used.
+    pub n: usize,
+}
+
+/// 3-D fits need samples off one plane: covariance eigenvalue ratio at least this (a car
+/// rocking by ±5° gives about 0.008; level-only driving with 0.2 µT noise about 1e-4).
+pub const MIN_PLANARITY_3D: f64 = 1e-3;
+
+/// Whether every component is finite.
+#[inline]
+pub fn is_finite3(p: &[f64; 3]) -> bool {
+    p.iter().all(|v| v.is_finite())
+}
+
+impl Normaliser {
+    /// From the finite samples (non-finite ones are skipped); `dims` 2 uses x and y only.
+    ///
+    /// # Errors
+    /// [`CalibrationError::TooFewSamples`] below `need`; [`CalibrationError::Collinear`] when
+    /// all samples coincide.
+    pub fn new(samples: &[[f64; 3]], dims: usize, need: usize) -> Result<Self, CalibrationError> {
+        let mut n = 0usize;
+        let mut sum = [0.0; 3];
+        for p in samples.iter().filter(|p| is_finite3(p)) {
+            n += 1;
+            for k in 0..dims {
+                sum[k] += p[k];
+            }
+        }
+        if n < need {
+            return Err(CalibrationError::TooFewSamples { got: n, need });
+        }
+        let nf = n as f64;
+        let mean = [sum[0] / nf, sum[1] / nf, sum[2] / nf];
+        let mut ss = 0.0;
+        for p in samples.iter().filter(|p| is_finite3(p)) {
+            for k in 0..dims {
+                let d = p[k] - mean[k];
+                ss += d * d;
+            }
+        }
+        let scale = crate::math::sqrt(ss / nf);
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(CalibrationError::Collinear { condition: 0.0 });
+        }
+        Ok(Normaliser { mean, scale, n })
+    }
+
+    /// Ratio of the smallest to the largest eigenvalue of the samples' covariance: near 0 when
+    /// they lie in a plane (level driving only) or on a line.
+    pub fn planarity(&self, samples: &[[f64; 3]]) -> f64 {
+        let mut c = nalgebra::Matrix3::<f64>::zeros();
+        for p in samples.iter().filter(|p| is_finite3(p)) {
+            let u = nalgebra::Vector3::from(self.apply(p, 3));
+            c += u * u.transpose();
+        }
+        let e = c.symmetric_eigenvalues();
+        let (mn, mx) = (e.min(), e.max());
+        if mx > 0.0 { (mn / mx).max(0.0) } else { 0.0 }
+    }
+
+    /// The normalised sample (components beyond `dims` are 0).
+    #[inline]
+    pub fn apply(&self, p: &[f64; 3], dims: usize) -> [f64; 3] {
+        let mut u = [0.0; 3];
+        for k in 0..dims {
+            u[k] = (p[k] - self.mean[k]) / self.scale;
+        }
+        u
+    }
+}
