@@ -15,11 +15,16 @@ use crate::math::{atan, atan2, sin, sqrt};
 
 /// Settings of the [`Compass`], validated once by [`Compass::new`].
 /// Frames and signs: [conventions](crate::conventions).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CompassConfig {
     /// Hard- and soft-iron correction applied to the raw body-frame field.
     /// Default: identity.
     pub iron: IronCorrection,
+    /// Compass deviation curve from a course-aided calibration
+    /// ([`DeviationCurve`](crate::calibration::DeviationCurve)), applied to the magnetic
+    /// heading after levelling: `ψ + δ(ψ)`. It must have been fitted on headings from the
+    /// same iron correction. Default: `None`.
+    pub deviation: Option<crate::calibration::DeviationCurve>,
     /// Declination for true heading. When `None`, the declination of `expected` is used;
     /// when both are `None`, no true heading is reported. Default: `None`.
     pub declination: Option<Declination>,
@@ -56,6 +61,7 @@ impl Default for CompassConfig {
     fn default() -> Self {
         CompassConfig {
             iron: IronCorrection::identity(),
+            deviation: None,
             declination: None,
             expected: None,
             gravity_mps2: STANDARD_GRAVITY_MPS2,
@@ -116,7 +122,7 @@ pub struct CompassHeading {
 /// assert!((r.true_heading.unwrap().deg() - 92.0).abs() < 1e-9);
 /// assert!(!r.flags.any());
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Compass {
     cfg: CompassConfig,
     /// The declination in use (configured, else the expected field's).
@@ -206,6 +212,15 @@ impl Compass {
         }
         if let Some(e) = &cfg.expected {
             check_expected(e)?;
+        }
+        if let Some(d) = &cfg.deviation {
+            let v = [d.a_deg, d.b_deg, d.c_deg, d.d_deg, d.e_deg];
+            if v.iter().any(|x| !x.is_finite()) {
+                return Err(CompassError::InvalidConfig {
+                    what: "deviation",
+                    value: f64::NAN,
+                });
+            }
         }
         positive("gravity_mps2", cfg.gravity_mps2)?;
         positive("accel_tolerance_mps2", cfg.accel_tolerance_mps2)?;
@@ -410,7 +425,11 @@ impl Compass {
         let field2 = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
 
         let magnetic = if h2 > 0.0 {
-            Some(MagneticHeading::from_deg(atan2(-lv[1], lv[0]).to_degrees()))
+            let psi = atan2(-lv[1], lv[0]).to_degrees();
+            Some(MagneticHeading::from_deg(match &cfg.deviation {
+                None => psi,
+                Some(d) => psi + d.deviation_deg(psi),
+            }))
         } else {
             flags.heading_undefined = true;
             None
@@ -584,6 +603,36 @@ mod tests {
                 .unwrap();
             assert_eq!(h.flags, r.flags);
         }
+    }
+
+    #[test]
+    fn deviation_curve_is_applied_to_the_magnetic_heading() {
+        let dev = crate::calibration::DeviationCurve {
+            a_deg: 2.0,
+            b_deg: 1.0,
+            ..Default::default()
+        };
+        let compass = Compass::new(CompassConfig {
+            deviation: Some(dev),
+            ..CompassConfig::default()
+        })
+        .unwrap();
+        let m = ned_to_body(field_ned(20.0, 60.0), 90.0, Tilt::LEVEL);
+        let r = compass
+            .read(m, Some(accel_at(90.0, Tilt::LEVEL)), None)
+            .unwrap();
+        assert!((r.magnetic.unwrap().deg() - 93.0).abs() < 1e-9);
+        let bad = crate::calibration::DeviationCurve {
+            a_deg: f64::NAN,
+            ..Default::default()
+        };
+        assert!(
+            Compass::new(CompassConfig {
+                deviation: Some(bad),
+                ..CompassConfig::default()
+            })
+            .is_err()
+        );
     }
 
     #[test]
