@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 
 mod declination;
+mod drift;
 mod fixes;
 mod heading;
 mod input;
@@ -53,6 +54,8 @@ enum Command {
     Declination(declination::DeclinationArgs),
     /// A simulated drive with ground truth, in the crate's own log format.
     Simulate(simulate::SimulateArgs),
+    /// How far each method drifts through GNSS outages (the drift benchmark).
+    Drift(drift::DriftArgs),
     /// Print the GNSS epochs of a log as CSV (or JSON lines), with an accounting summary.
     Fixes(fixes::FixesArgs),
     /// Replay a log through a navigator: an estimate every few seconds, outages included.
@@ -85,6 +88,7 @@ pub fn main() -> i32 {
         Command::Heading(a) => heading::run(&a),
         Command::Declination(a) => declination::run(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Drift(a) => drift::run(&a),
         Command::Fixes(a) => fixes::run(a),
         Command::Replay(a) => replay::run(a),
     };
