@@ -290,7 +290,13 @@ impl Core {
                 }
                 match parsed {
                     OwnLine::Nmea { t_s, sentence } => self.nmea(sentence, Some(t_s))?,
-                    OwnLine::Record(r) => self.emit(r),
+                    OwnLine::Record(r) => {
+                        if matches!(r, Record::Fix(_)) {
+                            // Keep the fix stream in time order: close the NMEA epoch first.
+                            self.finish();
+                        }
+                        self.emit(r)
+                    }
                 }
                 self.last_log_t = Some(t);
                 Ok(())
@@ -498,13 +504,13 @@ impl<R: Read> Reader<R> {
     /// the mapped columns.
     pub fn next_event(&mut self) -> Result<Option<Event>, ReadError> {
         loop {
-            if let Some(m) = self.core.fatal.take() {
-                self.done = true;
-                self.core.queue.clear();
-                return Err(ReadError::Format(m));
-            }
+            // Events queued before a fatal error are handed on first.
             if let Some(e) = self.core.queue.pop_front() {
                 return Ok(Some(e));
+            }
+            if let Some(m) = self.core.fatal.take() {
+                self.done = true;
+                return Err(ReadError::Format(m));
             }
             if self.done {
                 return Ok(None);
@@ -522,6 +528,9 @@ impl<R: Read> Reader<R> {
                     continue;
                 }
                 self.fill()?;
+                continue;
+            }
+            if self.core.fatal.is_some() {
                 continue;
             }
             let (n, frame) = self.framer.push(&self.buf[self.pos..self.filled]);
