@@ -58,7 +58,14 @@ pub struct DriftArgs {
     /// Length of the simulated drive, minutes (without FILE).
     #[arg(long, default_value_t = 30.0)]
     pub minutes: f64,
+    /// Pool this many simulated drives (seeds SEED, SEED+1, ...) for more outages (without
+    /// FILE).
+    #[arg(long, default_value_t = 1)]
+    pub drives: u32,
 }
+
+/// One drive's inputs and truth.
+type Drive = (Vec<Input>, Vec<Truth>);
 
 /// A method by name from [`METHODS`], its factory validated once.
 fn make_method(name: &str) -> Option<Method> {
@@ -140,8 +147,8 @@ fn through_pipeline(
     Ok((inputs, truths))
 }
 
-/// The inputs and truth to benchmark on, and a line saying what they are.
-fn load(a: &DriftArgs) -> Result<(Vec<Input>, Vec<Truth>, String), CliError> {
+/// The drives to benchmark on, and a line saying what they are.
+fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
     if let Some(file) = &a.file {
         let o = a.read.read_options()?;
         let (records, stats) = match Source::open(file)? {
@@ -155,12 +162,23 @@ fn load(a: &DriftArgs) -> Result<(Vec<Input>, Vec<Truth>, String), CliError> {
         eprintln!("{}", stats.summary_line());
         let cfg = super::replay::pipeline_config(a.cal.as_deref())?;
         let (inputs, truths) = through_pipeline(&records, cfg)?;
-        return Ok((inputs, truths, format!("log {file}")));
+        if a.drives != 1 {
+            return Err(CliError::Usage(
+                "--drives applies to simulated drives only".into(),
+            ));
+        }
+        return Ok((vec![(inputs, truths)], format!("log {file}")));
     }
     if a.cal.is_some() || a.read.mount.is_some() {
         return Err(CliError::Usage(
             "--cal and --mount apply to a log FILE only".into(),
         ));
+    }
+    if !(1..=100).contains(&a.drives) {
+        return Err(CliError::Usage(format!(
+            "--drives must be in 1..=100, got {}",
+            a.drives
+        )));
     }
     let scenario: Scenario = a
         .scenario
@@ -176,22 +194,36 @@ fn load(a: &DriftArgs) -> Result<(Vec<Input>, Vec<Truth>, String), CliError> {
         duration_s: a.minutes * 60.0,
         ..SimConfig::default()
     };
-    let d = simulate(scenario, &cfg, a.seed).map_err(|e| CliError::Usage(e.to_string()))?;
-    // The vehicle's compass is calibrated: the simulator's exact iron correction stands in
-    // for a `--cal` file. The board's small mounting misalignment stays uncorrected.
-    let pcfg = PipelineConfig {
-        compass: CompassConfig {
-            iron: d.exact_iron_correction(),
-            ..CompassConfig::default()
-        },
-        ..PipelineConfig::default()
+    let mut drives = Vec::new();
+    for k in 0..u64::from(a.drives) {
+        let seed = a.seed.wrapping_add(k);
+        let d = simulate(scenario, &cfg, seed).map_err(|e| CliError::Usage(e.to_string()))?;
+        // The vehicle's compass is calibrated: the simulator's exact iron correction stands
+        // in for a `--cal` file. The board's small mounting misalignment stays uncorrected.
+        let pcfg = PipelineConfig {
+            compass: CompassConfig {
+                iron: d.exact_iron_correction(),
+                ..CompassConfig::default()
+            },
+            ..PipelineConfig::default()
+        };
+        drives.push(through_pipeline(&d.records, pcfg)?);
+    }
+    let what = if a.drives == 1 {
+        format!(
+            "simulated {scenario} drive, {} min, seed {}",
+            a.minutes, a.seed
+        )
+    } else {
+        format!(
+            "{} simulated {scenario} drives of {} min pooled, seeds {}..={}",
+            a.drives,
+            a.minutes,
+            a.seed,
+            a.seed.wrapping_add(u64::from(a.drives) - 1)
+        )
     };
-    let (inputs, truths) = through_pipeline(&d.records, pcfg)?;
-    let what = format!(
-        "simulated {scenario} drive, {} min, seed {}",
-        a.minutes, a.seed
-    );
-    Ok((inputs, truths, what))
+    Ok((drives, what))
 }
 
 /// Runs `drift`.
@@ -204,7 +236,7 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
         )));
     }
     let methods = parse_methods(a.methods.as_deref())?;
-    let (inputs, truths, what) = load(a)?;
+    let (drives, what) = load(a)?;
     let cfg = DriftConfig {
         outages_s,
         every_s: a.every,
@@ -219,14 +251,26 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
         b.set_message("drift");
         b
     });
-    let mut progress = |done: u64, total: u64| {
+    let progress = |done: u64, total: u64| {
         if let Some(b) = &bar {
             b.set_length(total.max(1));
             b.set_position(done);
         }
     };
-    let result = drift::run(&inputs, &truths, &methods, &cfg, &mut progress)
+    let n = drives.len() as u64;
+    let mut results = Vec::with_capacity(drives.len());
+    for (k, (inputs, truths)) in drives.iter().enumerate() {
+        let k = k as u64;
+        let r = drift::run(inputs, truths, &methods, &cfg, &mut |d, t| {
+            progress(k * t + d, n * t)
+        })
         .map_err(|e| CliError::Usage(e.to_string()))?;
+        results.push(r);
+    }
+    // The track plot shows the first drive; the figures pool every drive.
+    let first = results.first().cloned();
+    let result =
+        drift::pool(results, &cfg).ok_or_else(|| CliError::Usage("no drives to pool".into()))?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -253,7 +297,7 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
         plot::plot_error(&result, p, a.every.max(1.0))
             .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
         let tp = plot::track_path(p);
-        plot::plot_track(&result, &tp)
+        plot::plot_track(first.as_ref().unwrap_or(&result), &tp)
             .map_err(|e| CliError::Io(format!("{}: {e}", tp.display())))?;
     }
     Ok(())

@@ -17,5 +17,5 @@ pub use metrics::{ERR_AT_S, Epoch, OutageScore, Summary};
 pub use outage::{OutageConfig, Window};
 pub use run::{
     DriftConfig, DriftError, DriftResult, LengthResult, Method, MethodResult, NavFactory,
-    ReferenceKind, run,
+    ReferenceKind, err_at_tolerance, pool, run,
 };

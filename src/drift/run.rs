@@ -343,7 +343,7 @@ pub fn run(
         .collect();
     let total = (inputs.len() * methods.len() * windows.len()) as u64;
     let mut done = 0u64;
-    let tol = (cfg.every_s * 0.5).max(0.6);
+    let tol = err_at_tolerance(cfg.every_s);
 
     let mut results: Vec<MethodResult> = methods
         .iter()
@@ -419,6 +419,58 @@ pub fn run(
         natural,
         track,
     })
+}
+
+/// How far from 10, 30, 60, 120 s into an outage a sample may be and still count for the
+/// error at that time, s.
+pub fn err_at_tolerance(every_s: f64) -> f64 {
+    (every_s * 0.5).max(0.6)
+}
+
+/// Pools the results of several drives run with the same methods and `cfg` (for example
+/// simulated drives with different seeds): outages are concatenated per method and length
+/// and the summaries recomputed over the pool. The track is the first drive's. `None` for
+/// no results or results whose methods or lengths differ.
+pub fn pool(results: Vec<DriftResult>, cfg: &DriftConfig) -> Option<DriftResult> {
+    let mut it = results.into_iter();
+    let mut acc = it.next()?;
+    let tol = err_at_tolerance(cfg.every_s);
+    for r in it {
+        if r.methods.len() != acc.methods.len() || r.windows.len() != acc.windows.len() {
+            return None;
+        }
+        for (a, b) in acc.windows.iter_mut().zip(r.windows) {
+            if a.0 != b.0 {
+                return None;
+            }
+            a.1.extend(b.1);
+        }
+        for (a, b) in acc.methods.iter_mut().zip(r.methods) {
+            if a.name != b.name || a.lengths.len() != b.lengths.len() {
+                return None;
+            }
+            for (la, lb) in a.lengths.iter_mut().zip(b.lengths) {
+                la.outages.extend(lb.outages);
+            }
+        }
+        if acc.natural.is_empty() {
+            acc.natural = r.natural;
+        } else if r.natural.len() == acc.natural.len() {
+            for (a, b) in acc.natural.iter_mut().zip(r.natural) {
+                if let (Some(la), Some(lb)) = (a.lengths.first_mut(), b.lengths.into_iter().next())
+                {
+                    la.length_s = la.length_s.max(lb.length_s);
+                    la.outages.extend(lb.outages);
+                }
+            }
+        }
+    }
+    for m in acc.methods.iter_mut().chain(acc.natural.iter_mut()) {
+        for l in &mut m.lengths {
+            l.summary = summarize(l.length_s, &l.outages, tol);
+        }
+    }
+    Some(acc)
 }
 
 /// Runs one navigator over `inputs`, withholding the fixes inside `plans`' windows when
@@ -631,6 +683,25 @@ mod tests {
         let p = &r.methods[0].lengths[0].summary;
         let d = p.d_over_s_median_pct.unwrap();
         assert!((d - 3.49).abs() < 0.1, "{d}");
+    }
+
+    #[test]
+    fn pooling_concatenates_outages_and_resummarises() {
+        let (inputs, truths) = straight(2.0);
+        let cfg = DriftConfig {
+            outages_s: vec![60.0],
+            ..DriftConfig::default()
+        };
+        let a = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let n = a.windows[0].1.len();
+        let p = pool(vec![a.clone(), a.clone()], &cfg).unwrap();
+        assert_eq!(p.outage_count(), 2 * n);
+        assert_eq!(p.methods[0].lengths[0].summary.count, 2 * n);
+        assert_eq!(
+            p.methods[0].lengths[0].summary.d_over_s_median_pct,
+            a.methods[0].lengths[0].summary.d_over_s_median_pct
+        );
+        assert!(pool(vec![], &cfg).is_none());
     }
 
     #[test]
