@@ -37,9 +37,9 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         .scenario
         .parse()
         .map_err(|e: deadreckon::sim::UnknownScenario| CliError::Usage(e.to_string()))?;
-    if !(a.minutes.is_finite() && a.minutes > 0.0 && a.minutes <= 24.0 * 60.0) {
+    if !(a.minutes.is_finite() && a.minutes > 0.0 && a.minutes <= 240.0) {
         return Err(CliError::Usage(format!(
-            "--minutes must be in (0, 1440], got {}",
+            "--minutes must be in (0, 240], got {}",
             a.minutes
         )));
     }

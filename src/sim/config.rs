@@ -256,6 +256,10 @@ impl Default for GnssConfig {
     }
 }
 
+/// Longest drive the simulator accepts, s (4 h). The true trajectory is kept in memory at the
+/// integration step (about 140 bytes a state: 200 MB for 4 h at 10 ms).
+pub const MAX_DURATION_S: f64 = 4.0 * 3600.0;
+
 /// A whole simulated drive: place, date, length, vehicle and sensors.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {
@@ -263,7 +267,7 @@ pub struct SimConfig {
     pub origin: Geodetic,
     /// UTC at the start of the drive (inside WMM2025). Default 2026-06-01 08:00:00.
     pub start_utc: DateTime<Utc>,
-    /// Length of the drive, s.
+    /// Length of the drive, s, at most [`MAX_DURATION_S`].
     pub duration_s: f64,
     /// Standstill before the vehicle drives off, s.
     pub initial_rest_s: f64,
@@ -340,7 +344,7 @@ impl SimConfig {
         check(o.lon_deg.abs() <= 180.0, "origin.lon_deg", o.lon_deg)?;
         check(o.height_m.abs() < 9000.0, "origin.height_m", o.height_m)?;
         check(
-            self.duration_s > 0.0 && self.duration_s <= 86_400.0,
+            self.duration_s > 0.0 && self.duration_s <= MAX_DURATION_S,
             "duration_s",
             self.duration_s,
         )?;

@@ -25,8 +25,8 @@ pub mod sensors;
 pub mod trajectory;
 
 pub use config::{
-    AccConfig, GnssConfig, GyroConfig, MagConfig, MountConfig, SimConfig, SpeedConfig,
-    VehicleConfig,
+    AccConfig, GnssConfig, GyroConfig, MAX_DURATION_S, MagConfig, MountConfig, SimConfig,
+    SpeedConfig, VehicleConfig,
 };
 pub use drive::{SimDrive, simulate};
 pub use scenario::{Scenario, UnknownScenario};
