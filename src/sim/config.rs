@@ -225,6 +225,8 @@ pub struct GnssConfig {
     pub bad_first_fix_m: f64,
     /// How many bad fixes follow an outage.
     pub bad_first_fixes: u32,
+    /// Whether the receiver's first fixes after power-on are bad the same way (a cold start).
+    pub cold_start_bad: bool,
     /// Probability that a receiver leaving a tunnel first emits a bogus fix thousands of
     /// kilometres away.
     pub bogus_fix_prob: f64,
@@ -249,6 +251,7 @@ impl Default for GnssConfig {
             reacquire_s: 3.0,
             bad_first_fix_m: 40.0,
             bad_first_fixes: 2,
+            cold_start_bad: true,
             bogus_fix_prob: 0.2,
             latency_s: 0.15,
             velocity_sigma_mps: 0.08,

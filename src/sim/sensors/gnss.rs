@@ -1,6 +1,7 @@
 //! GNSS receiver: position with a time-correlated error scaled by HDOP, multipath jumps in
 //! urban canyons, no fixes in tunnels, a reacquisition delay, bad first fixes after an outage
-//! (sometimes a bogus fix thousands of kilometres away), latency, and a Doppler velocity.
+//! (sometimes a bogus fix thousands of kilometres away) and after power-on, latency, and a
+//! Doppler velocity.
 //!
 //! Error model per horizontal axis: `e = σ(HDOP) · (√(1−w) · u + √w · n)` with `u` a unit
 //! first-order Gauss–Markov process of correlation time `error_corr_s`, `n` white, `w` the
@@ -58,6 +59,13 @@ impl GnssReceiver {
             StandardNormal.sample(&mut rng),
             StandardNormal.sample(&mut rng),
         ];
+        let bad_left = if cfg.cold_start_bad {
+            cfg.bad_first_fixes
+        } else {
+            0
+        };
+        let r = cfg.bad_first_fix_m * rng.random_range(0.5..1.5);
+        let a: f64 = rng.random_range(0.0..core::f64::consts::TAU);
         Self {
             cfg: cfg.clone(),
             rng,
@@ -67,8 +75,8 @@ impl GnssReceiver {
             multipath_en: [0.0; 2],
             in_outage: false,
             since_exit_s: 0.0,
-            bad_left: 0,
-            bad_en: [0.0; 2],
+            bad_left,
+            bad_en: [r * a.sin(), r * a.cos()],
             bogus_pending: false,
             last_t_s: None,
             last_fault: FixFault::None,
@@ -267,6 +275,20 @@ mod tests {
             assert!(m.abs() < 0.05, "{m}");
             assert!((sd - 1.0).abs() < 0.05, "canyon {canyon}: {sd}");
         }
+    }
+
+    #[test]
+    fn cold_start_fixes_are_bad_then_good() {
+        let f = frame();
+        let mut r = GnssReceiver::new(&GnssConfig::default(), stream(3, 5));
+        let st = TruthState::default();
+        let first = r.epoch(&st, &f, utc0(), 4.0).unwrap();
+        assert_eq!(r.last_fault, FixFault::BadFirst);
+        let (e, n) = f.lat_lon_to_en(first.lat_deg, first.lon_deg);
+        assert!(e.hypot(n) > 10.0, "{e} {n}");
+        r.epoch(&st, &f, utc0(), 4.0);
+        r.epoch(&st, &f, utc0(), 4.0);
+        assert_eq!(r.last_fault, FixFault::None);
     }
 
     #[test]
