@@ -101,13 +101,28 @@ pub fn main() -> i32 {
     }
 }
 
-/// Pipeline settings with a calibration file applied (`--cal`).
+/// Reads a calibration file (`--cal`).
+pub fn load_calibration(
+    path: &str,
+) -> Result<deadreckon::calibration::file::CalibrationFile, CliError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| CliError::Usage(format!("--cal {path}: {e}")))?;
+    deadreckon::calibration::file::CalibrationFile::from_json(&text)
+        .map_err(|e| CliError::Usage(format!("--cal {path}: {e}")))
+}
+
+/// Pipeline settings with a calibration file applied (`--cal`): its iron correction and
+/// deviation curve go into the compass; a correction that does not output µT turns the
+/// field-magnitude check off (the dip check, being unit-free, stays).
 pub fn calibration_for_pipeline(
     path: &str,
-    cfg: deadreckon::pipeline::PipelineConfig,
+    mut cfg: deadreckon::pipeline::PipelineConfig,
 ) -> Result<deadreckon::pipeline::PipelineConfig, CliError> {
-    let _ = cfg;
-    Err(CliError::Usage(format!(
-        "--cal {path}: calibration files are not supported yet"
-    )))
+    let cal = load_calibration(path)?;
+    cfg.compass.iron = cal.correction();
+    cfg.compass.deviation = cal.deviation_curve();
+    if !cal.is_ut() {
+        cfg.compass.check_field_magnitude = false;
+    }
+    Ok(cfg)
 }
