@@ -209,8 +209,20 @@ pub fn run(a: FixesArgs) -> Result<(), CliError> {
         let mut stats = Stats::default();
         for p in dir_files(Path::new(&a.input))? {
             let f = File::open(&p).map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
-            let (recs, s) = deadreckon::log::read_all(f, &o)
-                .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
+            let mut fo = o.clone();
+            if fo.format == Format::Auto && p.extension().is_some_and(|e| e == "csv") {
+                fo.format = Format::Csv;
+            }
+            let (recs, s) = match deadreckon::log::read_all(f, &fo) {
+                Ok(x) => x,
+                // A file of another kind in the folder (Sensor Logger's barometer.csv):
+                // say so and go on.
+                Err(deadreckon::log::ReadError::Format(m)) => {
+                    eprintln!("deadreckon: {}: skipped: {m}", p.display());
+                    continue;
+                }
+                Err(e) => return Err(CliError::Io(format!("{}: {e}", p.display()))),
+            };
             stats.merge(&s);
             all.extend(recs.into_iter().filter_map(|r| match r {
                 Record::Fix(f) => Some(f),

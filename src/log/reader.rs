@@ -14,6 +14,10 @@
 use super::csv::{CsvMapping, CsvState};
 use super::epoch::{EpochAssembler, EpochOptions};
 use super::framing::{DEFAULT_MAX_LINE, Frame, FrameError, Framer};
+
+/// The framer's capacity, bytes: room for wide CSV rows (SensorLog writes ~2.5 KB).
+/// Lines of the other formats longer than [`DEFAULT_MAX_LINE`] are rejected as overlong.
+pub const MAX_LINE: usize = 8 * 1024;
 use super::gnsslogger::{GlLine, GnssLoggerState};
 use super::mount::Mount;
 use super::own::{self, OwnLine};
@@ -252,6 +256,9 @@ impl Core {
                 };
                 self.reject(reason, b"");
             }
+            Frame::Line(bytes) if bytes.len() > DEFAULT_MAX_LINE && self.format != Format::Csv => {
+                self.reject(RejectReason::Overlong, b"");
+            }
             Frame::Line(bytes) => {
                 let r = match std::str::from_utf8(bytes) {
                     Ok(text) => self.line(text),
@@ -409,8 +416,9 @@ impl Core {
     }
 }
 
-/// A streaming reader over any [`Read`]. Memory is bounded: a 64 KiB read buffer, a
-/// 1 KiB line buffer and one epoch in progress.
+/// A streaming reader over any [`Read`]. Memory is bounded: a 64 KiB read buffer, an
+/// 8 KiB line buffer ([`MAX_LINE`]; 1 KiB lines except in CSV), one epoch in progress and
+/// at most [`HOLD_EPOCHS`](super::epoch::HOLD_EPOCHS) epochs waiting for a date.
 pub struct Reader<R: Read> {
     src: R,
     buf: Vec<u8>,
@@ -419,7 +427,7 @@ pub struct Reader<R: Read> {
     eof: bool,
     detected: bool,
     done: bool,
-    framer: Box<Framer<DEFAULT_MAX_LINE>>,
+    framer: Box<Framer<MAX_LINE>>,
     core: Core,
 }
 
