@@ -317,6 +317,16 @@ mod tests {
         assert_eq!(fr, Some(Frame::Line("µT".as_bytes())));
     }
 
+    #[test]
+    fn uses_core_only() {
+        // The framer must build without std: no std or alloc paths outside the tests.
+        let src = include_str!("framing.rs");
+        let body = src.split("#[cfg(test)]").next().unwrap_or("");
+        for bad in ["std::", "alloc::", "Vec<", "String", "Box<"] {
+            assert!(!body.contains(bad), "framing.rs uses {bad}");
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
         #[test]

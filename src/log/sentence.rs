@@ -16,7 +16,8 @@
 //!   fractions beyond nanoseconds are truncated, so `235959.9999999999` stays in second 59;
 //! - latitude `ddmm.m…` ≤ 90°, longitude `dddmm.m…` ≤ 180°, minutes < 60, hemisphere letter
 //!   required;
-//! - two-digit RMC years 83–99 are 19xx, 00–82 are 20xx; a ZDA four-digit year wins.
+//! - two-digit RMC (and, leniently, ZDA) years 83–99 are 19xx, 00–82 are 20xx; ZDA years
+//!   outside 1980–2200 are out of range.
 //!
 //! VTG (the crate drops a km/h-only speed), GLL (the crate rejects NMEA 2.x lines without a
 //! mode field) and the heading sentences HDG, HDM, HDT and THS (missing or incomplete in
@@ -690,14 +691,25 @@ fn parse_zda(line: &str, f: &Fields<'_>) -> R<Sentence> {
     let y = uint(f.get(3))?;
     num_in(f.get(4), -13.0, 13.0)?;
     num_in(f.get(5), 0.0, 59.0)?;
+    // Some plotters write a two-digit year; read it as RMC's (83–99 → 19xx, else 20xx).
+    let two_digit = f.get(3).len() == 2;
+    let y = y.map(|y| match (two_digit, y) {
+        (true, 83..) => 1900 + y,
+        (true, _) => 2000 + y,
+        _ => y,
+    });
     let date = match (d, m, y) {
-        (Some(d), Some(m), Some(y)) => {
+        (Some(d), Some(m), Some(y)) if (1980..=2200).contains(&y) => {
             Some(NaiveDate::from_ymd_opt(y as i32, m, d).ok_or(RejectReason::OutOfRange)?)
         }
+        (Some(_), Some(_), Some(_)) => return Err(RejectReason::OutOfRange),
         (None, None, None) => None,
         _ => return Err(RejectReason::Malformed),
     };
-    gate(line, Some(f.get(0)))?;
+    if !two_digit {
+        // The crate refuses two-digit years; every field has been checked above.
+        gate(line, Some(f.get(0)))?;
+    }
     Ok(Sentence::Zda(Zda { tod, date }))
 }
 
