@@ -44,6 +44,10 @@ pub struct FixesArgs {
     /// User-equivalent range error (1σ, m) for sigma_m from HDOP. Default 5.
     #[arg(long)]
     pub uere_m: Option<f64>,
+    /// Accept a new timeline after N consecutive epochs that went back in time (receiver
+    /// reset, concatenated logs); off by default (time going backwards is rejected).
+    #[arg(long, value_name = "N")]
+    pub time_reset_after: Option<u32>,
 }
 
 fn parse_date(s: &str, what: &str) -> Result<chrono::NaiveDate, CliError> {
@@ -69,6 +73,12 @@ fn options(a: &FixesArgs) -> Result<ReadOptions, CliError> {
             )));
         }
         o.epoch.uere_m = u;
+    }
+    if let Some(n) = a.time_reset_after {
+        if n == 0 {
+            return Err(CliError::Usage("--time-reset-after: want N ≥ 1".into()));
+        }
+        o.epoch.time_reset_after = Some(n);
     }
     if let Some(m) = &a.mount {
         o.mount = m
@@ -153,6 +163,12 @@ fn write_fix(out: &mut impl Write, f: &GnssFix, json: bool) -> Result<(), CliErr
 fn report(stats: &Stats) {
     for r in stats.examples.iter().take(EXAMPLES) {
         eprintln!("line {}: {}: {}", r.line, r.reason, r.excerpt);
+    }
+    if stats.week_rollover_corrected > 0 || stats.time_resets > 0 {
+        eprintln!(
+            "note: {} receiver date(s) moved forward 1024 weeks, {} time-base reset(s)",
+            stats.week_rollover_corrected, stats.time_resets
+        );
     }
     eprintln!("{}", stats.summary_line());
 }

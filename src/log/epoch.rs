@@ -36,6 +36,12 @@ pub struct EpochOptions {
     pub conflict_mps: f64,
     /// Time reconstruction.
     pub time: TimeOptions,
+    /// Opt-in time-base reset (hazard C2): after this many consecutive epochs rejected as
+    /// `time_backwards` that are themselves in increasing time order (a receiver reset, two
+    /// logs concatenated), the new timeline is accepted from that epoch on and
+    /// [`EpochAssembler::time_resets`] counts it. The output clock then steps back once.
+    /// `None` (the default): time going backwards is always rejected.
+    pub time_reset_after: Option<u32>,
 }
 
 impl Default for EpochOptions {
@@ -45,6 +51,7 @@ impl Default for EpochOptions {
             conflict_m: 20.0,
             conflict_mps: 1.0,
             time: TimeOptions::default(),
+            time_reset_after: None,
         }
     }
 }
@@ -118,8 +125,13 @@ pub struct EpochAssembler {
     held: std::collections::VecDeque<(GnssFix, Stamp, bool)>,
     /// The last time handed on (plain NMEA): nothing earlier is handed on after it.
     last_out_t: Option<f64>,
+    /// Consecutive backwards epochs on one new timeline, and the last of them.
+    back_run: u32,
+    back_last: Option<Stamp>,
     /// Week-rollover corrections made.
     pub rollovers_corrected: u64,
+    /// Time-base resets made (see [`EpochOptions::time_reset_after`]).
+    pub time_resets: u64,
 }
 
 /// How many epochs wait for a receiver date (RMC/ZDA) before a header's, the caller's or
@@ -143,7 +155,10 @@ impl EpochAssembler {
             cur: None,
             held: std::collections::VecDeque::new(),
             last_out_t: None,
+            back_run: 0,
+            back_last: None,
             rollovers_corrected: 0,
+            time_resets: 0,
         }
     }
 
@@ -233,10 +248,21 @@ impl EpochAssembler {
                     self.cur = Some(p);
                     r?;
                 } else {
-                    let stamp = self.clock.place(tod, date);
+                    let mut stamp = self.clock.place(tod, date);
                     if self.clock.is_backwards(&stamp) || self.before_output(&stamp, t_log) {
-                        return Err(RejectReason::TimeBackwards);
+                        if !self.reset_due(stamp) {
+                            return Err(RejectReason::TimeBackwards);
+                        }
+                        // A new timeline: hand on what is pending and start again.
+                        self.flush(out);
+                        self.release(out);
+                        self.clock.reset();
+                        self.last_out_t = None;
+                        self.time_resets = self.time_resets.saturating_add(1);
+                        stamp = self.clock.place(tod, date);
                     }
+                    self.back_run = 0;
+                    self.back_last = None;
                     let inferred = self.clock.place(tod, None);
                     // A partial without a time (VTG/GSA first) is adopted by this epoch.
                     let adopt = self.cur.as_ref().is_some_and(|p| p.stamp.is_none());
@@ -486,6 +512,21 @@ impl EpochAssembler {
         }
     }
 
+    /// Counts a backwards epoch start; whether the time base should now be reset.
+    fn reset_due(&mut self, s: Stamp) -> bool {
+        let Some(n) = self.opts.time_reset_after else {
+            return false;
+        };
+        match self.back_last {
+            // Another sentence of the same rejected epoch.
+            Some(b) if b.tod == s.tod => return false,
+            Some(b) if (s.date, s.tod) > (b.date, b.tod) => self.back_run += 1,
+            _ => self.back_run = 1,
+        }
+        self.back_last = Some(s);
+        self.back_run >= n.max(1)
+    }
+
     /// Whether a stamp would put a plain-NMEA epoch before one already handed on.
     fn before_output(&self, s: &Stamp, t_log: Option<f64>) -> bool {
         t_log.is_none() && self.last_out_t.is_some_and(|t| s.t_s() < t)
@@ -521,5 +562,58 @@ impl EpochAssembler {
     pub fn finish(&mut self, out: &mut impl FnMut(GnssFix)) {
         self.flush(out);
         self.release(out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::log::sentence::parse_sentence;
+
+    fn gga(hms: &str, lat_min: f64) -> Sentence {
+        let body = format!("GPGGA,{hms},48{lat_min:07.4},N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,");
+        let x = body.bytes().fold(0u8, |a, b| a ^ b);
+        parse_sentence(&format!("${body}*{x:02X}")).unwrap()
+    }
+
+    fn run(a: &mut EpochAssembler, s: &[Sentence]) -> (Vec<GnssFix>, usize) {
+        let mut out = Vec::new();
+        let mut rejected = 0;
+        for x in s {
+            if a.push(x, None, &mut |f| out.push(f)).is_err() {
+                rejected += 1;
+            }
+        }
+        a.finish(&mut |f| out.push(f));
+        (out, rejected)
+    }
+
+    #[test]
+    fn conflicting_duplicate_is_rejected_and_talkers_merge() {
+        let mut a = EpochAssembler::new(EpochOptions::default());
+        let s = [
+            gga("120000", 7.0),
+            gga("120000", 7.0),
+            gga("120000", 8.0),
+            gga("120001", 7.1),
+        ];
+        let (out, rejected) = run(&mut a, &s);
+        assert_eq!((out.len(), rejected), (2, 1));
+    }
+
+    #[test]
+    fn time_base_reset_is_opt_in() {
+        let mut s = vec![gga("120000", 7.0), gga("120001", 7.0)];
+        for t in ["110000", "110001", "110002", "110003"] {
+            s.push(gga(t, 7.0));
+        }
+        let (out, rejected) = run(&mut EpochAssembler::new(EpochOptions::default()), &s);
+        assert_eq!((out.len(), rejected), (2, 4));
+        let mut a = EpochAssembler::new(EpochOptions {
+            time_reset_after: Some(3),
+            ..Default::default()
+        });
+        let (out, rejected) = run(&mut a, &s);
+        assert_eq!((out.len(), rejected, a.time_resets), (4, 2, 1));
     }
 }

@@ -403,6 +403,7 @@ impl Core {
             queue.push_back(Event::Record(Record::Fix(f)));
         })?;
         self.stats.week_rollover_corrected = self.epochs.rollovers_corrected;
+        self.stats.time_resets = self.epochs.time_resets;
         Ok(())
     }
 

@@ -142,6 +142,8 @@ pub struct Stats {
     pub week_rollover_corrected: u64,
     /// GNSS epochs emitted.
     pub epochs: u64,
+    /// Time-base resets (opt-in, `EpochOptions::time_reset_after`).
+    pub time_resets: u64,
     /// The first few rejections, for reports.
     pub examples: Vec<Rejection>,
 }
@@ -196,6 +198,7 @@ impl Stats {
             .week_rollover_corrected
             .saturating_add(o.week_rollover_corrected);
         self.epochs = self.epochs.saturating_add(o.epochs);
+        self.time_resets = self.time_resets.saturating_add(o.time_resets);
         for e in &o.examples {
             if self.examples.len() < Self::MAX_EXAMPLES {
                 self.examples.push(e.clone());

@@ -210,6 +210,12 @@ impl Clock {
         }
     }
 
+    /// Forgets the last time (a time-base reset): the next stamp starts a new timeline.
+    pub fn reset(&mut self) {
+        self.last = None;
+        self.hint = None;
+    }
+
     /// Makes `s` the clock's latest time.
     pub fn commit(&mut self, s: Stamp) {
         self.date = s.date;
