@@ -19,6 +19,19 @@ use std::time::{Duration, Instant};
 /// differs from gpsd's by exactly 1024 weeks, with the same time of day, is the same epoch.
 const ROLLOVER_S: f64 = 1024.0 * 7.0 * 86_400.0;
 
+/// Reader options: the defaults plus the opt-in time-base reset after 2 epochs, because
+/// gpsd follows a receiver whose time goes back at once (`bt451` holds two sessions,
+/// `humminbird-M37` repeats a stretch); `GPSD_TIME_RESET=N` changes N, `0` turns it off.
+fn opts() -> ReadOptions {
+    let mut o = ReadOptions::default();
+    let n = std::env::var("GPSD_TIME_RESET")
+        .ok()
+        .and_then(|v| v.parse::<u32>().ok())
+        .unwrap_or(2);
+    o.epoch.time_reset_after = (n > 0).then_some(n);
+    o
+}
+
 fn daemon_dir() -> Option<PathBuf> {
     let root = PathBuf::from(std::env::var_os("GPSD_LOGS")?);
     if root.join("gpsd-3.22").exists() || root.read_dir().ok()?.count() > 0 {
@@ -141,8 +154,8 @@ fn gpsd_regression_logs() {
     for p in &all {
         let bytes = std::fs::read(p).expect("log readable");
         let start = Instant::now();
-        let (recs, stats) = read_all(&bytes[..], &ReadOptions::default())
-            .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        let (recs, stats) =
+            read_all(&bytes[..], &opts()).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         let took = start.elapsed();
         assert!(
             took < Duration::from_secs(10),
@@ -150,13 +163,22 @@ fn gpsd_regression_logs() {
             p.display()
         );
         assert!(stats.balanced(), "{}: {stats:?}", p.display());
+        // Fix time never decreases, except once at each (opt-in) time-base reset.
         let mut last = f64::NEG_INFINITY;
+        let mut steps_back = 0u64;
         for r in &recs {
             if let Record::Fix(f) = r {
-                assert!(f.t_s >= last, "{}: time decreased", p.display());
+                if f.t_s < last {
+                    steps_back += 1;
+                }
                 last = f.t_s;
             }
         }
+        assert!(
+            steps_back <= stats.time_resets,
+            "{}: time decreased",
+            p.display()
+        );
         if !is_nmea_text(&bytes) {
             continue;
         }
@@ -236,11 +258,12 @@ fn gpsd_regression_logs() {
         100.0 * ratio
     );
     assert!(total > 1000, "too few TPV epochs compared: {total}");
-    // The issue asks for 99 %. Measured: 98.06 % (1967/2006). The misses are gpsd's own
-    // cycle guesses on three odd captures (a chartplotter re-sending RMC/GGA/GLL with
-    // different positions for one time, a fishfinder whose TPV times run ahead of the
-    // sentences, and a log of two concatenated sessions whose second half gpsd accepts and
-    // we reject as time going backwards). This floor guards against regressions; the gap
-    // to 99 % is reported, not hidden.
-    assert!(ratio >= 0.98, "agreement {:.3}% < 98%", 100.0 * ratio);
+    // The issue asks for 99 %. Measured: 98.70 % (1980/2006; 98.11 % with
+    // GPSD_TIME_RESET=0). The misses are gpsd's own cycle guesses on two odd captures: a
+    // chartplotter re-sending RMC/GGA/GLL with different positions for one time
+    // (`bundg_zeus_9`), where gpsd keeps RMC's position, and `ch-4701`, whose RMC runs one
+    // second ahead of GGA and where gpsd takes GGA's; plus single epochs (no checksums in
+    // `hp58534a`, a receiver time that steps back 0.3 s in `telit-he910`, ...). This floor
+    // guards against regressions; the gap to 99 % is reported, not hidden.
+    assert!(ratio >= 0.985, "agreement {:.3}% < 98.5%", 100.0 * ratio);
 }

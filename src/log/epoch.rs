@@ -1,6 +1,6 @@
 //! Epoch assembly: the sentences of one time of day become one [`GnssFix`].
 //!
-//! GGA, RMC, GNS, GLL and GST carry a time of day; VTG and GSA join the epoch in
+//! GGA, RMC, GNS, GLL and GST carry a time of day (times within 10 ms are one epoch); VTG and GSA join the epoch in
 //! progress; ZDA only sets the date (it is a clock, often a second ahead of the fix). A sentence with a new time of day closes the epoch in progress; so does a
 //! second VTG (it belongs to the next cycle). Talkers merge: a `GP` and a `GN` GGA of the
 //! same time are one epoch. A sentence that contradicts the epoch (a position more than
@@ -55,6 +55,10 @@ impl Default for EpochOptions {
         }
     }
 }
+
+/// Times of day closer than this are one epoch: receivers print the same instant with
+/// different decimals in different sentences (GLL `200619.295`, GGA `200619.30`).
+pub const SAME_EPOCH_NS: u64 = 10_000_000;
 
 /// Source priority, lower wins.
 const P_GGA: u8 = 0;
@@ -241,10 +245,21 @@ impl EpochAssembler {
                     .cur
                     .as_ref()
                     .and_then(|p| p.stamp)
-                    .is_some_and(|st| st.tod == tod);
+                    .is_some_and(|st| st.tod.0.abs_diff(tod.0) <= SAME_EPOCH_NS);
                 if same {
                     let mut p = self.cur.take().unwrap_or_default();
                     let r = self.merge_dated(&mut p, s, date);
+                    if r.is_ok() {
+                        // The epoch takes the time as the last sentence prints it (gpsd's
+                        // choice: GLL `.295` then GGA and RMC `.30` is `.300`).
+                        if let Some(st) = p.stamp.as_mut() {
+                            if st.tod != tod {
+                                st.tod = tod;
+                                let st = *st;
+                                self.clock.commit(st);
+                            }
+                        }
+                    }
                     self.cur = Some(p);
                     r?;
                 } else {
