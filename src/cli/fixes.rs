@@ -44,6 +44,10 @@ pub struct FixesArgs {
     /// User-equivalent range error (1σ, m) for sigma_m from HDOP. Default 5.
     #[arg(long)]
     pub uere_m: Option<f64>,
+    /// Accept a new timeline after N consecutive epochs that went back in time (receiver
+    /// reset, concatenated logs); off by default (time going backwards is rejected).
+    #[arg(long, value_name = "N")]
+    pub time_reset_after: Option<u32>,
 }
 
 fn parse_date(s: &str, what: &str) -> Result<chrono::NaiveDate, CliError> {
@@ -69,6 +73,12 @@ fn options(a: &FixesArgs) -> Result<ReadOptions, CliError> {
             )));
         }
         o.epoch.uere_m = u;
+    }
+    if let Some(n) = a.time_reset_after {
+        if n == 0 {
+            return Err(CliError::Usage("--time-reset-after: want N ≥ 1".into()));
+        }
+        o.epoch.time_reset_after = Some(n);
     }
     if let Some(m) = &a.mount {
         o.mount = m
@@ -154,6 +164,12 @@ fn report(stats: &Stats) {
     for r in stats.examples.iter().take(EXAMPLES) {
         eprintln!("line {}: {}: {}", r.line, r.reason, r.excerpt);
     }
+    if stats.week_rollover_corrected > 0 || stats.time_resets > 0 {
+        eprintln!(
+            "note: {} receiver date(s) moved forward 1024 weeks, {} time-base reset(s)",
+            stats.week_rollover_corrected, stats.time_resets
+        );
+    }
     eprintln!("{}", stats.summary_line());
 }
 
@@ -209,8 +225,20 @@ pub fn run(a: FixesArgs) -> Result<(), CliError> {
         let mut stats = Stats::default();
         for p in dir_files(Path::new(&a.input))? {
             let f = File::open(&p).map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
-            let (recs, s) = deadreckon::log::read_all(f, &o)
-                .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
+            let mut fo = o.clone();
+            if fo.format == Format::Auto && p.extension().is_some_and(|e| e == "csv") {
+                fo.format = Format::Csv;
+            }
+            let (recs, s) = match deadreckon::log::read_all(f, &fo) {
+                Ok(x) => x,
+                // A file of another kind in the folder (Sensor Logger's barometer.csv):
+                // say so and go on.
+                Err(deadreckon::log::ReadError::Format(m)) => {
+                    eprintln!("deadreckon: {}: skipped: {m}", p.display());
+                    continue;
+                }
+                Err(e) => return Err(CliError::Io(format!("{}: {e}", p.display()))),
+            };
             stats.merge(&s);
             all.extend(recs.into_iter().filter_map(|r| match r {
                 Record::Fix(f) => Some(f),
