@@ -872,7 +872,9 @@ impl Navigator for Fusion {
             self.heading_known = false;
             forget_heading(&mut core.state);
         }
-        if !core.state.is_healthy() {
+        if !core.state.x.iter().all(|v| v.is_finite())
+            || !core.state.p.iter().all(|v| v.is_finite())
+        {
             // Defence in depth: never let a broken state out; fall back to the last good one.
             self.log_reset(t, ResetReason::Numerical, 0.0);
             return self.count(source, Outcome::Rejected(Rejection::Numerical));
@@ -894,6 +896,11 @@ impl Navigator for Fusion {
                 f2.t_s = t;
                 self.push_fix(&mut core, &f2).map(|_| Outcome::Accepted)
             }
+        };
+        // One full check per input: finite, symmetric, positive definite (Cholesky).
+        let result = match result {
+            Ok(_) if !core.state.is_healthy() => Err(Rejection::Numerical),
+            other => other,
         };
         let outcome = match result {
             Ok(o) => {

@@ -68,7 +68,8 @@ impl State {
     }
 }
 
-/// Whether `p` is finite, symmetric (to a relative 1e-9) and positive definite.
+/// Whether `p` is finite, symmetric (to 1e-9 of the diagonal) and positive definite (its Cholesky
+/// factorisation succeeds).
 pub fn is_spd(p: &Matrix) -> bool {
     if !p.iter().all(|v| v.is_finite()) {
         return false;
@@ -78,13 +79,35 @@ pub fn is_spd(p: &Matrix) -> bool {
             return false;
         }
         for j in 0..i {
-            let tol = 1e-9 * crate::math::sqrt(p[(i, i)] * p[(j, j)]);
+            let tol = 1e-9 * (p[(i, i)] + p[(j, j)]);
             if (p[(i, j)] - p[(j, i)]).abs() > tol {
                 return false;
             }
         }
     }
-    p.cholesky().is_some()
+    cholesky_succeeds(p)
+}
+
+/// Whether the Cholesky factorisation `P = L Lᵀ` runs to the end with positive pivots: the
+/// test of positive definiteness. Written out on a stack copy (about 400 multiply-adds for
+/// 13 states) because it runs once per input.
+pub fn cholesky_succeeds(p: &Matrix) -> bool {
+    // Row-major lower triangle on the stack; row i holds L[i][0..=i].
+    let mut l = [[0.0f64; N]; N];
+    for i in 0..N {
+        let (done, rest) = l.split_at_mut(i);
+        let row = &mut rest[0];
+        for (j, lj) in done.iter().enumerate() {
+            let dot: f64 = row[..j].iter().zip(&lj[..j]).map(|(a, b)| a * b).sum();
+            row[j] = (p[(i, j)] - dot) / lj[j];
+        }
+        let d = p[(i, i)] - row[..i].iter().map(|v| v * v).sum::<f64>();
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        row[i] = crate::math::sqrt(d);
+    }
+    true
 }
 
 /// Makes `p` exactly symmetric: `(P + Pᵀ) / 2`.

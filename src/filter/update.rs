@@ -94,17 +94,20 @@ pub fn apply_gated_with<const M: usize>(
     let mut x: Vector = state.x + k * m.y;
     x[PSI] = wrap_rad_pi(x[PSI]);
     x[A] = wrap_rad_pi(x[A]);
-    let ikh = Matrix::identity() - k * m.h;
-    let mut p_new = ikh * p * ikh.transpose() + k * m.r * k_t;
+    // Joseph form (I − K H) P (I − K H)ᵀ + K R Kᵀ, factored so that it costs O(N² M)
+    // instead of two dense N³ products: A = P − K (H P), then A (I − K H)ᵀ = A − (A Hᵀ) Kᵀ.
+    let a: Matrix = p - k * ph_t.transpose();
+    let mut p_new: Matrix = a - (a * m.h.transpose()) * k_t + k * m.r * k_t;
     symmetrise(&mut p_new);
-    let candidate = State {
-        t_s: state.t_s,
-        x,
-        p: p_new,
-    };
-    if !candidate.is_healthy() {
+    // Cheap health check here (finite, positive variances); the full Cholesky test of
+    // positive definiteness runs once per input in the navigator (`State::is_healthy`).
+    if !x.iter().all(|v| v.is_finite())
+        || !p_new.iter().all(|v| v.is_finite())
+        || (0..N).any(|i| p_new[(i, i)] <= 0.0)
+    {
         return Err(UpdateError::Numerical);
     }
-    *state = candidate;
+    state.x = x;
+    state.p = p_new;
     Ok(nis)
 }

@@ -106,3 +106,21 @@ fn singular_innovation_covariance_is_numerical() {
     );
     assert_eq!(st, before);
 }
+
+#[test]
+fn hand_cholesky_agrees_with_nalgebra() {
+    let st = full_state();
+    assert!(state::cholesky_succeeds(&st.p));
+    assert!(st.p.cholesky().is_some());
+    let mut bad = st.p;
+    bad[(3, 3)] = -1.0;
+    assert!(!state::cholesky_succeeds(&bad));
+    // Positive diagonal but indefinite.
+    let mut ind = Matrix::identity();
+    ind[(0, 1)] = 2.0;
+    ind[(1, 0)] = 2.0;
+    assert!(!state::cholesky_succeeds(&ind) && ind.cholesky().is_none());
+    let mut nan = st.p;
+    nan[(5, 5)] = f64::NAN;
+    assert!(!state::cholesky_succeeds(&nan));
+}
