@@ -128,7 +128,7 @@ fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
     Ok(out)
 }
 
-/// Records → inputs and truths through the real pipeline.
+/// Records → inputs and truths through the real pipeline, each in time order.
 fn through_pipeline(
     records: &[Record],
     cfg: PipelineConfig,
@@ -144,6 +144,12 @@ fn through_pipeline(
             None => {}
         }
     }
+    // Each stream arrives in order, but streams can interleave out of order (a phone CSV
+    // whose fix time lags its row time by a second): the benchmark puts the inputs in time
+    // order, stably, as a reorder buffer would, so that it measures navigation and not
+    // stale-input rejections.
+    inputs.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
+    truths.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     Ok((inputs, truths))
 }
 
