@@ -58,6 +58,9 @@ pub struct DriftArgs {
     /// Length of the simulated drive, minutes (without FILE).
     #[arg(long, default_value_t = 30.0)]
     pub minutes: f64,
+    /// GNSS fix rate of the simulated drive, Hz (1–10; without FILE).
+    #[arg(long, default_value_t = 1.0)]
+    pub gnss_hz: f64,
     /// Pool this many simulated drives (seeds SEED, SEED+1, ...) for more outages (without
     /// FILE).
     #[arg(long, default_value_t = 1)]
@@ -196,10 +199,11 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             a.minutes
         )));
     }
-    let cfg = SimConfig {
+    let mut cfg = SimConfig {
         duration_s: a.minutes * 60.0,
         ..SimConfig::default()
     };
+    cfg.gnss.rate_hz = a.gnss_hz;
     let mut drives = Vec::new();
     for k in 0..u64::from(a.drives) {
         let seed = a.seed.wrapping_add(k);
