@@ -36,6 +36,11 @@ pub struct HeadingArgs {
     /// Date for the model, YYYY-MM-DD (default today, UTC).
     #[arg(long, value_name = "YYYY-MM-DD", value_parser = parse_date, requires = "lat")]
     pub date: Option<NaiveDate>,
+    /// Calibration file from `deadreckon calibrate`: its hard/soft-iron correction is applied
+    /// to `--mag` (body frame, before levelling), then its deviation curve. When the file is
+    /// scaled to µT the field magnitude is checked against the model too.
+    #[arg(long, value_name = "FILE")]
+    pub cal: Option<String>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -117,6 +122,12 @@ pub fn run(a: &HeadingArgs) -> Result<(), CliError> {
         check_field_magnitude: false,
         ..CompassConfig::default()
     };
+    if let Some(path) = &a.cal {
+        let f = super::calibrate::load(path)?;
+        cfg.iron = f.correction();
+        cfg.deviation = f.deviation_curve();
+        cfg.check_field_magnitude = f.is_ut();
+    }
     let mut model = None;
     if let Some(d) = a.declination {
         cfg.declination = Some(Declination::from_deg(d));

@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 
+mod calibrate;
+mod calibrate_plot;
 mod declination;
 mod fixes;
 mod heading;
@@ -51,6 +53,8 @@ enum Command {
     Heading(heading::HeadingArgs),
     /// Declination and the expected field from the World Magnetic Model.
     Declination(declination::DeclinationArgs),
+    /// Fit a hard/soft-iron calibration (and a deviation curve from GNSS course) to a log.
+    Calibrate(calibrate::CalibrateArgs),
     /// A simulated drive with ground truth, in the crate's own log format.
     Simulate(simulate::SimulateArgs),
     /// Print the GNSS epochs of a log as CSV (or JSON lines), with an accounting summary.
@@ -84,6 +88,7 @@ pub fn main() -> i32 {
     let result: Result<(), CliError> = match cli.command {
         Command::Heading(a) => heading::run(&a),
         Command::Declination(a) => declination::run(&a),
+        Command::Calibrate(a) => calibrate::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Fixes(a) => fixes::run(a),
         Command::Replay(a) => replay::run(a),
@@ -102,8 +107,5 @@ pub fn calibration_for_pipeline(
     path: &str,
     cfg: deadreckon::pipeline::PipelineConfig,
 ) -> Result<deadreckon::pipeline::PipelineConfig, CliError> {
-    let _ = cfg;
-    Err(CliError::Usage(format!(
-        "--cal {path}: calibration files are not supported yet"
-    )))
+    calibrate::pipeline_with_cal(path, cfg)
 }
