@@ -120,6 +120,9 @@ pub struct DeviationStats {
 /// Accumulates (compass, reference) pairs; no heap.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DeviationFit {
+    /// Deviations are fitted relative to this constant (degrees), so that a large constant
+    /// (a phone mounted sideways) does not wrap the residuals across ±180°.
+    centre_deg: f64,
     ata: SMatrix<f64, 5, 5>,
     atb: SVector<f64, 5>,
     n: usize,
@@ -146,7 +149,18 @@ fn basis(p_deg: f64) -> SVector<f64, 5> {
 impl DeviationFit {
     /// Empty.
     pub fn new() -> Self {
+        Self::with_centre(0.0)
+    }
+
+    /// Empty, fitting deviations relative to `centre_deg` (use the circular mean of the
+    /// deviations, [`circular_mean_deg`], when it may be large).
+    pub fn with_centre(centre_deg: f64) -> Self {
         DeviationFit {
+            centre_deg: if centre_deg.is_finite() {
+                centre_deg
+            } else {
+                0.0
+            },
             ata: SMatrix::zeros(),
             atb: SVector::zeros(),
             n: 0,
@@ -168,7 +182,7 @@ impl DeviationFit {
         let d = diff_deg(reference_deg, compass_deg);
         let phi = basis(compass_deg);
         self.ata += phi * phi.transpose();
-        self.atb += phi * d;
+        self.atb += phi * diff_deg(d, self.centre_deg);
         self.n += 1;
         self.sum_sq += d * d;
         let k = ((wrap_deg_360(compass_deg + 11.25) / 22.5) as usize).min(15);
@@ -225,7 +239,7 @@ impl DeviationFit {
                 .ok_or(CalibrationError::Collinear { condition })?
                 .solve(&self.atb);
             DeviationCurve {
-                a_deg: x[0],
+                a_deg: crate::angle::wrap_deg_180(x[0] + self.centre_deg),
                 b_deg: x[1],
                 c_deg: x[2],
                 d_deg: x[3],
@@ -256,29 +270,67 @@ impl DeviationFit {
         pairs: impl Iterator<Item = (f64, f64)> + Clone,
     ) -> Result<(DeviationCurve, SectorTable, DeviationStats), CalibrationError> {
         let (curve, table) = self.solve()?;
-        let (mut n, mut b, mut a, mut t) = (0usize, 0.0, 0.0, 0.0);
-        for (c, r) in pairs.filter(|(c, r)| c.is_finite() && r.is_finite()) {
-            n += 1;
-            let d0 = diff_deg(r, c);
-            b += d0 * d0;
-            let d1 = diff_deg(r, curve.apply(c));
-            a += d1 * d1;
-            let d2 = diff_deg(r, wrap_deg_360(c + table.deviation_deg(c).unwrap_or(0.0)));
-            t += d2 * d2;
+        let stats = evaluate(&curve, &table, pairs, self.n, self.coverage_8());
+        Ok((curve, table, stats))
+    }
+
+    /// Fits the pairs in two passes: their circular mean deviation first, then the curve
+    /// relative to it (robust to a large constant such as a sideways phone mount).
+    ///
+    /// # Errors
+    /// As [`DeviationFit::solve`].
+    pub fn fit_pairs(
+        pairs: impl Iterator<Item = (f64, f64)> + Clone,
+    ) -> Result<(DeviationCurve, SectorTable, DeviationStats), CalibrationError> {
+        let centre = circular_mean_deg(pairs.clone().map(|(c, r)| diff_deg(r, c)));
+        let mut f = DeviationFit::with_centre(centre);
+        for (c, r) in pairs.clone() {
+            f.push(c, r);
         }
-        let rms = |s: f64| if n > 0 { sqrt(s / n as f64) } else { 0.0 };
-        Ok((
-            curve,
-            table,
-            DeviationStats {
-                samples: self.n,
-                coverage_8: self.coverage_8(),
-                rms_before_deg: rms(b),
-                rms_after_deg: rms(a),
-                rms_after_table_deg: rms(t),
-                full_curve: self.coverage_8() >= 5,
-            },
-        ))
+        f.solve_with_stats(pairs)
+    }
+}
+
+/// Circular mean of angles in degrees (0 for none).
+pub fn circular_mean_deg(angles: impl Iterator<Item = f64>) -> f64 {
+    let (mut s, mut c) = (0.0, 0.0);
+    for a in angles.filter(|a| a.is_finite()) {
+        let r = a.to_radians();
+        s += sin(r);
+        c += cos(r);
+    }
+    if s == 0.0 && c == 0.0 {
+        0.0
+    } else {
+        atan2(s, c).to_degrees()
+    }
+}
+
+fn evaluate(
+    curve: &DeviationCurve,
+    table: &SectorTable,
+    pairs: impl Iterator<Item = (f64, f64)>,
+    samples: usize,
+    coverage_8: u8,
+) -> DeviationStats {
+    let (mut n, mut b, mut a, mut t) = (0usize, 0.0, 0.0, 0.0);
+    for (c, r) in pairs.filter(|(c, r)| c.is_finite() && r.is_finite()) {
+        n += 1;
+        let d0 = diff_deg(r, c);
+        b += d0 * d0;
+        let d1 = diff_deg(r, curve.apply(c));
+        a += d1 * d1;
+        let d2 = diff_deg(r, wrap_deg_360(c + table.deviation_deg(c).unwrap_or(0.0)));
+        t += d2 * d2;
+    }
+    let rms = |s: f64| if n > 0 { sqrt(s / n as f64) } else { 0.0 };
+    DeviationStats {
+        samples,
+        coverage_8,
+        rms_before_deg: rms(b),
+        rms_after_deg: rms(a),
+        rms_after_table_deg: rms(t),
+        full_curve: coverage_8 >= 5,
     }
 }
 
@@ -321,6 +373,31 @@ mod tests {
         );
         assert!(table.deviation_deg.iter().all(|d| d.is_some()));
         assert_eq!(stats.coverage_8, 8);
+    }
+
+    #[test]
+    fn a_sideways_mount_does_not_wrap_the_fit() {
+        let truth = DeviationCurve {
+            a_deg: 178.0,
+            b_deg: 3.0,
+            c_deg: -2.0,
+            d_deg: 1.0,
+            e_deg: 0.5,
+        };
+        let pairs: Vec<(f64, f64)> = (0..360)
+            .map(|i| (i as f64, truth.apply(i as f64)))
+            .collect();
+        let (c, _, stats) = DeviationFit::fit_pairs(pairs.iter().copied()).unwrap();
+        assert!((c.a_deg - 178.0).abs() < 1e-9, "{c:?}");
+        assert!((c.b_deg - 3.0).abs() < 1e-9 && (c.e_deg - 0.5).abs() < 1e-9);
+        assert!(stats.rms_after_deg < 1e-9 && stats.rms_before_deg > 170.0);
+        // one pass around 0 wraps: the curve is poor
+        let mut f = DeviationFit::new();
+        for (a, b) in &pairs {
+            f.push(*a, *b);
+        }
+        let (_, _, naive) = f.solve_with_stats(pairs.iter().copied()).unwrap();
+        assert!(naive.rms_after_deg > 1.0);
     }
 
     #[test]

@@ -275,12 +275,8 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
         ..DeviationGate::default()
     };
     let pairs = deviation_pairs(&d, &cal, &gate, date);
-    let mut dev_fit = DeviationFit::new();
-    for (c, r) in &pairs {
-        dev_fit.push(*c, *r);
-    }
-    let deviation = if dev_fit.len() >= 10 {
-        dev_fit.solve_with_stats(pairs.iter().copied()).ok()
+    let deviation = if pairs.len() >= 10 {
+        DeviationFit::fit_pairs(pairs.iter().copied()).ok()
     } else {
         None
     };
