@@ -131,24 +131,37 @@ fn read_input(a: &CalibrateArgs) -> Result<CalData, CliError> {
                 .map_err(|e| CliError::Io(format!("stdin: {e}")))?
                 .0
         }
-        Source::File(..) => {
-            let text = std::fs::read_to_string(&a.input)
-                .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?;
-            if a.format == "auto" {
-                if let Some(xyz) = parse_xyz(&text) {
-                    if !xyz.is_empty() {
-                        return Ok(CalData {
-                            mag: xyz
-                                .into_iter()
-                                .enumerate()
-                                .map(|(i, m)| (i as f64, m))
-                                .collect(),
-                            ..CalData::default()
-                        });
-                    }
-                }
+        Source::File(f, _) => {
+            // A plain `x y z` dump is recognised from its first lines; anything else streams
+            // through the reader.
+            let mut head = String::new();
+            {
+                use std::io::Read as _;
+                let mut buf = vec![0u8; 4096];
+                let n = (&f).read(&mut buf).unwrap_or(0);
+                head.push_str(&String::from_utf8_lossy(&buf[..n]));
             }
-            deadreckon::log::read_all(text.as_bytes(), &o)
+            let first_lines: String = head.lines().take(5).collect::<Vec<_>>().join("\n");
+            let looks_xyz =
+                a.format == "auto" && parse_xyz(&first_lines).is_some_and(|v| !v.is_empty());
+            if looks_xyz {
+                let text = std::fs::read_to_string(&a.input)
+                    .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?;
+                let xyz = parse_xyz(&text).ok_or_else(|| {
+                    CliError::Usage(format!("{}: a line is not three numbers x y z", a.input))
+                })?;
+                return Ok(CalData {
+                    mag: xyz
+                        .into_iter()
+                        .enumerate()
+                        .map(|(i, m)| (i as f64, m))
+                        .collect(),
+                    ..CalData::default()
+                });
+            }
+            let f = std::fs::File::open(&a.input)
+                .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?;
+            deadreckon::log::read_all(io::BufReader::with_capacity(1 << 16, f), &o)
                 .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?
                 .0
         }
