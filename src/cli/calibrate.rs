@@ -216,10 +216,15 @@ pub fn deviation_pairs(
         if !gate.accept(speed, rate) {
             continue;
         }
-        let Some(day) = f.utc.map(|u| u.date_naive()).or(date) else {
-            continue;
-        };
-        let Ok(decl) = wmm_declination(f.lat_deg, f.lon_deg, f.alt_m.unwrap_or(0.0), day) else {
+        // The model's declination at the fix; else the receiver's magnetic variation.
+        let decl_deg = f
+            .utc
+            .map(|u| u.date_naive())
+            .or(date)
+            .and_then(|day| wmm_declination(f.lat_deg, f.lon_deg, f.alt_m.unwrap_or(0.0), day).ok())
+            .map(|d| d.deg())
+            .or(f.mag_var_deg.filter(|v| v.is_finite()));
+        let Some(decl_deg) = decl_deg else {
             continue;
         };
         let Some(m) = nearest(&d.mag, f.t_s, 0.5) else {
@@ -233,7 +238,7 @@ pub fn deviation_pairs(
             continue;
         }
         let compass = deadreckon::angle::wrap_deg_360((-lv[1]).atan2(lv[0]).to_degrees());
-        let reference = deadreckon::angle::wrap_deg_360(course - decl.deg());
+        let reference = deadreckon::angle::wrap_deg_360(course - decl_deg);
         pairs.push((compass, reference));
     }
     pairs
@@ -389,7 +394,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
         None => {
             let _ = writeln!(
                 out,
-                "deviation:    none ({} course pairs while moving straight; need 10)",
+                "deviation:    none ({} course pairs while moving straight with a known declination; need 10)",
                 pairs.len()
             );
         }
