@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 
+mod calibrate;
+mod calibrate_plot;
 mod declination;
 mod drift;
 mod fixes;
@@ -52,6 +54,8 @@ enum Command {
     Heading(heading::HeadingArgs),
     /// Declination and the expected field from the World Magnetic Model.
     Declination(declination::DeclinationArgs),
+    /// Fit a hard/soft-iron calibration (and a deviation curve from GNSS course) to a log.
+    Calibrate(calibrate::CalibrateArgs),
     /// A simulated drive with ground truth, in the crate's own log format.
     Simulate(simulate::SimulateArgs),
     /// How far each method drifts through GNSS outages (the drift benchmark).
@@ -87,6 +91,7 @@ pub fn main() -> i32 {
     let result: Result<(), CliError> = match cli.command {
         Command::Heading(a) => heading::run(&a),
         Command::Declination(a) => declination::run(&a),
+        Command::Calibrate(a) => calibrate::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Drift(a) => drift::run(&a),
         Command::Fixes(a) => fixes::run(a),
@@ -99,30 +104,4 @@ pub fn main() -> i32 {
             e.code()
         }
     }
-}
-
-/// Reads a calibration file (`--cal`).
-pub fn load_calibration(
-    path: &str,
-) -> Result<deadreckon::calibration::file::CalibrationFile, CliError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| CliError::Usage(format!("--cal {path}: {e}")))?;
-    deadreckon::calibration::file::CalibrationFile::from_json(&text)
-        .map_err(|e| CliError::Usage(format!("--cal {path}: {e}")))
-}
-
-/// Pipeline settings with a calibration file applied (`--cal`): its iron correction and
-/// deviation curve go into the compass; a correction that does not output µT turns the
-/// field-magnitude check off (the dip check, being unit-free, stays).
-pub fn calibration_for_pipeline(
-    path: &str,
-    mut cfg: deadreckon::pipeline::PipelineConfig,
-) -> Result<deadreckon::pipeline::PipelineConfig, CliError> {
-    let cal = load_calibration(path)?;
-    cfg.compass.iron = cal.correction();
-    cfg.compass.deviation = cal.deviation_curve();
-    if !cal.is_ut() {
-        cfg.compass.check_field_magnitude = false;
-    }
-    Ok(cfg)
 }
