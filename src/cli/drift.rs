@@ -14,14 +14,46 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
 use super::input::{InputArgs, Source, read_dir_records};
-use deadreckon::compass::CompassConfig;
+use deadreckon::calibration::{FitSettings, fit_auto};
+use deadreckon::compass::{CompassConfig, IronCorrection, wmm_field};
 use deadreckon::drift::{self, DriftConfig, Method, plot, report};
 use deadreckon::filter::baseline::Hold;
 use deadreckon::filter::methods::{METHODS, navigator};
 use deadreckon::filter::{FusionSettings, Input};
 use deadreckon::log::{Record, Truth, read_all};
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
-use deadreckon::sim::{Scenario, SimConfig, simulate};
+use deadreckon::sim::{Scenario, SimConfig, SimDrive, simulate};
+
+/// The simulated drive's calibration is fitted on its first this many seconds.
+const CAL_FIT_S: f64 = 180.0;
+
+/// The compass calibration a user would get for drive `d`: `calibrate` (automatic method,
+/// scaled to the WMM field at the start) on its first [`CAL_FIT_S`], else on all of it.
+/// Returns the correction and whether it is in µT.
+fn fitted_calibration(d: &SimDrive) -> Result<(IronCorrection, bool), CliError> {
+    let o = &d.config.origin;
+    let expected = wmm_field(
+        o.lat_deg,
+        o.lon_deg,
+        o.height_m,
+        d.config.start_utc.date_naive(),
+    )
+    .map_err(|e| CliError::Usage(format!("simulated drive: {e}")))?;
+    let mag = |until_s: f64| -> Vec<[f64; 3]> {
+        d.records
+            .iter()
+            .filter_map(|r| match r {
+                Record::Mag { t_s, ut } if *t_s <= until_s => Some(*ut),
+                _ => None,
+            })
+            .collect()
+    };
+    let settings = FitSettings::default();
+    let cal = fit_auto(&mag(CAL_FIT_S), Some(&expected), &settings)
+        .or_else(|_| fit_auto(&mag(f64::INFINITY), Some(&expected), &settings))
+        .map_err(|e| CliError::Usage(format!("calibrating the simulated drive: {e}")))?;
+    Ok((cal.correction, cal.scaled_to_place))
+}
 
 /// Arguments of `drift`.
 #[derive(Args, Debug)]
@@ -61,6 +93,11 @@ pub struct DriftArgs {
     /// GNSS fix rate of the simulated drive, Hz (1–10; without FILE).
     #[arg(long, default_value_t = 1.0)]
     pub gnss_hz: f64,
+    /// Compass calibration of the simulated drive: `fitted` (the crate's `calibrate` fit on
+    /// the drive's first 3 minutes, the mixed drive's car-park circles; the whole drive if
+    /// those do not suffice) or `exact` (the simulator's own iron, a perfect calibration).
+    #[arg(long, default_value = "fitted", value_parser = ["fitted", "exact"])]
+    pub sim_cal: String,
     /// Pool this many simulated drives (seeds SEED, SEED+1, ...) for more outages (without
     /// FILE).
     #[arg(long, default_value_t = 1)]
@@ -208,11 +245,17 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
     for k in 0..u64::from(a.drives) {
         let seed = a.seed.wrapping_add(k);
         let d = simulate(scenario, &cfg, seed).map_err(|e| CliError::Usage(e.to_string()))?;
-        // The vehicle's compass is calibrated: the simulator's exact iron correction stands
-        // in for a `--cal` file. The board's small mounting misalignment stays uncorrected.
+        // The vehicle's compass is calibrated, by a fit or exactly; the board's small
+        // mounting misalignment stays uncorrected either way.
+        let (iron, in_ut) = if a.sim_cal == "exact" {
+            (d.exact_iron_correction(), true)
+        } else {
+            fitted_calibration(&d)?
+        };
         let pcfg = PipelineConfig {
             compass: CompassConfig {
-                iron: d.exact_iron_correction(),
+                iron,
+                check_field_magnitude: in_ut,
                 ..CompassConfig::default()
             },
             ..PipelineConfig::default()
@@ -221,16 +264,17 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
     }
     let what = if a.drives == 1 {
         format!(
-            "simulated {scenario} drive, {} min, seed {}",
-            a.minutes, a.seed
+            "simulated {scenario} drive, {} min, seed {}, {} compass calibration",
+            a.minutes, a.seed, a.sim_cal
         )
     } else {
         format!(
-            "{} simulated {scenario} drives of {} min pooled, seeds {}..={}",
+            "{} simulated {scenario} drives of {} min pooled, seeds {}..={}, {} compass calibration",
             a.drives,
             a.minutes,
             a.seed,
-            a.seed.wrapping_add(u64::from(a.drives) - 1)
+            a.seed.wrapping_add(u64::from(a.drives) - 1),
+            a.sim_cal
         )
     };
     Ok((drives, what))
