@@ -14,7 +14,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
 use super::input::{InputArgs, Source, read_dir_records};
-use deadreckon::calibration::{FitSettings, fit_auto};
+use deadreckon::calibration::{FitSettings, Method as FitMethod, fit, fit_auto};
 use deadreckon::compass::{CompassConfig, IronCorrection, wmm_field};
 use deadreckon::drift::{self, DriftConfig, Method, plot, report};
 use deadreckon::filter::baseline::Hold;
@@ -27,9 +27,13 @@ use deadreckon::sim::{Scenario, SimConfig, SimDrive, simulate};
 /// The simulated drive's calibration is fitted on its first this many seconds.
 const CAL_FIT_S: f64 = 180.0;
 
-/// The compass calibration a user would get for drive `d`: `calibrate` (automatic method,
-/// scaled to the WMM field at the start) on its first [`CAL_FIT_S`], else on all of it.
-/// Returns the correction and whether it is in µT.
+/// The compass calibration a user would get for drive `d`, the paper's way: a 2-D ellipse
+/// fit (scaled to the WMM field at the start) on its first [`CAL_FIT_S`] — the mixed drive's
+/// car-park circles — else `calibrate`'s automatic choice on the whole drive. Returns the
+/// correction and whether it is in µT.
+///
+/// Not the automatic choice on the first minutes: there it takes the little tilt of a
+/// car park for 3-D coverage and picks ellipsoid fits whose z hard iron is tens of µT off.
 fn fitted_calibration(d: &SimDrive) -> Result<(IronCorrection, bool), CliError> {
     let o = &d.config.origin;
     let expected = wmm_field(
@@ -49,9 +53,14 @@ fn fitted_calibration(d: &SimDrive) -> Result<(IronCorrection, bool), CliError> 
             .collect()
     };
     let settings = FitSettings::default();
-    let cal = fit_auto(&mag(CAL_FIT_S), Some(&expected), &settings)
-        .or_else(|_| fit_auto(&mag(f64::INFINITY), Some(&expected), &settings))
-        .map_err(|e| CliError::Usage(format!("calibrating the simulated drive: {e}")))?;
+    let cal = fit(
+        &mag(CAL_FIT_S),
+        FitMethod::Ellipse,
+        Some(&expected),
+        &settings,
+    )
+    .or_else(|_| fit_auto(&mag(f64::INFINITY), Some(&expected), &settings))
+    .map_err(|e| CliError::Usage(format!("calibrating the simulated drive: {e}")))?;
     Ok((cal.correction, cal.scaled_to_place))
 }
 
@@ -93,9 +102,10 @@ pub struct DriftArgs {
     /// GNSS fix rate of the simulated drive, Hz (1–10; without FILE).
     #[arg(long, default_value_t = 1.0)]
     pub gnss_hz: f64,
-    /// Compass calibration of the simulated drive: `fitted` (the crate's `calibrate` fit on
-    /// the drive's first 3 minutes, the mixed drive's car-park circles; the whole drive if
-    /// those do not suffice) or `exact` (the simulator's own iron, a perfect calibration).
+    /// Compass calibration of the simulated drive: `fitted` (the crate's 2-D ellipse fit on
+    /// the drive's first 3 minutes, the mixed drive's car-park circles; `calibrate`'s
+    /// automatic fit on the whole drive if those do not suffice) or `exact` (the simulator's
+    /// own iron, a perfect calibration).
     #[arg(long, default_value = "fitted", value_parser = ["fitted", "exact"])]
     pub sim_cal: String,
     /// Pool this many simulated drives (seeds SEED, SEED+1, ...) for more outages (without
