@@ -75,7 +75,25 @@ impl Scenario {
                 city(&mut road, budget * 0.10, false, rng);
             }
         }
+        bound_elevation(&mut road, MAX_ELEVATION_CHANGE_M);
         (road, heading0)
+    }
+}
+
+/// Largest climb or descent from the start a generated road makes, m: grades are random, so
+/// without a bound a long drive would wander kilometres up or down.
+pub const MAX_ELEVATION_CHANGE_M: f64 = 400.0;
+
+/// Flips the grade of every segment that would take the road beyond `limit_m` from its
+/// starting height (the grades' magnitudes, and so the hills, stay as drawn).
+fn bound_elevation(road: &mut [Segment], limit_m: f64) {
+    let mut z = 0.0f64;
+    for s in road.iter_mut() {
+        let dz = s.length_m * s.grade_pct / 100.0;
+        if (z + dz).abs() > limit_m && (z + dz).abs() > z.abs() {
+            s.grade_pct = -s.grade_pct;
+        }
+        z += s.length_m * s.grade_pct / 100.0;
     }
 }
 
@@ -295,6 +313,19 @@ fn tunnels(road: &mut Vec<Segment>, budget: f64, rng: &mut ChaCha8Rng) {
 mod tests {
     use super::*;
     use rand::SeedableRng;
+
+    #[test]
+    fn long_roads_stay_within_the_elevation_bound() {
+        for s in [Scenario::Highway, Scenario::Hills, Scenario::Mixed] {
+            let mut rng = ChaCha8Rng::seed_from_u64(9);
+            let (road, _) = s.road(4.0 * 3600.0, &mut rng);
+            let mut z = 0.0f64;
+            for x in &road {
+                z += x.length_m * x.grade_pct / 100.0;
+                assert!(z.abs() <= MAX_ELEVATION_CHANGE_M + 1e-6, "{s}: {z}");
+            }
+        }
+    }
 
     #[test]
     fn names_round_trip() {
