@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 mod calibrate;
 mod calibrate_plot;
 mod declination;
+mod drift;
 mod fixes;
 mod heading;
 mod input;
@@ -57,6 +58,8 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// A simulated drive with ground truth, in the crate's own log format.
     Simulate(simulate::SimulateArgs),
+    /// How far each method drifts through GNSS outages (the drift benchmark).
+    Drift(drift::DriftArgs),
     /// Print the GNSS epochs of a log as CSV (or JSON lines), with an accounting summary.
     Fixes(fixes::FixesArgs),
     /// Replay a log through a navigator: an estimate every few seconds, outages included.
@@ -90,6 +93,7 @@ pub fn main() -> i32 {
         Command::Declination(a) => declination::run(&a),
         Command::Calibrate(a) => calibrate::run(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Drift(a) => drift::run(&a),
         Command::Fixes(a) => fixes::run(a),
         Command::Replay(a) => replay::run(a),
     };
@@ -102,10 +106,28 @@ pub fn main() -> i32 {
     }
 }
 
-/// Pipeline settings with a calibration file applied (`--cal`).
+/// Reads a calibration file (`--cal`).
+pub fn load_calibration(
+    path: &str,
+) -> Result<deadreckon::calibration::file::CalibrationFile, CliError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| CliError::Usage(format!("--cal {path}: {e}")))?;
+    deadreckon::calibration::file::CalibrationFile::from_json(&text)
+        .map_err(|e| CliError::Usage(format!("--cal {path}: {e}")))
+}
+
+/// Pipeline settings with a calibration file applied (`--cal`): its iron correction and
+/// deviation curve go into the compass; a correction that does not output µT turns the
+/// field-magnitude check off (the dip check, being unit-free, stays).
 pub fn calibration_for_pipeline(
     path: &str,
-    cfg: deadreckon::pipeline::PipelineConfig,
+    mut cfg: deadreckon::pipeline::PipelineConfig,
 ) -> Result<deadreckon::pipeline::PipelineConfig, CliError> {
-    calibrate::pipeline_with_cal(path, cfg)
+    let cal = load_calibration(path)?;
+    cfg.compass.iron = cal.correction();
+    cfg.compass.deviation = cal.deviation_curve();
+    if !cal.is_ut() {
+        cfg.compass.check_field_magnitude = false;
+    }
+    Ok(cfg)
 }

@@ -1,7 +1,7 @@
 //! The fusion navigator: an extended Kalman filter over speed, yaw rate, compass heading and
 //! GNSS, with the policies that decide what it fuses. Model and Jacobians: `docs/filter.md`.
 
-use super::policy::{self, Chain, CircularMean, Gates, StopDetector};
+use super::policy::{self, AccelTracker, Chain, CircularMean, Gates, StopDetector};
 use super::predict::{self, ProcessNoise};
 use super::radius95::radius95_m;
 use super::settings::{FusionSettings, SettingsError};
@@ -21,22 +21,30 @@ use core::f64::consts::PI;
 const MAX_STEPS: u32 = 20_000;
 /// Fixes needed in a consistent chain to initialise or to reacquire after an outage.
 const CHAIN_FIXES: u32 = 2;
+/// Consecutive course rejections that end in a heading reset.
+const COURSE_CONFLICTS_FOR_RESET: u32 = 3;
 /// Reset events kept.
 const EVENT_LOG: usize = 8;
 /// Yaw rate beyond which a reading is invalid, rad/s (about 570 °/s).
 const MAX_YAW_RATE_RAD_S: f64 = 10.0;
 /// Sigma of the zero-rate pseudo-measurement while stopped, rad/s.
 const ZERO_RATE_SIGMA_RAD_S: f64 = 0.003;
+/// The zero-rate pseudo-measurement is skipped while the turn-rate estimate exceeds this, rad/s.
+const ZERO_RATE_MAX_RAD_S: f64 = 0.03;
 /// Interval between zero-rate pseudo-measurements while stopped, s.
 const ZERO_RATE_INTERVAL_S: f64 = 0.1;
 /// A compass reading is paired with a course for the bias start when this close in time, s.
 const PAIR_WINDOW_S: f64 = 0.5;
+/// Course/compass pairs for the bias start are taken below this horizontal acceleration, m/s².
+const STEADY_ACCEL_MPS2: f64 = 0.5;
 /// A source counts as present when it has been heard within this time, s.
 const SOURCE_RECENT_S: f64 = 2.0;
 /// Initial yaw-rate sigma, rad/s.
 const INIT_YAW_RATE_SIGMA_RAD_S: f64 = 0.3;
 /// Initial speed sigma when nothing measured it, m/s.
 const INIT_SPEED_SIGMA_MPS: f64 = 10.0;
+/// Beyond this heading sigma the heading counts as lost, rad (60°).
+const HEADING_LOST_SIGMA_RAD: f64 = PI / 3.0;
 /// Heading sigma while the heading is unknown, rad.
 const UNKNOWN_HEADING_SIGMA_RAD: f64 = PI;
 
@@ -45,6 +53,9 @@ const UNKNOWN_HEADING_SIGMA_RAD: f64 = PI;
 pub enum ResetReason {
     /// GNSS disagreed with the estimate, consistently, for `reset_after_s`.
     PersistentDisagreement,
+    /// GNSS course disagreed with the heading for several fixes in a row; the heading (or the
+    /// direction of travel) was taken from the course.
+    CourseDisagreement,
     /// The state stopped being finite or positive definite (defence in depth).
     Numerical,
 }
@@ -120,7 +131,10 @@ struct Core {
 #[derive(Debug, Clone)]
 pub struct Fusion {
     settings: FusionSettings,
+    /// Process noise with a yaw-rate gyro present.
     q: ProcessNoise,
+    /// Process noise without one (a steadier turn rate).
+    q_free: ProcessNoise,
     gates: Gates,
     frame: Option<LocalFrame>,
     core: Option<Core>,
@@ -139,6 +153,8 @@ pub struct Fusion {
     last_zero_rate_t_s: Option<f64>,
     last_speed_mps: Option<f64>,
     stop: StopDetector,
+    course_conflicts: u32,
+    accel: AccelTracker,
     /// Chain of fixes towards initialisation or reacquisition.
     acquire: Chain,
     /// Geodetic anchor of the acquisition chain before initialisation.
@@ -161,6 +177,7 @@ impl Fusion {
         let q = ProcessNoise {
             accel: sq(settings.accel_sigma_mps2),
             yaw_accel: sq(settings.yaw_accel_sigma_rads2),
+            heading: 0.0,
             position: sq(settings.position_rw_m_per_sqrt_s),
             speed_scale: sq(settings.speed_scale_rw_per_sqrt_s),
             heading_bias: sq(settings.heading_bias_rw_deg_per_sqrt_s * d2r),
@@ -171,6 +188,11 @@ impl Fusion {
         Ok(Self {
             gates: Gates::new(settings.gate_probability),
             settings,
+            q_free: ProcessNoise {
+                yaw_accel: sq(settings.yaw_accel_sigma_no_gyro_rads2),
+                heading: sq(settings.heading_rw_no_gyro_deg_per_sqrt_s * d2r),
+                ..q
+            },
             q,
             frame: None,
             core: None,
@@ -188,6 +210,8 @@ impl Fusion {
             last_zero_rate_t_s: None,
             last_speed_mps: None,
             stop: StopDetector::default(),
+            course_conflicts: 0,
+            accel: AccelTracker::default(),
             acquire: Chain::default(),
             acquire_anchor: None,
             disagree: Chain::default(),
@@ -277,9 +301,14 @@ impl Fusion {
         let steps = libm::ceil(gap / self.settings.max_predict_step_s).clamp(1.0, MAX_STEPS as f64);
         let dt = gap / steps;
         let n = steps as u32;
+        let q = if Self::recent(self.last_gyro_t_s, core.state.t_s) {
+            &self.q
+        } else {
+            &self.q_free
+        };
         for _ in 0..n {
             core.dist_since_fix_m += core.state.x[V].abs() * dt;
-            predict::predict(&mut core.state, dt, &self.q);
+            predict::predict(&mut core.state, dt, q);
         }
         core.state.t_s = t_s;
     }
@@ -310,6 +339,7 @@ impl Fusion {
         let var = self.settings.speed_sigma_mps * self.settings.speed_sigma_mps;
         let m = update_speed::speed(&core.state.x, mps, var);
         apply(&mut core.state, &m, self.gates.one)?;
+        self.accel.observe(t_s, core.state.x[V]);
         if stopped {
             self.zero_rate(core, t_s);
         }
@@ -323,6 +353,10 @@ impl Fusion {
             .last_zero_rate_t_s
             .is_some_and(|t| t_s - t < ZERO_RATE_INTERVAL_S)
         {
+            return;
+        }
+        if core.state.x[W].abs() > ZERO_RATE_MAX_RAD_S {
+            // The gyro says it turns: not stopped after all (creeping below the cut-off).
             return;
         }
         self.last_zero_rate_t_s = Some(t_s);
@@ -351,6 +385,11 @@ impl Fusion {
             return Ok(Outcome::Ignored);
         }
         let sigma = policy::heading_sigma_deg(obs, &self.settings)?.to_radians();
+        let a_h = self.horizontal_accel_mps2(core);
+        let sigma = hypot(
+            sigma,
+            (self.settings.heading_sigma_per_accel_deg_per_mps2 * a_h).to_radians(),
+        );
         let dt_prev = self.last_heading_t_s.map(|t| obs.t_s - t);
         let var =
             policy::correlated_var(sigma * sigma, dt_prev, self.settings.heading_correlation_s);
@@ -364,9 +403,19 @@ impl Fusion {
             return Ok(Outcome::Accepted);
         }
         let m = update_heading::heading(&core.state.x, z, var);
-        apply(&mut core.state, &m, self.gates.one)?;
+        let r_gate = nalgebra::SMatrix::<f64, 1, 1>::new(sigma * sigma);
+        match update::apply_gated_with(&mut core.state, &m, &r_gate, self.gates.one) {
+            Ok(_) => {}
+            Err(UpdateError::Gate { nis }) => return Err(Rejection::Gate { nis }),
+            Err(UpdateError::Numerical) => return Err(Rejection::Numerical),
+        }
         self.last_heading_t_s = Some(obs.t_s);
         Ok(Outcome::Accepted)
+    }
+
+    /// Horizontal acceleration, m/s²: longitudinal from the speed estimate, lateral `v·ω`.
+    fn horizontal_accel_mps2(&self, core: &Core) -> f64 {
+        hypot(self.accel.accel_mps2, core.state.x[V] * core.state.x[W])
     }
 
     fn fix_sigma_and_en(&self, fix: &GnssFix) -> Option<(f64, f64, f64)> {
@@ -510,7 +559,7 @@ impl Fusion {
         } else if since_fix > s.gnss_timeout_s {
             // Reacquisition: the fix must agree with the one before it (both measured
             // against the dead-reckoned track) before it pulls the estimate.
-            let drift = 0.5 + 0.02 * core.state.x[V].abs();
+            let drift = dr_drift_mps(&core.state);
             let len = self.acquire.offer(fix.t_s, off_e, off_n, sigma, drift, 5.0);
             if len < CHAIN_FIXES {
                 Err(Rejection::Holdoff)
@@ -521,7 +570,12 @@ impl Fusion {
             Ok(())
         };
         if verdict.is_ok() {
-            verdict = apply(&mut core.state, &m, self.gates.two).map(|_| ());
+            let r_gate = nalgebra::SMatrix::<f64, 2, 2>::identity() * (sigma * sigma);
+            verdict = match update::apply_gated_with(&mut core.state, &m, &r_gate, self.gates.two) {
+                Ok(_) => Ok(()),
+                Err(UpdateError::Gate { nis }) => Err(Rejection::Gate { nis }),
+                Err(UpdateError::Numerical) => Err(Rejection::Numerical),
+            };
         }
         match verdict {
             Ok(()) => {
@@ -535,7 +589,7 @@ impl Fusion {
             Err(Rejection::Holdoff) => Err(Rejection::Holdoff),
             Err(r) => {
                 // Persistent, self-consistent disagreement ends in a reset.
-                let drift = 1.0 + 0.05 * core.state.x[V].abs();
+                let drift = dr_drift_mps(&core.state);
                 self.disagree
                     .offer(fix.t_s, off_e, off_n, sigma, drift, 3.0);
                 if self.disagree.duration_s() >= s.reset_after_s {
@@ -584,29 +638,53 @@ impl Fusion {
                 var,
             );
             self.heading_known = true;
+            self.course_conflicts = 0;
         } else {
-            let m = update_gnss::course(&core.state.x, c, var);
-            let inno = m.y[0];
-            let sigma_psi = sqrt(core.state.p[(PSI, PSI)]);
-            if inno.abs() > 0.75 * PI && sigma_psi < 20.0 * d2r {
-                // Course opposite to a confident heading: reversing, when a speed sensor or
-                // a heading sensor backs the heading; otherwise the heading was wrong.
-                let backed = Self::recent(self.last_gyro_t_s, fix.t_s)
-                    || Self::recent(self.last_heading_t_s, fix.t_s);
-                if backed && !Self::recent(self.last_speed_t_s, fix.t_s) {
-                    flip_speed(&mut core.state);
-                } else if !backed && !Self::recent(self.last_speed_t_s, fix.t_s) {
-                    set_heading(&mut core.state, c, var);
-                }
+            let m = update_gnss::course(&core.state.x, c, var, s.gnss_latency_s);
+            let opposite = m.y[0].abs() > 0.75 * PI;
+            let accepted = !opposite && apply(&mut core.state, &m, self.gates.one).is_ok();
+            if accepted {
+                self.course_conflicts = 0;
             } else {
-                let _ = apply(&mut core.state, &m, self.gates.one);
+                self.course_conflicts = self.course_conflicts.saturating_add(1);
             }
+            if self.course_conflicts >= COURSE_CONFLICTS_FOR_RESET {
+                // Course has disagreed with the heading for several fixes in a row: never
+                // reject forever. Opposite with a heading sensor and no speed sensor: the
+                // vehicle reverses. Otherwise the heading is wrong: take it from the course
+                // (adjusted for the sign of a measured speed).
+                let heading_sensor = Self::recent(self.last_gyro_t_s, fix.t_s)
+                    || Self::recent(self.last_heading_t_s, fix.t_s);
+                let speed_sensor = Self::recent(self.last_speed_t_s, fix.t_s);
+                if opposite && heading_sensor && !speed_sensor {
+                    flip_speed(&mut core.state);
+                } else {
+                    if !speed_sensor && core.state.x[V] < 0.0 {
+                        flip_speed(&mut core.state);
+                    }
+                    let psi = if core.state.x[V] < 0.0 { c + PI } else { c };
+                    set_heading(&mut core.state, psi, var);
+                }
+                self.log_reset(fix.t_s, ResetReason::CourseDisagreement, 0.0);
+                self.course_conflicts = 0;
+            }
+        }
+        // Without speed or heading sensors reverse cannot be told from a U-turn: forward.
+        if core.state.x[V] < 0.0
+            && !Self::recent(self.last_speed_t_s, fix.t_s)
+            && !Self::recent(self.last_gyro_t_s, fix.t_s)
+            && !Self::recent(self.last_heading_t_s, fix.t_s)
+        {
+            flip_speed(&mut core.state);
+            core.state.x[PSI] = wrap_rad_pi(core.state.x[PSI] + PI);
         }
         // Heading bias start: circular mean of (course − compass).
         if !self.bias_known {
+            let steady = self.horizontal_accel_mps2(core) < STEADY_ACCEL_MPS2
+                && core.state.x[W].abs() < 0.05;
             if let Some(cs) = self
                 .last_compass
-                .filter(|cs| (fix.t_s - cs.t_s).abs() <= PAIR_WINDOW_S)
+                .filter(|cs| steady && (fix.t_s - cs.t_s).abs() <= PAIR_WINDOW_S)
             {
                 let along = if core.state.x[V] < 0.0 { c + PI } else { c };
                 self.bias_mean.add(wrap_rad_pi(along - cs.heading_rad));
@@ -652,6 +730,29 @@ fn set_heading(st: &mut State, psi: f64, var: f64) {
     }
     st.x[PSI] = wrap_rad_pi(psi);
     st.p[(PSI, PSI)] = var;
+}
+
+/// How fast the offset between GNSS and the dead-reckoned track may change, m/s: cross-track
+/// from the heading uncertainty, along-track from the speed uncertainty (3 sigma), plus slack.
+fn dr_drift_mps(st: &State) -> f64 {
+    let v = st.x[V].abs();
+    let sigma_psi = sqrt(st.p[(PSI, PSI)].max(0.0)).min(PI);
+    let sigma_v = sqrt(st.p[(V, V)].max(0.0));
+    0.5 + 0.02 * v + 3.0 * (v * sigma_psi + sigma_v)
+}
+
+/// The heading is unknown: its variance capped at the "lost" level and its correlations
+/// dropped; the turn rate back to zero with its initial uncertainty.
+fn forget_heading(st: &mut State) {
+    for i in 0..state::N {
+        for r in [PSI, W] {
+            st.p[(r, i)] = 0.0;
+            st.p[(i, r)] = 0.0;
+        }
+    }
+    st.p[(PSI, PSI)] = sq(HEADING_LOST_SIGMA_RAD);
+    st.x[W] = 0.0;
+    st.p[(W, W)] = sq(INIT_YAW_RATE_SIGMA_RAD_S);
 }
 
 /// Reverses the sign of the speed state (reverse gear detected from course).
@@ -765,6 +866,12 @@ impl Navigator for Fusion {
         };
         let mut core = saved;
         self.predict_to(&mut core, t);
+        if core.state.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD) {
+            // Dead reckoning without a heading sensor has lost the heading: a linearisation
+            // about it means nothing any more. Start it afresh from the next course or compass.
+            self.heading_known = false;
+            forget_heading(&mut core.state);
+        }
         if !core.state.is_healthy() {
             // Defence in depth: never let a broken state out; fall back to the last good one.
             self.log_reset(t, ResetReason::Numerical, 0.0);
@@ -815,7 +922,11 @@ impl Navigator for Fusion {
         }
         let (lat, lon) = frame.en_to_lat_lon(st.x[E], st.x[NO]);
         let p = &st.p;
-        let r95 = radius95_m(p[(E, E)], p[(E, NO)], p[(NO, NO)]);
+        let mut r95 = radius95_m(p[(E, E)], p[(E, NO)], p[(NO, NO)]);
+        if !self.heading_known {
+            // Without a heading the vehicle may be anywhere it could have driven to.
+            r95 = r95.max(core.dist_since_fix_m);
+        }
         let since = self.last_fix_t_s.map_or(0.0, |t| (st.t_s - t).max(0.0));
         let est = Estimate {
             t_s: st.t_s,
