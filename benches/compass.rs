@@ -2,8 +2,8 @@
 //! declination wrapper against calling `world_magnetic_model` directly.
 //!
 //! Run: `cargo bench --bench compass -- --warm-up-time 1 --measurement-time 5`
-//! Per-sample time = reported time / samples per iteration (criterion's throughput line
-//! gives samples/s directly).
+//! Per-sample time = reported time / 10 M samples per iteration (1 M distinct samples, ten
+//! passes; criterion's throughput line gives samples/s directly).
 
 use chrono::NaiveDate;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -16,8 +16,10 @@ use world_magnetic_model::uom::si::angle::degree;
 use world_magnetic_model::uom::si::f32::{Angle, Length};
 use world_magnetic_model::uom::si::length::meter;
 
-/// Samples per iteration.
+/// Distinct samples in memory (64 MB of inputs).
 const N: usize = 1_000_000;
+/// Passes over them per iteration: 10 M samples per iteration, as the issue asks.
+const PASSES: usize = 10;
 
 struct Samples {
     /// Raw magnetometer, µT, body frame (with iron).
@@ -70,11 +72,11 @@ fn chain(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("compass_chain");
     g.sample_size(10);
-    g.throughput(Throughput::Elements(N as u64));
+    g.throughput(Throughput::Elements((N * PASSES) as u64));
     g.bench_function("eq4_plus_atan2_baseline", |b| {
         b.iter(|| {
             let mut acc = 0.0;
-            for (m, &(roll, pitch)) in s.mag.iter().zip(&s.roll_pitch) {
+            for (m, &(roll, pitch)) in (0..PASSES).flat_map(|_| s.mag.iter().zip(&s.roll_pitch)) {
                 let (st, ct) = roll.sin_cos();
                 let (sp, cp) = pitch.sin_cos();
                 let xh = m[0] * cp + m[1] * st * sp + m[2] * ct * sp;
@@ -87,7 +89,7 @@ fn chain(c: &mut Criterion) {
     g.bench_function("compass_heading", |b| {
         b.iter(|| {
             let mut acc = 0.0;
-            for (m, a) in s.mag.iter().zip(&s.accel) {
+            for (m, a) in (0..PASSES).flat_map(|_| s.mag.iter().zip(&s.accel)) {
                 if let Ok(r) = compass.heading(*m, Some(*a), None) {
                     acc += r.true_heading.map_or(0.0, |t| t.deg());
                 }
@@ -98,7 +100,7 @@ fn chain(c: &mut Criterion) {
     g.bench_function("compass_read", |b| {
         b.iter(|| {
             let mut acc = 0.0;
-            for (m, a) in s.mag.iter().zip(&s.accel) {
+            for (m, a) in (0..PASSES).flat_map(|_| s.mag.iter().zip(&s.accel)) {
                 if let Ok(r) = compass.read(*m, Some(*a), None) {
                     acc += r.true_heading.map_or(0.0, |t| t.deg());
                 }
