@@ -86,6 +86,10 @@ pub struct FitSettings {
     /// For [`fit_auto`]: 3-D methods need the directions' eigenvalue ratio above this
     /// (the data leave the horizontal plane). Default 0.05.
     pub min_direction_ratio_3d: f64,
+    /// For [`fit_auto`]: 3-D methods also need the samples' covariance eigenvalue ratio
+    /// (min/max) above this: a car rocking a few degrees on hilly roads gives about 0.01, a
+    /// hand-rotated sensor 0.3–0.5. Default 0.02.
+    pub min_planarity_3d: f64,
     /// For [`fit_auto`]: a richer model must cut the residual by at least this factor to be
     /// chosen. Default 0.8 (20 % better).
     pub richer_gain: f64,
@@ -97,6 +101,7 @@ impl Default for FitSettings {
             min_sectors_8: 4,
             max_residual_pct: 20.0,
             min_direction_ratio_3d: 0.05,
+            min_planarity_3d: 0.02,
             richer_gain: 0.8,
         }
     }
@@ -241,8 +246,9 @@ pub fn fit(
     finish(samples, method, &u, paper, place, settings)
 }
 
-/// The automatic choice: 3-D methods when the data leave the horizontal plane
-/// (direction ratio of a sphere fit above `settings.min_direction_ratio_3d`), choosing the
+/// The automatic choice: 3-D methods when the data leave the horizontal plane (samples'
+/// covariance ratio above `settings.min_planarity_3d` and direction ratio of a sphere fit
+/// above `settings.min_direction_ratio_3d`), choosing the
 /// simplest of offset-only (sphere), diagonal and full ellipsoid whose residual a richer one
 /// does not beat by the factor `settings.richer_gain`; otherwise the 2-D ellipse (falling
 /// back to min/max when the conic fails).

@@ -230,6 +230,34 @@ fn tumbled_ellipsoid_recovers_hard_and_soft_iron() {
 }
 
 #[test]
+fn auto_on_rocking_level_driving_gives_a_good_heading() {
+    // level circles with the car rocking in pitch and roll by ±2°, ±4°, ±8°
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let iron = Iron::new(false);
+    let h = F_UT * DIP_DEG.to_radians().cos();
+    for amp in [2.0, 4.0, 8.0] {
+        let data: Vec<[f64; 3]> = (0..720)
+            .map(|i| {
+                let yaw = i as f64 * 0.5;
+                let t =
+                    Tilt::from_deg(amp * (i as f64 * 0.07).sin(), amp * (i as f64 * 0.11).cos());
+                iron.raw(
+                    ned_to_body(field_ned(h, DIP_DEG), yaw, t),
+                    noise(&mut rng, 0.2),
+                )
+            })
+            .collect();
+        let c = fit_auto(&data, Some(&place()), &FitSettings::default()).unwrap();
+        let rmse = heading_rmse(&c.correction, &iron, &mut rng);
+        println!(
+            "rocking ±{amp}°: auto chose {:?}, heading RMSE {rmse:.3}°",
+            c.method
+        );
+        assert!(rmse <= 0.5, "±{amp}°: {:?} gives {rmse}°", c.method);
+    }
+}
+
+#[test]
 fn auto_prefers_the_simplest_model_that_fits() {
     let mut rng = ChaCha8Rng::seed_from_u64(8);
     let iron = Iron {
