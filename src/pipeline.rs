@@ -35,6 +35,12 @@ pub struct PipelineConfig {
     pub remove_vehicle_accel: bool,
     /// Distance after which the World Magnetic Model is evaluated again, m. Default 20 km.
     pub wmm_refresh_m: f64,
+    /// Speed and yaw-rate samples are averaged over windows of this length and handed on as
+    /// one input per window, s; 0 hands on every sample. Default 0.05 s (20 Hz): vehicle
+    /// motion has no content above a few hertz, and a 100 Hz CAN bus or IMU would otherwise
+    /// cost the filter five updates for the information of one. The mean is stamped with
+    /// the time of the sample that closes the window (a lag of half a window, 25 ms).
+    pub motion_interval_s: f64,
 }
 
 impl Default for PipelineConfig {
@@ -47,6 +53,7 @@ impl Default for PipelineConfig {
             accel_max_age_s: 0.1,
             remove_vehicle_accel: true,
             wmm_refresh_m: 20_000.0,
+            motion_interval_s: 0.05,
         }
     }
 }
@@ -73,6 +80,8 @@ pub enum Dropped {
     Accelerometer,
     /// A non-finite sensor value.
     InvalidSensor,
+    /// A speed or yaw-rate sample folded into the mean of its window (`motion_interval_s`).
+    Averaged,
 }
 
 /// Counters of the conversion.
@@ -92,6 +101,8 @@ pub struct PipelineStats {
     pub no_heading: u64,
     /// Non-finite sensor values dropped.
     pub invalid_sensor: u64,
+    /// Speed and yaw-rate samples folded into a window's mean.
+    pub averaged: u64,
     /// Headings flagged magnetically disturbed (still passed on, with the flag).
     pub disturbed: u64,
     /// Times the World Magnetic Model was evaluated.
@@ -109,9 +120,48 @@ pub struct Pipeline {
     last_speed: Option<(f64, f64)>,
     accel_long_mps2: f64,
     yaw_rate_rad_s: f64,
+    speed_window: Window,
+    yaw_window: Window,
     last_heading_t_s: f64,
     utc_offset: Option<(f64, DateTime<Utc>)>,
     stats: PipelineStats,
+}
+
+/// The running mean of one sensor stream over fixed windows of log time.
+#[derive(Debug, Clone, Copy, Default)]
+struct Window {
+    /// End of the last closed window, s (`None` before the first sample).
+    closed_t_s: Option<f64>,
+    sum: f64,
+    n: u32,
+}
+
+impl Window {
+    /// Adds a sample; returns the window's mean when this sample closes it.
+    fn push(&mut self, t_s: f64, v: f64, interval_s: f64) -> Option<f64> {
+        if interval_s <= 0.0 {
+            return Some(v);
+        }
+        self.sum += v;
+        self.n += 1;
+        let closed = match self.closed_t_s {
+            None => t_s - interval_s,
+            Some(c) => c,
+        };
+        // A small tolerance so that 100 Hz samples close a 50 ms window on the fifth one.
+        if t_s < closed + interval_s - 1e-6 {
+            return None;
+        }
+        let mean = self.sum / f64::from(self.n);
+        self.sum = 0.0;
+        self.n = 0;
+        self.closed_t_s = Some(if t_s - closed > 2.0 * interval_s {
+            t_s
+        } else {
+            closed + interval_s
+        });
+        Some(mean)
+    }
 }
 
 fn finite3(v: &[f64; 3]) -> bool {
@@ -133,6 +183,8 @@ impl Pipeline {
             last_speed: None,
             accel_long_mps2: 0.0,
             yaw_rate_rad_s: 0.0,
+            speed_window: Window::default(),
+            yaw_window: Window::default(),
             last_heading_t_s: f64::NEG_INFINITY,
             utc_offset: None,
             stats: PipelineStats::default(),
@@ -183,6 +235,7 @@ impl Pipeline {
             Dropped::Decimated => &mut self.stats.decimated,
             Dropped::NoHeading => &mut self.stats.no_heading,
             Dropped::InvalidSensor => &mut self.stats.invalid_sensor,
+            Dropped::Averaged => &mut self.stats.averaged,
             Dropped::Accelerometer => return None,
         };
         *c = c.saturating_add(1);
@@ -226,9 +279,15 @@ impl Pipeline {
                     }
                 }
                 self.last_speed = Some((*t_s, *mps));
+                let Some(mean) = self
+                    .speed_window
+                    .push(*t_s, *mps, self.cfg.motion_interval_s)
+                else {
+                    return self.drop(Dropped::Averaged);
+                };
                 self.emit(Item::Input(Input::Speed {
                     t_s: *t_s,
-                    mps: *mps,
+                    mps: mean,
                 }))
             }
             Record::Gyr { t_s, rad_s } => {
@@ -236,9 +295,15 @@ impl Pipeline {
                     return self.drop(Dropped::InvalidSensor);
                 }
                 self.yaw_rate_rad_s = rad_s[2];
+                let Some(mean) = self
+                    .yaw_window
+                    .push(*t_s, rad_s[2], self.cfg.motion_interval_s)
+                else {
+                    return self.drop(Dropped::Averaged);
+                };
                 self.emit(Item::Input(Input::YawRate {
                     t_s: *t_s,
-                    rad_s: rad_s[2],
+                    rad_s: mean,
                 }))
             }
             Record::Acc { t_s, mps2 } => {
@@ -308,5 +373,43 @@ impl Pipeline {
             sigma_deg: self.cfg.heading_sigma_deg,
             flags: reading.flags,
         })))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn window_averages_100_hz_into_20_hz() {
+        let mut w = Window::default();
+        let mut out = Vec::new();
+        for k in 0..=100 {
+            let t = 10.0 + k as f64 * 0.01;
+            if let Some(m) = w.push(t, k as f64, 0.05) {
+                out.push((t, m));
+            }
+        }
+        // The first sample goes straight through, then one mean per 50 ms of five samples.
+        assert_eq!(out[0], (10.0, 0.0));
+        assert_eq!(out.len(), 21);
+        assert!((out[1].0 - 10.05).abs() < 1e-9 && (out[1].1 - 3.0).abs() < 1e-12);
+        assert!((out[20].0 - 11.0).abs() < 1e-9 && (out[20].1 - 98.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn window_passes_slower_streams_and_gaps_through() {
+        let mut w = Window::default();
+        // 20 Hz against a 50 ms window: every sample is its own window.
+        for k in 0..40 {
+            let t = k as f64 * 0.05;
+            assert_eq!(w.push(t, k as f64, 0.05), Some(k as f64), "t={t}");
+        }
+        // After a gap the next sample closes at once.
+        assert_eq!(w.push(100.0, 7.0, 0.05), Some(7.0));
+        // Zero interval: no averaging.
+        let mut w = Window::default();
+        assert_eq!(w.push(0.0, 1.0, 0.0), Some(1.0));
+        assert_eq!(w.push(0.001, 2.0, 0.0), Some(2.0));
     }
 }
