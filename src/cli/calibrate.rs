@@ -401,3 +401,22 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
     }
     emit(&out)
 }
+
+/// Pipeline settings with a calibration file's correction and deviation curve.
+pub fn pipeline_with_cal(
+    path: &str,
+    mut cfg: deadreckon::pipeline::PipelineConfig,
+) -> Result<deadreckon::pipeline::PipelineConfig, CliError> {
+    let f = load(path)?;
+    cfg.compass.iron = f.correction();
+    cfg.compass.deviation = f.deviation_curve();
+    cfg.compass.check_field_magnitude = f.is_ut();
+    Ok(cfg)
+}
+
+/// Reads and validates a calibration file.
+pub fn load(path: &str) -> Result<CalibrationFile, CliError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| CliError::Io(format!("--cal {path}: {e}")))?;
+    CalibrationFile::from_json(&text).map_err(|e| CliError::Usage(format!("--cal {path}: {e}")))
+}

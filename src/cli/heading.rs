@@ -123,7 +123,7 @@ pub fn run(a: &HeadingArgs) -> Result<(), CliError> {
         ..CompassConfig::default()
     };
     if let Some(path) = &a.cal {
-        let f = super::load_calibration(path)?;
+        let f = super::calibrate::load(path)?;
         cfg.iron = f.correction();
         cfg.deviation = f.deviation_curve();
         cfg.check_field_magnitude = f.is_ut();

@@ -104,7 +104,7 @@ fn out_kind(path: &str) -> Result<OutKind, CliError> {
 pub fn pipeline_config(cal: Option<&str>) -> Result<PipelineConfig, CliError> {
     let cfg = PipelineConfig::default();
     if let Some(path) = cal {
-        return super::calibration_for_pipeline(path, cfg);
+        return super::calibrate::pipeline_with_cal(path, cfg);
     }
     Ok(cfg)
 }

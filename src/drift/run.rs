@@ -10,6 +10,9 @@ use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;
 use crate::log::Truth;
 
+/// Shortest log gap scored as a natural outage, s.
+pub const NATURAL_MIN_S: f64 = 10.0;
+
 /// Makes a fresh navigator for each run.
 pub type NavFactory = Box<dyn Fn() -> Box<dyn Navigator>>;
 
@@ -93,6 +96,10 @@ pub struct DriftResult {
     pub windows: Vec<(f64, Vec<Window>)>,
     /// Per method.
     pub methods: Vec<MethodResult>,
+    /// Per method, on the log's own GNSS gaps of at least [`NATURAL_MIN_S`] (tunnels),
+    /// nothing withheld; scored only when the log has truth. One [`LengthResult`] each, whose
+    /// `length_s` is the longest gap. Empty without truth or gaps.
+    pub natural: Vec<MethodResult>,
     /// The reference track `(t_s, latitude, longitude)`, for plots.
     pub track: Vec<(f64, f64, f64)>,
 }
@@ -336,7 +343,7 @@ pub fn run(
         .collect();
     let total = (inputs.len() * methods.len() * windows.len()) as u64;
     let mut done = 0u64;
-    let tol = (cfg.every_s * 0.5).max(0.6);
+    let tol = err_at_tolerance(cfg.every_s);
 
     let mut results: Vec<MethodResult> = methods
         .iter()
@@ -355,69 +362,9 @@ pub fn run(
             .collect();
         for (m, res) in methods.iter().zip(results.iter_mut()) {
             let mut nav = (m.make)();
-            let mut scores: Vec<OutageScore> = plans
-                .iter()
-                .map(|(w, _, d)| OutageScore {
-                    window: *w,
-                    dist_m: *d,
-                    epochs: Vec::new(),
-                })
-                .collect();
-            let mut wi = 0usize; // current window
-            let mut si = 0usize; // next sample in it
-            let mut sample_until =
-                |t_next: f64, nav: &dyn Navigator, wi: &mut usize, si: &mut usize| {
-                    while *wi < plans.len() {
-                        let (w, ts, _) = &plans[*wi];
-                        if *si >= ts.len() {
-                            *wi += 1;
-                            *si = 0;
-                            continue;
-                        }
-                        let t = ts[*si];
-                        if t >= t_next {
-                            break;
-                        }
-                        *si += 1;
-                        let (Some(est), Some(r)) = (nav.estimate(t), reference.at(t)) else {
-                            continue;
-                        };
-                        let frame = LocalFrame::new(Geodetic {
-                            lat_deg: r.lat_deg,
-                            lon_deg: r.lon_deg,
-                            height_m: 0.0,
-                        });
-                        let err = horizontal_error_m(&frame, est.lat_deg, est.lon_deg);
-                        if !err.is_finite() {
-                            continue;
-                        }
-                        scores[*wi].epochs.push(Epoch {
-                            t_into_s: t - w.start_s,
-                            err_m: err,
-                            radius95_m: est.radius95_m,
-                            heading_err_deg: r.heading_deg.map(|h| diff_deg(est.heading_deg, h)),
-                            lat_deg: est.lat_deg,
-                            lon_deg: est.lon_deg,
-                        });
-                    }
-                };
-            for (k, input) in inputs.iter().enumerate() {
-                let t = input.t_s();
-                // Sample everything due strictly before this input (ends included: an end
-                // sample at t is taken before an input at t is pushed only if it is a fix,
-                // and fixes at the end are withheld anyway).
-                sample_until(t, nav.as_ref(), &mut wi, &mut si);
-                if let Input::Fix(f) = input {
-                    if plans.iter().any(|(w, _, _)| w.contains(f.t_s)) {
-                        continue;
-                    }
-                }
-                nav.push(input);
-                if k % 20_000 == 0 {
-                    progress(done + k as u64, total);
-                }
-            }
-            sample_until(f64::INFINITY, nav.as_ref(), &mut wi, &mut si);
+            let scores = score_method(inputs, &reference, &plans, nav.as_mut(), true, &mut |k| {
+                progress(done + k, total)
+            });
             done += inputs.len() as u64;
             progress(done, total);
             let summary = summarize(*length_s, &scores, tol);
@@ -428,12 +375,178 @@ pub fn run(
             });
         }
     }
+
+    // The log's own outages (tunnels), nothing withheld, when there is truth to score them.
+    let mut natural = Vec::new();
+    if reference.kind() == ReferenceKind::Truth {
+        let gaps: Vec<Window> = super::outage::log_gaps(&fix_times, &cfg.outage)
+            .into_iter()
+            .filter(|g| g.length_s() >= NATURAL_MIN_S)
+            .map(|g| Window {
+                start_s: g.start_s,
+                end_s: g.end_s - 1e-3,
+            })
+            .collect();
+        if !gaps.is_empty() {
+            let longest = gaps.iter().map(|g| g.length_s()).fold(0.0, f64::max);
+            let plans: Vec<(Window, Vec<f64>, f64)> = gaps
+                .iter()
+                .map(|w| {
+                    let (ts, d) = reference.schedule(w, cfg.every_s);
+                    (*w, ts, d)
+                })
+                .collect();
+            for m in methods {
+                let mut nav = (m.make)();
+                let scores =
+                    score_method(inputs, &reference, &plans, nav.as_mut(), false, &mut |_| {});
+                let summary = summarize(longest, &scores, tol);
+                natural.push(MethodResult {
+                    name: m.name.clone(),
+                    lengths: vec![LengthResult {
+                        length_s: longest,
+                        outages: scores,
+                        summary,
+                    }],
+                });
+            }
+        }
+    }
     Ok(DriftResult {
         reference: reference.kind(),
         windows,
         methods: results,
+        natural,
         track,
     })
+}
+
+/// How far from 10, 30, 60, 120 s into an outage a sample may be and still count for the
+/// error at that time, s.
+pub fn err_at_tolerance(every_s: f64) -> f64 {
+    (every_s * 0.5).max(0.6)
+}
+
+/// Pools the results of several drives run with the same methods and `cfg` (for example
+/// simulated drives with different seeds): outages are concatenated per method and length
+/// and the summaries recomputed over the pool. The track is the first drive's. `None` for
+/// no results or results whose methods or lengths differ.
+pub fn pool(results: Vec<DriftResult>, cfg: &DriftConfig) -> Option<DriftResult> {
+    let mut it = results.into_iter();
+    let mut acc = it.next()?;
+    let tol = err_at_tolerance(cfg.every_s);
+    for r in it {
+        if r.methods.len() != acc.methods.len() || r.windows.len() != acc.windows.len() {
+            return None;
+        }
+        for (a, b) in acc.windows.iter_mut().zip(r.windows) {
+            if a.0 != b.0 {
+                return None;
+            }
+            a.1.extend(b.1);
+        }
+        for (a, b) in acc.methods.iter_mut().zip(r.methods) {
+            if a.name != b.name || a.lengths.len() != b.lengths.len() {
+                return None;
+            }
+            for (la, lb) in a.lengths.iter_mut().zip(b.lengths) {
+                la.outages.extend(lb.outages);
+            }
+        }
+        if acc.natural.is_empty() {
+            acc.natural = r.natural;
+        } else if r.natural.len() == acc.natural.len() {
+            for (a, b) in acc.natural.iter_mut().zip(r.natural) {
+                if let (Some(la), Some(lb)) = (a.lengths.first_mut(), b.lengths.into_iter().next())
+                {
+                    la.length_s = la.length_s.max(lb.length_s);
+                    la.outages.extend(lb.outages);
+                }
+            }
+        }
+    }
+    for m in acc.methods.iter_mut().chain(acc.natural.iter_mut()) {
+        for l in &mut m.lengths {
+            l.summary = summarize(l.length_s, &l.outages, tol);
+        }
+    }
+    Some(acc)
+}
+
+/// Runs one navigator over `inputs`, withholding the fixes inside `plans`' windows when
+/// `withhold`, and scores its estimates at each window's sample times.
+fn score_method(
+    inputs: &[Input],
+    reference: &Reference<'_>,
+    plans: &[(Window, Vec<f64>, f64)],
+    nav: &mut dyn Navigator,
+    withhold: bool,
+    progress: &mut dyn FnMut(u64),
+) -> Vec<OutageScore> {
+    let mut scores: Vec<OutageScore> = plans
+        .iter()
+        .map(|(w, _, d)| OutageScore {
+            window: *w,
+            dist_m: *d,
+            epochs: Vec::new(),
+        })
+        .collect();
+    let mut wi = 0usize; // current window
+    let mut si = 0usize; // next sample in it
+    // Takes every sample due strictly before `t_next`.
+    let mut sample_until = |t_next: f64, nav: &dyn Navigator, wi: &mut usize, si: &mut usize| {
+        while *wi < plans.len() {
+            let (w, ts, _) = &plans[*wi];
+            if *si >= ts.len() {
+                *wi += 1;
+                *si = 0;
+                continue;
+            }
+            let t = ts[*si];
+            if t >= t_next {
+                break;
+            }
+            *si += 1;
+            let (Some(est), Some(r)) = (nav.estimate(t), reference.at(t)) else {
+                continue;
+            };
+            let frame = LocalFrame::new(Geodetic {
+                lat_deg: r.lat_deg,
+                lon_deg: r.lon_deg,
+                height_m: 0.0,
+            });
+            let err = horizontal_error_m(&frame, est.lat_deg, est.lon_deg);
+            if !err.is_finite() {
+                continue;
+            }
+            scores[*wi].epochs.push(Epoch {
+                t_into_s: t - w.start_s,
+                err_m: err,
+                radius95_m: est.radius95_m,
+                heading_err_deg: r.heading_deg.map(|h| diff_deg(est.heading_deg, h)),
+                lat_deg: est.lat_deg,
+                lon_deg: est.lon_deg,
+            });
+        }
+    };
+    for (k, input) in inputs.iter().enumerate() {
+        // Samples at a time equal to an input's are taken after it (an input at the end of
+        // a window is never a fix: fixes there are withheld).
+        sample_until(input.t_s(), nav, &mut wi, &mut si);
+        if withhold {
+            if let Input::Fix(f) = input {
+                if plans.iter().any(|(w, _, _)| w.contains(f.t_s)) {
+                    continue;
+                }
+            }
+        }
+        nav.push(input);
+        if k % 20_000 == 0 {
+            progress(k as u64);
+        }
+    }
+    sample_until(f64::INFINITY, nav, &mut wi, &mut si);
+    scores
 }
 
 #[cfg(test)]
@@ -533,6 +646,32 @@ mod tests {
     }
 
     #[test]
+    fn the_logs_own_gaps_are_scored_against_truth() {
+        let (mut inputs, truths) = straight(2.0);
+        // A 40 s tunnel: no fixes from 600 s to 640 s.
+        inputs.retain(|i| !matches!(i, Input::Fix(f) if f.t_s > 600.5 && f.t_s < 639.5));
+        let cfg = DriftConfig {
+            outages_s: vec![30.0],
+            ..DriftConfig::default()
+        };
+        let r = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        // Injected windows keep clear of it.
+        for w in &r.windows[0].1 {
+            assert!(w.end_s + 5.0 < 600.0 || w.start_s - 60.0 > 640.0, "{w:?}");
+        }
+        assert_eq!(r.natural.len(), 3);
+        let p = &r.natural[0].lengths[0];
+        assert_eq!(p.outages.len(), 1);
+        assert!((p.length_s - 40.0).abs() < 0.01);
+        // 2° compass error over 600 m: d/S = 200·sin 1° %.
+        let d = p.summary.d_over_s_median_pct.unwrap();
+        assert!((d - 200.0 * 1f64.to_radians().sin()).abs() < 0.05, "{d}");
+        // Without truth nothing natural is scored.
+        let r = run(&inputs, &[], &methods(), &cfg, &mut |_, _| {}).unwrap();
+        assert!(r.natural.is_empty());
+    }
+
+    #[test]
     fn scores_against_withheld_fixes_without_truth() {
         let (inputs, _) = straight(2.0);
         let cfg = DriftConfig {
@@ -544,6 +683,25 @@ mod tests {
         let p = &r.methods[0].lengths[0].summary;
         let d = p.d_over_s_median_pct.unwrap();
         assert!((d - 3.49).abs() < 0.1, "{d}");
+    }
+
+    #[test]
+    fn pooling_concatenates_outages_and_resummarises() {
+        let (inputs, truths) = straight(2.0);
+        let cfg = DriftConfig {
+            outages_s: vec![60.0],
+            ..DriftConfig::default()
+        };
+        let a = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let n = a.windows[0].1.len();
+        let p = pool(vec![a.clone(), a.clone()], &cfg).unwrap();
+        assert_eq!(p.outage_count(), 2 * n);
+        assert_eq!(p.methods[0].lengths[0].summary.count, 2 * n);
+        assert_eq!(
+            p.methods[0].lengths[0].summary.d_over_s_median_pct,
+            a.methods[0].lengths[0].summary.d_over_s_median_pct
+        );
+        assert!(pool(vec![], &cfg).is_none());
     }
 
     #[test]
