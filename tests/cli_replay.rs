@@ -13,8 +13,9 @@ fn tmp(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-fn simulated_log() -> PathBuf {
-    let log = tmp("city.log");
+/// A short simulated drive in a file of its own (tests run in parallel).
+fn simulated_log(name: &str) -> PathBuf {
+    let log = tmp(name);
     let st = bin()
         .args(["simulate", "city", "--seed", "3", "--minutes", "2", "--out"])
         .arg(&log)
@@ -26,7 +27,7 @@ fn simulated_log() -> PathBuf {
 
 #[test]
 fn replay_prints_the_exact_header_and_a_row_per_second() {
-    let log = simulated_log();
+    let log = simulated_log("header.log");
     let gj = tmp("track.geojson");
     let gpx = tmp("track.gpx");
     let out = bin()
@@ -93,7 +94,7 @@ fn replay_prints_the_exact_header_and_a_row_per_second() {
 
 #[test]
 fn replay_is_deterministic() {
-    let log = simulated_log();
+    let log = simulated_log("determinism.log");
     let run = || {
         bin()
             .arg("replay")
