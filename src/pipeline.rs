@@ -7,6 +7,7 @@
 //!
 //! A batch replay is [`Pipeline::push`] in a loop; nothing here looks ahead.
 
+use crate::calibration::{OnlineCalibrator, OnlineSettings};
 use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
 use crate::filter::{HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
@@ -41,6 +42,13 @@ pub struct PipelineConfig {
     /// cost the filter five updates for the information of one. The mean is stamped with
     /// the time of the sample that closes the window (a lag of half a window, 25 ms).
     pub motion_interval_s: f64,
+    /// Track hard-iron drift while driving (`calibration::online`), learning only from
+    /// samples whose |B| and dip agree with the World Magnetic Model. Needs a calibration
+    /// that outputs µT (`compass.check_field_magnitude`); without one every sample is off
+    /// the model and nothing is learned. Default off: on the simulated drives a fitted
+    /// calibration stays right, and the tracker's small steps on anomalies inside the gate
+    /// (bridges, trucks) cost more than they gain (60 s outages, median d/S 0.82 % → 0.95 %).
+    pub online_hard_iron: Option<OnlineSettings>,
 }
 
 impl Default for PipelineConfig {
@@ -54,6 +62,7 @@ impl Default for PipelineConfig {
             remove_vehicle_accel: true,
             wmm_refresh_m: 20_000.0,
             motion_interval_s: 0.05,
+            online_hard_iron: None,
         }
     }
 }
@@ -107,6 +116,8 @@ pub struct PipelineStats {
     pub disturbed: u64,
     /// Times the World Magnetic Model was evaluated.
     pub wmm_evaluations: u64,
+    /// Magnetometer samples the online hard-iron tracker learned from.
+    pub online_used: u64,
 }
 
 /// The streaming record → input converter.
@@ -120,6 +131,8 @@ pub struct Pipeline {
     last_speed: Option<(f64, f64)>,
     accel_long_mps2: f64,
     yaw_rate_rad_s: f64,
+    online: Option<OnlineCalibrator>,
+    online_pending: u32,
     speed_window: Window,
     yaw_window: Window,
     last_heading_t_s: f64,
@@ -183,6 +196,8 @@ impl Pipeline {
             last_speed: None,
             accel_long_mps2: 0.0,
             yaw_rate_rad_s: 0.0,
+            online: None,
+            online_pending: 0,
             speed_window: Window::default(),
             yaw_window: Window::default(),
             last_heading_t_s: f64::NEG_INFINITY,
@@ -219,9 +234,13 @@ impl Pipeline {
         let Ok(field) = wmm_field(lat_deg, lon_deg, alt_m, utc.date_naive()) else {
             return;
         };
-        let mut cc = self.cfg.compass;
+        // Keep what the online tracker has learned so far.
+        let mut cc = *self.compass.config();
         cc.declination = Some(Declination::from_deg(field.declination_deg));
         cc.expected = Some(field);
+        if let (Some(settings), true) = (self.cfg.online_hard_iron, cc.check_field_magnitude) {
+            self.online = OnlineCalibrator::new(cc.iron, &field, settings);
+        }
         if let Ok(c) = Compass::new(cc) {
             self.compass = c;
             self.field_at = Some((lat_deg, lon_deg));
@@ -334,6 +353,26 @@ impl Pipeline {
         }
     }
 
+    /// Feeds the online hard-iron tracker; every 50 learned samples the compass takes its
+    /// correction (rebuilding the compass per sample would cost more than the heading).
+    fn track_hard_iron(&mut self, ut: &[f64; 3], acc: Option<[f64; 3]>) {
+        let Some(online) = self.online.as_mut() else {
+            return;
+        };
+        if online.update(*ut, acc).is_some_and(|o| o.used) {
+            self.stats.online_used = self.stats.online_used.saturating_add(1);
+            self.online_pending += 1;
+            if self.online_pending >= 50 {
+                self.online_pending = 0;
+                let mut cc = *self.compass.config();
+                cc.iron = *online.correction();
+                if let Ok(c) = Compass::new(cc) {
+                    self.compass = c;
+                }
+            }
+        }
+    }
+
     fn mag(&mut self, t_s: f64, ut: &[f64; 3]) -> Option<Item> {
         if !finite3(ut) || !t_s.is_finite() {
             return self.drop(Dropped::InvalidSensor);
@@ -341,13 +380,14 @@ impl Pipeline {
         if !self.fixed_declination && self.field_at.is_none() {
             return self.drop(Dropped::AwaitingField);
         }
-        if t_s - self.last_heading_t_s < self.cfg.heading_interval_s {
-            return self.drop(Dropped::Decimated);
-        }
         let acc = self
             .last_acc
             .filter(|(ta, _)| (t_s - ta).abs() <= self.cfg.accel_max_age_s)
             .map(|(_, a)| a);
+        self.track_hard_iron(ut, acc);
+        if t_s - self.last_heading_t_s < self.cfg.heading_interval_s {
+            return self.drop(Dropped::Decimated);
+        }
         let vehicle = if self.cfg.remove_vehicle_accel && acc.is_some() {
             let v = self.last_speed.map(|(_, v)| v).unwrap_or(0.0);
             Some([self.accel_long_mps2, v * self.yaw_rate_rad_s, 0.0])
