@@ -48,6 +48,9 @@ pub struct FixesArgs {
     /// reset, concatenated logs); off by default (time going backwards is rejected).
     #[arg(long, value_name = "N")]
     pub time_reset_after: Option<u32>,
+    /// Accept NMEA sentences without a `*hh` checksum (rejected as no_checksum by default).
+    #[arg(long)]
+    pub accept_no_checksum: bool,
 }
 
 fn parse_date(s: &str, what: &str) -> Result<chrono::NaiveDate, CliError> {
@@ -74,6 +77,7 @@ fn options(a: &FixesArgs) -> Result<ReadOptions, CliError> {
         }
         o.epoch.uere_m = u;
     }
+    o.accept_no_checksum = a.accept_no_checksum;
     if let Some(n) = a.time_reset_after {
         if n == 0 {
             return Err(CliError::Usage("--time-reset-after: want N ≥ 1".into()));

@@ -218,13 +218,19 @@ impl EpochAssembler {
             Sentence::Vtg(_) | Sentence::Gsa(_) => (None, None),
             Sentence::Heading(_) | Sentence::Other => return Ok(()),
         };
-        let (date, corrected) = match date {
+        let (mut date, corrected) = match date {
             Some(d) => {
                 let (d, c) = self.clock.correct_rollover(d);
                 (Some(d), c)
             }
             None => (None, false),
         };
+        // A ZDA (four-digit year) of the same moment takes precedence over RMC's date.
+        if let (Some(_), Some(t)) = (date, tod) {
+            if let Some(z) = self.clock.zda_date_near(t) {
+                date = Some(z);
+            }
+        }
         if matches!(s, Sentence::Vtg(_)) && self.cur.as_ref().is_some_and(|p| p.has_vtg) {
             self.flush(out);
         }
@@ -278,7 +284,7 @@ impl EpochAssembler {
                     }
                     self.back_run = 0;
                     self.back_last = None;
-                    let inferred = self.clock.place(tod, None);
+                    let inferred = self.clock.place_inferred(tod);
                     // A partial without a time (VTG/GSA first) is adopted by this epoch.
                     let adopt = self.cur.as_ref().is_some_and(|p| p.stamp.is_none());
                     if !adopt {

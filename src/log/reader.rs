@@ -2,7 +2,7 @@
 //!
 //! Bytes go through the fixed-capacity [`Framer`] (memory stays bounded whatever the
 //! input), each line through its format's parser, NMEA sentences through
-//! [`parse_sentence`] and the [`EpochAssembler`]. Every line ends accepted or rejected
+//! [`parse_sentence_with`] and the [`EpochAssembler`]. Every line ends accepted or rejected
 //! ([`Stats`]); each rejection is also handed to the caller as an [`Event::Rejected`].
 //!
 //! Times: plain NMEA gives seconds since the Unix epoch (UTC) from the receiver's own time;
@@ -22,7 +22,7 @@ use super::gnsslogger::{GlLine, GnssLoggerState};
 use super::mount::Mount;
 use super::own::{self, OwnLine};
 use super::record::Record;
-use super::sentence::{Sentence, parse_sentence};
+use super::sentence::{Sentence, parse_sentence_with};
 use super::stats::{RejectReason, Rejection, Stats};
 use chrono::NaiveDate;
 use std::collections::VecDeque;
@@ -94,6 +94,8 @@ pub struct ReadOptions {
     pub mount: Mount,
     /// CSV column mapping; `None` recognises Sensor Logger and SensorLog headers.
     pub csv: Option<CsvMapping>,
+    /// Accept NMEA sentences without a `*hh` checksum (default: rejected as `no_checksum`).
+    pub accept_no_checksum: bool,
 }
 
 impl ReadOptions {
@@ -237,6 +239,7 @@ struct Core {
     gl: GnssLoggerState,
     csv: CsvState,
     fatal: Option<String>,
+    accept_no_checksum: bool,
 }
 
 impl Core {
@@ -377,7 +380,7 @@ impl Core {
     }
 
     fn nmea(&mut self, text: &str, t_log: Option<f64>) -> Result<(), RejectReason> {
-        let s = parse_sentence(text)?;
+        let s = parse_sentence_with(text, self.accept_no_checksum)?;
         if let Sentence::Heading(h) = s {
             let t = t_log
                 .or_else(|| self.epochs.current_t_s())
@@ -459,6 +462,7 @@ impl<R: Read> Reader<R> {
                 gl: GnssLoggerState::default(),
                 csv: CsvState::new(opts.csv.clone()),
                 fatal: None,
+                accept_no_checksum: opts.accept_no_checksum,
             },
         }
     }

@@ -689,7 +689,8 @@ fn parse_zda(line: &str, f: &Fields<'_>) -> R<Sentence> {
     let d = uint(f.get(1))?;
     let m = uint(f.get(2))?;
     let y = uint(f.get(3))?;
-    num_in(f.get(4), -13.0, 13.0)?;
+    // Zone hours may carry a `+` (`+00`, seen in the wild).
+    num_in(f.get(4).strip_prefix('+').unwrap_or(f.get(4)), -13.0, 13.0)?;
     num_in(f.get(5), 0.0, 59.0)?;
     // Some plotters write a two-digit year; read it as RMC's (83–99 → 19xx, else 20xx).
     let two_digit = f.get(3).len() == 2;
@@ -706,8 +707,8 @@ fn parse_zda(line: &str, f: &Fields<'_>) -> R<Sentence> {
         (None, None, None) => None,
         _ => return Err(RejectReason::Malformed),
     };
-    if !two_digit {
-        // The crate refuses two-digit years; every field has been checked above.
+    if !two_digit && !f.get(4).starts_with('+') {
+        // The crate refuses two-digit years and `+` zones; every field is checked above.
         gate(line, Some(f.get(0)))?;
     }
     Ok(Sentence::Zda(Zda { tod, date }))
@@ -817,6 +818,20 @@ fn parse_heading(kind: &str, f: &Fields<'_>) -> R<Sentence> {
         }
     };
     Ok(Sentence::Heading(data))
+}
+
+/// As [`parse_sentence`], with the policy for sentences without a `*hh` checksum: when
+/// `accept_no_checksum` is true they are checked as if they had the right one (some old
+/// receivers send none; gpsd accepts them). Off by default in the reader (hazard A3).
+///
+/// # Errors
+/// As [`parse_sentence`].
+pub fn parse_sentence_with(line: &str, accept_no_checksum: bool) -> R<Sentence> {
+    if accept_no_checksum && line.starts_with('$') && !line.contains('*') && line.is_ascii() {
+        let cs = line.bytes().skip(1).fold(0u8, |a, c| a ^ c);
+        return parse_sentence(&format!("{line}*{cs:02X}"));
+    }
+    parse_sentence(line)
 }
 
 /// Validates and parses one NMEA sentence (without its line end).

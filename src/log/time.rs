@@ -142,6 +142,26 @@ impl Clock {
         self.hint = Some((d, tod));
     }
 
+    /// The last ZDA's date, carried to time of day `tod`, when that ZDA was within 2 s of
+    /// it (a date that takes precedence over RMC's two-digit year).
+    pub fn zda_date_near(&self, tod: Tod) -> Option<NaiveDate> {
+        let (d, ht) = self.hint?;
+        let near = 2_000_000_000;
+        let diff = tod.0.abs_diff(ht.0);
+        if diff <= near {
+            Some(d)
+        } else if DAY_NS - diff.min(DAY_NS) <= near {
+            // Across midnight.
+            if tod.0 < ht.0 {
+                d.succ_opt()
+            } else {
+                d.pred_opt()
+            }
+        } else {
+            None
+        }
+    }
+
     /// Applies the week-rollover floor to a receiver date. Returns the date and whether it
     /// was corrected.
     pub fn correct_rollover(&self, d: NaiveDate) -> (NaiveDate, bool) {
@@ -179,6 +199,12 @@ impl Clock {
                 source: DateSource::Receiver,
             };
         }
+        self.place_inferred(tod)
+    }
+
+    /// Where a time of day falls from the clock's own date alone (no sentence date, no ZDA):
+    /// what a receiver date is compared with to move held epochs.
+    pub fn place_inferred(&self, tod: Tod) -> Stamp {
         let mut date = self.date;
         if let Some(last) = self.last {
             date = last.date;
