@@ -103,8 +103,33 @@ fn options(a: &FixesArgs) -> Result<ReadOptions, CliError> {
     Ok(o)
 }
 
-fn cell(v: Option<f64>, decimals: usize) -> String {
-    v.map(|x| format!("{x:.decimals$}")).unwrap_or_default()
+/// Appends `x` with `decimals` fixed decimals (as `{:.N}` does, without the slow exact
+/// float formatting): rounds `|x|·10^N` to an integer.
+fn push_fixed(out: &mut String, x: f64, decimals: u32) {
+    use std::fmt::Write as _;
+    let scale = 10u64.pow(decimals);
+    let scaled = (x.abs() * scale as f64).round();
+    if !scaled.is_finite() || scaled >= 1e18 {
+        let _ = write!(out, "{x:.prec$}", prec = decimals as usize);
+        return;
+    }
+    let scaled = scaled as u64;
+    if x < 0.0 {
+        out.push('-');
+    }
+    let _ = write!(
+        out,
+        "{}.{:0w$}",
+        scaled / scale,
+        scaled % scale,
+        w = decimals as usize
+    );
+}
+
+fn push_cell(out: &mut String, v: Option<f64>, decimals: u32) {
+    if let Some(x) = v {
+        push_fixed(out, x, decimals);
+    }
 }
 
 fn time_str(f: &GnssFix) -> Option<String> {
@@ -112,21 +137,41 @@ fn time_str(f: &GnssFix) -> Option<String> {
         .map(|u| u.to_rfc3339_opts(chrono::SecondsFormat::Millis, true))
 }
 
+/// Appends one CSV row under [`HEADER`] (without the line end).
+pub fn push_csv_row(out: &mut String, f: &GnssFix) {
+    use std::fmt::Write as _;
+    if let Some(t) = time_str(f) {
+        out.push_str(&t);
+    }
+    out.push(',');
+    push_fixed(out, f.lat_deg, 9);
+    out.push(',');
+    push_fixed(out, f.lon_deg, 9);
+    out.push(',');
+    push_cell(out, f.alt_m, 3);
+    out.push(',');
+    out.push_str(f.kind.as_str());
+    out.push(',');
+    if let Some(n) = f.sats {
+        let _ = write!(out, "{n}");
+    }
+    out.push(',');
+    if let Some(h) = f.hdop {
+        let _ = write!(out, "{h}");
+    }
+    out.push(',');
+    push_cell(out, f.speed_mps, 3);
+    out.push(',');
+    push_cell(out, f.course_deg, 3);
+    out.push(',');
+    push_cell(out, f.sigma_m, 3);
+}
+
 /// One CSV row under [`HEADER`].
 pub fn csv_row(f: &GnssFix) -> String {
-    format!(
-        "{},{:.9},{:.9},{},{},{},{},{},{},{}",
-        time_str(f).unwrap_or_default(),
-        f.lat_deg,
-        f.lon_deg,
-        cell(f.alt_m, 3),
-        f.kind.as_str(),
-        f.sats.map(|s| s.to_string()).unwrap_or_default(),
-        f.hdop.map(|h| h.to_string()).unwrap_or_default(),
-        cell(f.speed_mps, 3),
-        cell(f.course_deg, 3),
-        cell(f.sigma_m, 3),
-    )
+    let mut s = String::with_capacity(96);
+    push_csv_row(&mut s, f);
+    s
 }
 
 /// One JSON object with the same keys; unknown values are `null`.
@@ -160,8 +205,10 @@ pub fn json_row(f: &GnssFix) -> String {
 }
 
 fn write_fix(out: &mut impl Write, f: &GnssFix, json: bool) -> Result<(), CliError> {
-    let line = if json { json_row(f) } else { csv_row(f) };
-    writeln!(out, "{line}").map_err(|e| CliError::Io(format!("writing output: {e}")))
+    let mut line = if json { json_row(f) } else { csv_row(f) };
+    line.push('\n');
+    out.write_all(line.as_bytes())
+        .map_err(|e| CliError::Io(format!("writing output: {e}")))
 }
 
 fn report(stats: &Stats) {
@@ -269,4 +316,31 @@ pub fn run(a: FixesArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Io(format!("writing output: {e}")))?;
     report(&stats);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_matches_std_formatting() {
+        for x in [
+            0.0,
+            1.0,
+            -1.0,
+            48.1173,
+            -122.1737079613,
+            5.144444,
+            359.9996,
+            0.0005,
+            1e-12,
+            12345.6789,
+        ] {
+            for d in [3u32, 9] {
+                let mut s = String::new();
+                push_fixed(&mut s, x, d);
+                assert_eq!(s, format!("{x:.prec$}", prec = d as usize), "{x} {d}");
+            }
+        }
+    }
 }
