@@ -294,23 +294,20 @@ impl EpochAssembler {
                         self.redate_held(stamp.date, inferred);
                     }
                     let mut p = self.cur.take().unwrap_or_default();
-                    let snapshot = p.clone();
+                    if self.conflicts(&p, s) {
+                        self.cur = adopt.then_some(p);
+                        return Err(RejectReason::EpochConflict);
+                    }
                     p.before = self.clock.last();
                     p.stamp = Some(stamp);
                     p.own_date = date;
                     if p.t_log.is_none() {
                         p.t_log = t_log;
                     }
-                    match self.merge(&mut p, s) {
-                        Ok(()) => {
-                            self.clock.commit(stamp);
-                            self.cur = Some(p);
-                        }
-                        Err(e) => {
-                            self.cur = if adopt { Some(snapshot) } else { None };
-                            return Err(e);
-                        }
-                    }
+                    let r = self.merge(&mut p, s);
+                    self.clock.commit(stamp);
+                    self.cur = Some(p);
+                    r?;
                 }
             }
         }
@@ -327,6 +324,9 @@ impl EpochAssembler {
         s: &Sentence,
         date: Option<NaiveDate>,
     ) -> Result<(), RejectReason> {
+        if self.conflicts(p, s) {
+            return Err(RejectReason::EpochConflict);
+        }
         if let (Some(d), Some(st)) = (date, p.stamp) {
             if let Some(own) = p.own_date {
                 if own != d {
@@ -348,26 +348,37 @@ impl EpochAssembler {
                     return Err(RejectReason::TimeBackwards);
                 }
                 self.redate_held(d, st);
-                let mut trial = p.clone();
-                self.merge(&mut trial, s)?;
-                trial.stamp = Some(new);
-                trial.own_date = Some(d);
-                *p = trial;
+                self.merge(p, s)?;
+                p.stamp = Some(new);
+                p.own_date = Some(d);
                 self.clock.commit(new);
                 return Ok(());
             }
         }
-        let mut trial = p.clone();
-        self.merge(&mut trial, s)?;
+        self.merge(p, s)?;
         if date.is_some() {
-            trial.own_date = date;
+            p.own_date = date;
         }
-        *p = trial;
         Ok(())
     }
 
+    /// Whether `s` contradicts the epoch `p` (the checks [`Self::merge`] makes, without
+    /// changing anything).
+    fn conflicts(&self, p: &Partial, s: &Sentence) -> bool {
+        let pos = |q: Option<(f64, f64)>| matches!((p.pos, q), (Some(a), Some(b)) if distance_m(a, b) > self.opts.conflict_m);
+        let speed = |v: Option<f64>| matches!((p.speed_mps, v), (Some(a), Some(b)) if (a - b).abs() > self.opts.conflict_mps);
+        match s {
+            Sentence::Gga(g) => pos(g.pos),
+            Sentence::Gns(g) => pos(g.pos),
+            Sentence::Gll(g) => pos(g.pos),
+            Sentence::Rmc(r) => pos(r.pos) || (r.kind != FixKind::None && speed(r.speed_mps)),
+            Sentence::Vtg(v) => !v.invalid && speed(v.speed_mps),
+            _ => false,
+        }
+    }
+
     /// Merges the values of `s` into `p`, or explains the conflict (then `p` may be
-    /// partly changed: callers merge into a copy or discard it).
+    /// partly changed: callers check [`Self::conflicts`] first).
     fn merge(&self, p: &mut Partial, s: &Sentence) -> Result<(), RejectReason> {
         let pos_kind = |p: &mut Partial,
                         pr: u8,
