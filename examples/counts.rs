@@ -1,4 +1,4 @@
-//! Counts what a log holds: `cargo run --release --example counts -- FILE [FORMAT]`.
+//! Counts what a log holds: `cargo run --release --example counts -- FILE [FORMAT [MAP|@MAPFILE]]`.
 
 use deadreckon::log::{Format, ReadOptions, Record, read_all};
 
@@ -23,8 +23,25 @@ fn main() {
             std::process::exit(1);
         }
     };
+    let csv = match args.next() {
+        Some(m) => {
+            let text = match m.strip_prefix('@') {
+                Some(p) => std::fs::read_to_string(p).unwrap_or_default(),
+                None => m,
+            };
+            match text.parse::<deadreckon::log::CsvMapping>() {
+                Ok(c) => Some(c),
+                Err(e) => {
+                    eprintln!("{e}");
+                    std::process::exit(2);
+                }
+            }
+        }
+        None => None,
+    };
     let opts = ReadOptions {
         format,
+        csv,
         ..Default::default()
     };
     match read_all(f, &opts) {

@@ -22,15 +22,18 @@ struct Counts {
 }
 
 fn read(rel: &str, format: Format) -> (Counts, Stats) {
+    read_mapped(rel, format, None)
+}
+
+fn read_mapped(rel: &str, format: Format, map: Option<&str>) -> (Counts, Stats) {
     let f = std::fs::File::open(data(rel)).unwrap_or_else(|e| panic!("{rel}: {e} (set DR_DATA)"));
-    let (recs, st) = read_all(
-        f,
-        &ReadOptions {
-            format,
-            ..Default::default()
-        },
-    )
-    .expect(rel);
+    let csv = map.map(|m| m.parse::<deadreckon::log::CsvMapping>().expect("mapping"));
+    let opts = ReadOptions {
+        format,
+        csv,
+        ..Default::default()
+    };
+    let (recs, st) = read_all(f, &opts).expect(rel);
     assert!(st.balanced(), "{rel}: {st:?}");
     let mut c = Counts::default();
     let mut last = [f64::NEG_INFINITY; 5];
@@ -114,4 +117,28 @@ fn real_logs_read_with_sensible_counts() {
     assert_eq!(c.mag, 8516);
     let (c, _) = read("pixel6a_sensorlogger/20230806_144805/imu.csv", Format::Auto);
     assert_eq!((c.acc, c.gyr), (8516, 8516));
+
+    // RepoIMU: `;`, two header lines with repeated names: columns by index.
+    let (c, st) = read_mapped(
+        "repoimu/ahrs_repoIMU.csv",
+        Format::Csv,
+        Some(
+            "sep=;,header=2,time=#1,acc_x=#6,acc_y=#7,acc_z=#8,gyr_x=#9,gyr_y=#10,gyr_z=#11,\
+              mag_x=#12,mag_y=#13,mag_z=#14",
+        ),
+    );
+    assert_eq!((c.acc, c.gyr, c.mag), (8993, 8993, 8993), "{c:?}");
+    assert_eq!(st.rejected_total(), 0);
+
+    // The BMW's CAN log: logger GPS ~14 Hz and CAN speed.
+    let (c, st) = read_mapped(
+        "cloudpose/dataset1_car.csv",
+        Format::Csv,
+        Some(
+            "time=Time,tz=-05:00,lat=Latitude / Y Position (Degrees),\
+              lon=Longitude / X Position (Degrees),speed=Speed (MPH)*0.44704",
+        ),
+    );
+    assert_eq!(c.fixes, 4708, "{c:?}");
+    assert_eq!(st.rejected_total(), 0);
 }

@@ -17,6 +17,9 @@
 //! | `gyr_x` `gyr_y` `gyr_z` | rate, sensor frame | rad/s |
 //! | `spd` | vehicle speed along its forward axis | m/s |
 //!
+//! A column is named by its header text, or by `#N`, the N-th column from 1 (for headers
+//! that repeat names, as RepoIMU's `X;Y;Z` under each sensor).
+//!
 //! Options: `sep=;` (default: `,` or `;`, whichever the header has more of), `tz=+hh:mm`
 //! or `tz=auto` for text times without an offset (`auto`: the offset, rounded to 15 min,
 //! between the first row's `time` and its numeric `fix_time`), `header=N` (the header is
@@ -357,7 +360,14 @@ impl CsvState {
             .collect();
         for (i, c) in m.cols.iter().enumerate() {
             if let Some(c) = c {
-                let pos = names.iter().position(|n| *n == c.name);
+                // `#N` names the N-th column (from 1), for headers with repeated names.
+                let by_index = c
+                    .name
+                    .strip_prefix('#')
+                    .and_then(|n| n.parse::<usize>().ok())
+                    .filter(|n| *n >= 1 && *n <= names.len())
+                    .map(|n| n - 1);
+                let pos = by_index.or_else(|| names.iter().position(|n| *n == c.name));
                 if pos.is_none() && !m.lenient {
                     return Err(CsvLineError::Fatal(format!(
                         "CSV header has no column `{}` (mapped to `{}`)",
@@ -555,6 +565,27 @@ mod tests {
         assert_eq!(
             s.parse_line("2023-08-06 10:48:06-04:00,nan,1,1"),
             Err(CsvLineError::Reject(RejectReason::OutOfRange))
+        );
+    }
+
+    #[test]
+    fn columns_by_index_and_second_header_line() {
+        let m: CsvMapping = "sep=;,header=2,time=#1,acc_x=#2,acc_y=#3,acc_z=#4"
+            .parse()
+            .unwrap();
+        let mut s = CsvState::new(Some(m));
+        assert!(
+            s.parse_line("Time (s);IMU Acceleration;;")
+                .unwrap()
+                .is_empty()
+        );
+        assert!(s.parse_line(";X;Y;Z").unwrap().is_empty());
+        assert_eq!(
+            s.parse_line("0.08;-0.07;0.21;9.79").unwrap(),
+            vec![Record::Acc {
+                t_s: 0.08,
+                mps2: [-0.07, 0.21, 9.79]
+            }]
         );
     }
 
