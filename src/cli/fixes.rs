@@ -224,17 +224,25 @@ fn report(stats: &Stats) {
     eprintln!("{}", stats.summary_line());
 }
 
-/// Reads one source, writing fixes as they come (streaming).
+/// Reads one source, writing fixes as they come (streaming); `live` flushes each row (stdin
+/// may be a receiver).
 fn stream(
     src: impl Read,
     o: &ReadOptions,
     out: &mut impl Write,
     json: bool,
+    live: bool,
 ) -> Result<Stats, CliError> {
     let mut r = Reader::new(src, o);
     loop {
         match r.next_record() {
-            Ok(Some(Record::Fix(f))) => write_fix(out, &f, json)?,
+            Ok(Some(Record::Fix(f))) => {
+                write_fix(out, &f, json)?;
+                if live {
+                    out.flush()
+                        .map_err(|e| CliError::Io(format!("writing output: {e}")))?;
+                }
+            }
             Ok(Some(_)) => {}
             Ok(None) => break,
             Err(e) => {
@@ -269,7 +277,7 @@ pub fn run(a: FixesArgs) -> Result<(), CliError> {
     };
     let stats = if a.input == "-" {
         emit_header(&mut out)?;
-        stream(io::stdin().lock(), &o, &mut out, a.json)?
+        stream(io::stdin().lock(), &o, &mut out, a.json, true)?
     } else if Path::new(&a.input).is_dir() {
         // Several files (one per sensor): read each, merge the epochs by time.
         let mut all: Vec<GnssFix> = Vec::new();
@@ -310,6 +318,7 @@ pub fn run(a: FixesArgs) -> Result<(), CliError> {
             &o,
             &mut out,
             a.json,
+            false,
         )?
     };
     out.flush()

@@ -138,8 +138,8 @@ pub struct EpochAssembler {
     pub time_resets: u64,
 }
 
-/// How many epochs wait for a receiver date (RMC/ZDA) before a header's, the caller's or
-/// a stand-in date is taken as final. When the receiver's date arrives within this many
+/// How many epochs wait for a receiver date (RMC/ZDA) before a header's or a stand-in date
+/// is taken as final (a date from the caller is final at once). When the receiver's date arrives within this many
 /// epochs, the held epochs are moved onto it, so the output clock never steps back.
 pub const HOLD_EPOCHS: usize = 16;
 
@@ -522,7 +522,11 @@ impl EpochAssembler {
             mag_var_deg: p.mag_var_deg,
         };
         let from_log = p.t_log.is_some();
-        if stamp.source != DateSource::Receiver && self.held.len() < HOLD_EPOCHS {
+        // The caller's date is trusted: no waiting (a live GGA-only stream with `--date`).
+        if stamp.source != DateSource::Receiver
+            && self.opts.time.date.is_none()
+            && self.held.len() < HOLD_EPOCHS
+        {
             self.held.push_back((fix, stamp, from_log));
             return;
         }

@@ -144,47 +144,58 @@ impl From<io::Error> for ReadError {
 
 const READ_CHUNK: usize = 64 * 1024;
 
-/// Decides the format from the first bytes: GnssLogger headers or record names, the
+/// Decides the format from the first bytes (the reader looks at up to 4 KiB, deciding on
+/// the first complete line that tells): GnssLogger headers or record names, the
 /// crate's `T,KIND,` lines, `$`/`!` sentences, or a CSV header (a recognised app's, or any
 /// header when the caller has a mapping, `has_mapping`); NMEA otherwise (binary captures).
 pub fn detect_format(head: &[u8], has_mapping: bool) -> Format {
+    classify(head, has_mapping, false).unwrap_or(Format::Nmea)
+}
+
+/// The format the lines of `head` decide, if one does. With `complete_only`, a last line
+/// without its line end is not looked at (more bytes may change it).
+fn classify(head: &[u8], has_mapping: bool, complete_only: bool) -> Option<Format> {
     let text = String::from_utf8_lossy(head);
-    for raw in text.split(['\n', '\r']).take(200) {
+    let mut lines: Vec<&str> = text.split(['\n', '\r']).collect();
+    if complete_only && !text.ends_with(['\n', '\r']) {
+        lines.pop();
+    }
+    for raw in lines.into_iter().take(200) {
         let line = raw.trim_start();
         if line.is_empty() {
             continue;
         }
         if line.starts_with("# Version: v") || line.starts_with("# Header Description") {
-            return Format::GnssLogger;
+            return Some(Format::GnssLogger);
         }
         if line.starts_with('#') {
             continue;
         }
         if line.starts_with('$') || line.starts_with('!') {
-            return Format::Nmea;
+            return Some(Format::Nmea);
         }
         let mut parts = line.splitn(3, ',');
         let first = parts.next().unwrap_or("");
         let second = parts.next();
         if super::gnsslogger::is_record_name(first) && second.is_some() {
-            return Format::GnssLogger;
+            return Some(Format::GnssLogger);
         }
         if let Some(k) = second {
             if first.parse::<f64>().is_ok()
                 && matches!(k, "NMEA" | "FIX" | "MAG" | "ACC" | "GYR" | "SPD" | "TRUTH")
             {
-                return Format::Log;
+                return Some(Format::Log);
             }
         }
         if line.contains([',', ';'])
             && line.bytes().any(|b| b.is_ascii_alphabetic())
             && (has_mapping || CsvMapping::preset_for(line).is_some())
         {
-            return Format::Csv;
+            return Some(Format::Csv);
         }
         // Something else: keep looking a little, then fall back to NMEA.
     }
-    Format::Nmea
+    None
 }
 
 /// Per-stream monotonic time check.
@@ -499,11 +510,18 @@ impl<R: Read> Reader<R> {
     }
 
     fn detect(&mut self) -> Result<(), ReadError> {
-        // Read up to 4 KiB (or the end) before deciding.
-        while !self.eof && self.filled < 4096 {
+        // Decide on the first line that tells; read up to 4 KiB (or the end) otherwise, so
+        // a live stream is not held back longer than its first telling line.
+        let has_mapping = self.core.csv.has_mapping();
+        let f = loop {
+            if let Some(f) = classify(&self.buf[..self.filled], has_mapping, true) {
+                break f;
+            }
+            if self.eof || self.filled >= 4096 {
+                break detect_format(&self.buf[..self.filled], has_mapping);
+            }
             self.fill()?;
-        }
-        let f = detect_format(&self.buf[..self.filled], self.core.csv.has_mapping());
+        };
         self.core.format = f;
         *self.framer = Framer::new(f == Format::Csv);
         self.detected = true;
