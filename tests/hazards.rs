@@ -132,3 +132,20 @@ fn garbage_between_sentences() {
     assert_eq!(st.rejected(RejectReason::Truncated), 1);
     assert_eq!(st.rejected(RejectReason::Binary), 1);
 }
+
+#[test]
+fn zda_date_wins_over_rmc_and_two_digit_zda_years() {
+    // The receiver's ZDA says the 25th, its RMC the 26th: the four-digit ZDA wins (C8).
+    let mut t = cs("GPZDA,222449,25,10,2010,00,00");
+    t += &cs("GPRMC,222449,A,3349.0337,S,01843.9282,E,0.0,318.0,261010,,,A");
+    // A plotter's two-digit ZDA year.
+    t += &cs("GPZDA,222450,25,10,10,-02,00");
+    t += &cs("GPGGA,222450,3349.0337,S,01843.9282,E,1,07,2.31,115.4,M,33.3,M,,");
+    let (recs, st) = read(&t);
+    assert_eq!(st.rejected_total(), 0, "{}", st.summary_line());
+    let days: Vec<String> = fixes(&recs)
+        .iter()
+        .map(|f| f.utc.expect("dated").date_naive().to_string())
+        .collect();
+    assert_eq!(days, ["2010-10-25", "2010-10-25"]);
+}
