@@ -89,6 +89,32 @@ const fn special_table() -> [bool; 256] {
 }
 static SPECIAL: [bool; 256] = special_table();
 
+/// Index of the first special byte of `s` (see [`special_table`]), or `s.len()`. Eight
+/// bytes at a time: a word without any byte < 0x22, equal to `$` (0x24), ≥ 0x7f is skipped
+/// whole (the word tests may report a word that has none; the byte scan then decides).
+fn first_special(s: &[u8]) -> usize {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGH: u64 = 0x8080_8080_8080_8080;
+    let mut i = 0;
+    while i + 8 <= s.len() {
+        let mut w = [0u8; 8];
+        w.copy_from_slice(&s[i..i + 8]);
+        let x = u64::from_le_bytes(w);
+        let below = x.wrapping_sub(ONES * 0x22) & !x & HIGH;
+        let d = x ^ (ONES * 0x24);
+        let dollar = d.wrapping_sub(ONES) & !d & HIGH;
+        let above = (x.wrapping_add(ONES) | x) & HIGH;
+        if below | dollar | above != 0 {
+            break;
+        }
+        i += 8;
+    }
+    i + s[i..]
+        .iter()
+        .position(|&b| SPECIAL[usize::from(b)])
+        .unwrap_or(s.len() - i)
+}
+
 /// Whether `line` ends like a complete sentence: `*` and two more bytes.
 fn looks_complete(line: &[u8]) -> bool {
     line.len() >= 4 && line[line.len() - 3] == b'*'
@@ -124,10 +150,7 @@ impl<const N: usize> Framer<N> {
         while i < input.len() {
             if self.state == State::Line && self.len > 0 {
                 // Fast path: copy a run of ordinary bytes at once.
-                let run = input[i..]
-                    .iter()
-                    .position(|&b| SPECIAL[usize::from(b)])
-                    .unwrap_or(input.len() - i);
+                let run = first_special(&input[i..]);
                 if run > 0 {
                     if self.len + run > N {
                         // Fill up to the capacity; the next byte reports the overflow.
@@ -315,6 +338,18 @@ mod tests {
         let mut f = Framer::<8>::new(true);
         let (_, fr) = f.push("µT\n".as_bytes());
         assert_eq!(fr, Some(Frame::Line("µT".as_bytes())));
+    }
+
+    proptest! {
+        #[test]
+        fn word_scan_finds_the_first_special_byte(
+            bytes in proptest::collection::vec(
+                prop_oneof![30 => 0x25u8..0x7f, 1 => Just(0x22u8), 1 => Just(0x23u8), 2 => any::<u8>()],
+                0..64),
+        ) {
+            let want = bytes.iter().position(|&b| SPECIAL[usize::from(b)]).unwrap_or(bytes.len());
+            prop_assert_eq!(first_special(&bytes), want);
+        }
     }
 
     #[test]
