@@ -138,8 +138,8 @@ pub struct EpochAssembler {
     pub time_resets: u64,
 }
 
-/// How many epochs wait for a receiver date (RMC/ZDA) before a header's, the caller's or
-/// a stand-in date is taken as final. When the receiver's date arrives within this many
+/// How many epochs wait for a receiver date (RMC/ZDA) before a header's or a stand-in date
+/// is taken as final (a date from the caller is final at once). When the receiver's date arrives within this many
 /// epochs, the held epochs are moved onto it, so the output clock never steps back.
 pub const HOLD_EPOCHS: usize = 16;
 
@@ -218,13 +218,19 @@ impl EpochAssembler {
             Sentence::Vtg(_) | Sentence::Gsa(_) => (None, None),
             Sentence::Heading(_) | Sentence::Other => return Ok(()),
         };
-        let (date, corrected) = match date {
+        let (mut date, corrected) = match date {
             Some(d) => {
                 let (d, c) = self.clock.correct_rollover(d);
                 (Some(d), c)
             }
             None => (None, false),
         };
+        // A ZDA (four-digit year) of the same moment takes precedence over RMC's date.
+        if let (Some(_), Some(t)) = (date, tod) {
+            if let Some(z) = self.clock.zda_date_near(t) {
+                date = Some(z);
+            }
+        }
         if matches!(s, Sentence::Vtg(_)) && self.cur.as_ref().is_some_and(|p| p.has_vtg) {
             self.flush(out);
         }
@@ -278,7 +284,7 @@ impl EpochAssembler {
                     }
                     self.back_run = 0;
                     self.back_last = None;
-                    let inferred = self.clock.place(tod, None);
+                    let inferred = self.clock.place_inferred(tod);
                     // A partial without a time (VTG/GSA first) is adopted by this epoch.
                     let adopt = self.cur.as_ref().is_some_and(|p| p.stamp.is_none());
                     if !adopt {
@@ -288,23 +294,20 @@ impl EpochAssembler {
                         self.redate_held(stamp.date, inferred);
                     }
                     let mut p = self.cur.take().unwrap_or_default();
-                    let snapshot = p.clone();
+                    if self.conflicts(&p, s) {
+                        self.cur = adopt.then_some(p);
+                        return Err(RejectReason::EpochConflict);
+                    }
                     p.before = self.clock.last();
                     p.stamp = Some(stamp);
                     p.own_date = date;
                     if p.t_log.is_none() {
                         p.t_log = t_log;
                     }
-                    match self.merge(&mut p, s) {
-                        Ok(()) => {
-                            self.clock.commit(stamp);
-                            self.cur = Some(p);
-                        }
-                        Err(e) => {
-                            self.cur = if adopt { Some(snapshot) } else { None };
-                            return Err(e);
-                        }
-                    }
+                    let r = self.merge(&mut p, s);
+                    self.clock.commit(stamp);
+                    self.cur = Some(p);
+                    r?;
                 }
             }
         }
@@ -321,6 +324,9 @@ impl EpochAssembler {
         s: &Sentence,
         date: Option<NaiveDate>,
     ) -> Result<(), RejectReason> {
+        if self.conflicts(p, s) {
+            return Err(RejectReason::EpochConflict);
+        }
         if let (Some(d), Some(st)) = (date, p.stamp) {
             if let Some(own) = p.own_date {
                 if own != d {
@@ -342,26 +348,37 @@ impl EpochAssembler {
                     return Err(RejectReason::TimeBackwards);
                 }
                 self.redate_held(d, st);
-                let mut trial = p.clone();
-                self.merge(&mut trial, s)?;
-                trial.stamp = Some(new);
-                trial.own_date = Some(d);
-                *p = trial;
+                self.merge(p, s)?;
+                p.stamp = Some(new);
+                p.own_date = Some(d);
                 self.clock.commit(new);
                 return Ok(());
             }
         }
-        let mut trial = p.clone();
-        self.merge(&mut trial, s)?;
+        self.merge(p, s)?;
         if date.is_some() {
-            trial.own_date = date;
+            p.own_date = date;
         }
-        *p = trial;
         Ok(())
     }
 
+    /// Whether `s` contradicts the epoch `p` (the checks [`Self::merge`] makes, without
+    /// changing anything).
+    fn conflicts(&self, p: &Partial, s: &Sentence) -> bool {
+        let pos = |q: Option<(f64, f64)>| matches!((p.pos, q), (Some(a), Some(b)) if distance_m(a, b) > self.opts.conflict_m);
+        let speed = |v: Option<f64>| matches!((p.speed_mps, v), (Some(a), Some(b)) if (a - b).abs() > self.opts.conflict_mps);
+        match s {
+            Sentence::Gga(g) => pos(g.pos),
+            Sentence::Gns(g) => pos(g.pos),
+            Sentence::Gll(g) => pos(g.pos),
+            Sentence::Rmc(r) => pos(r.pos) || (r.kind != FixKind::None && speed(r.speed_mps)),
+            Sentence::Vtg(v) => !v.invalid && speed(v.speed_mps),
+            _ => false,
+        }
+    }
+
     /// Merges the values of `s` into `p`, or explains the conflict (then `p` may be
-    /// partly changed: callers merge into a copy or discard it).
+    /// partly changed: callers check [`Self::conflicts`] first).
     fn merge(&self, p: &mut Partial, s: &Sentence) -> Result<(), RejectReason> {
         let pos_kind = |p: &mut Partial,
                         pr: u8,
@@ -505,7 +522,11 @@ impl EpochAssembler {
             mag_var_deg: p.mag_var_deg,
         };
         let from_log = p.t_log.is_some();
-        if stamp.source != DateSource::Receiver && self.held.len() < HOLD_EPOCHS {
+        // The caller's date is trusted: no waiting (a live GGA-only stream with `--date`).
+        if stamp.source != DateSource::Receiver
+            && self.opts.time.date.is_none()
+            && self.held.len() < HOLD_EPOCHS
+        {
             self.held.push_back((fix, stamp, from_log));
             return;
         }
