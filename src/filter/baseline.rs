@@ -172,9 +172,8 @@ impl Base {
             sat_inc(&mut self.counters.gnss.rejected);
             return Err(Rejection::NotGnss);
         }
-        if let Some((ts, v)) = self.speed {
-            // Restart the held speed's distance at the fix.
-            let _ = ts;
+        if let Some((_, v)) = self.speed {
+            // Distance since the fix: the held speed counts from the fix on.
             self.speed = Some((f.t_s, v));
         }
         self.anchor = Some(Anchor {

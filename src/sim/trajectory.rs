@@ -315,7 +315,6 @@ pub fn drive(road: &[Segment], heading0_deg: f64, cfg: &SimConfig) -> Result<Tra
             }
         }
 
-        let a_prev = a;
         if dwell_left > 0.0 {
             dwell_left -= dt;
             v = 0.0;
@@ -335,7 +334,6 @@ pub fn drive(road: &[Segment], heading0_deg: f64, cfg: &SimConfig) -> Result<Tra
                 a = -v / dt;
             }
         }
-        let _ = a_prev;
 
         // Body attitude: grade plus squat/dive, roll from the lateral acceleration, both lagged.
         let lat_accel = v * v * kappa * grade_angle.cos();
