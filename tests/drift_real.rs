@@ -63,3 +63,45 @@ fn pixel6a_drive_with_injected_outages() {
         assert!(cv.d_over_s_median_pct.unwrap() < h);
     }
 }
+
+#[test]
+#[ignore]
+fn cloudpose_phone_with_injected_outages() {
+    let file = std::fs::File::open(data().join("real/cloudpose/dataset1_phone.csv")).unwrap();
+    let (records, _) = read_all(std::io::BufReader::new(file), &ReadOptions::default()).unwrap();
+    let mut pipe = Pipeline::new(PipelineConfig::default()).unwrap();
+    let mut inputs: Vec<Input> = records
+        .iter()
+        .filter_map(|r| match pipe.push(r) {
+            Some(Item::Input(i)) => Some(i),
+            _ => None,
+        })
+        .collect();
+    // Its fixes come about a second behind the row times: put the streams in time order.
+    inputs.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
+    let methods: Vec<Method> = METHODS
+        .iter()
+        .map(|&m| {
+            Method::new(m, move || -> Box<dyn Navigator> {
+                navigator(m, &FusionSettings::default()).unwrap()
+            })
+        })
+        .collect();
+    let cfg = DriftConfig {
+        outages_s: vec![30.0, 60.0],
+        ..DriftConfig::default()
+    };
+    let r = drift::run(&inputs, &[], &methods, &cfg, &mut |_, _| {}).unwrap();
+    // 342 s of driving: one window of each length after the 180 s lead-in.
+    assert!(r.windows.iter().all(|(_, w)| w.len() == 1));
+    for l in [30.0, 60.0] {
+        for m in METHODS {
+            assert_eq!(report::summary_of(&r, m, l).unwrap().count, 1, "{m} {l}");
+        }
+        let h = report::summary_of(&r, "hold", l)
+            .unwrap()
+            .d_over_s_median_pct
+            .unwrap();
+        assert!((80.0..=101.0).contains(&h), "hold {h}");
+    }
+}
