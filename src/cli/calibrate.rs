@@ -11,7 +11,7 @@ use deadreckon::calibration::file::{CalibrationFile, PlaceJson};
 use deadreckon::calibration::{Calibration, FitSettings, Method, fit, fit_auto};
 use deadreckon::compass::tilt::{Tilt, level_field, tilt_from_accel};
 use deadreckon::compass::{ExpectedField, wmm_declination, wmm_field};
-use deadreckon::log::{CsvMapping, Format, Mount, ReadOptions, Record};
+use deadreckon::log::{Format, ReadOptions, Record};
 use std::io;
 
 /// Arguments of `deadreckon calibrate`.
@@ -103,20 +103,10 @@ fn read_options(a: &CalibrateArgs) -> Result<ReadOptions, CliError> {
         o.epoch.time.date = Some(d);
     }
     if let Some(m) = &a.mount {
-        o.mount = m
-            .parse::<Mount>()
-            .map_err(|e| CliError::Usage(format!("--mount {m}: {e}")))?;
+        o.mount = super::input::parse_mount(m)?;
     }
     if let Some(m) = &a.map {
-        let text = match m.strip_prefix('@') {
-            Some(path) => std::fs::read_to_string(path)
-                .map_err(|e| CliError::Usage(format!("--map {m}: {e}")))?,
-            None => m.clone(),
-        };
-        o.csv = Some(
-            text.parse::<CsvMapping>()
-                .map_err(|e| CliError::Usage(format!("--map: {e}")))?,
-        );
+        o.csv = Some(super::input::parse_map(m)?);
     }
     Ok(o)
 }

@@ -2,12 +2,13 @@
 //! one row per GNSS epoch on stdout, a summary of the accounting as the last stderr line.
 
 use super::CliError;
+use super::input::InputArgs;
 use clap::Args;
 use deadreckon::gnss::GnssFix;
-use deadreckon::log::{CsvMapping, Format, Mount, ReadOptions, Reader, Record, Stats};
+use deadreckon::log::{ReadOptions, Reader, Record, Stats};
 use std::fs::File;
 use std::io::{self, BufWriter, Read, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The CSV header, exactly.
 pub const HEADER: &str = "time,lat,lon,alt_m,fix,sats,hdop,speed_mps,course_deg,sigma_m";
@@ -21,86 +22,11 @@ pub struct FixesArgs {
     /// Input file, `-` for stdin, or a directory (every file in it is read and the epochs
     /// merged by time: Sensor Logger writes one CSV per sensor).
     pub input: String,
-    /// Input format.
-    #[arg(long, default_value = "auto", value_parser = ["auto", "nmea", "log", "gnsslogger", "csv"])]
-    pub format: String,
-    /// Date for inputs whose sentences carry none (GGA-only logs), YYYY-MM-DD.
-    #[arg(long)]
-    pub date: Option<String>,
+    #[command(flatten)]
+    pub read: InputArgs,
     /// One JSON object per line instead of CSV.
     #[arg(long)]
     pub json: bool,
-    /// CSV column mapping: `key=column[*scale],...`, or `@FILE` with one pair a line.
-    #[arg(long)]
-    pub map: Option<String>,
-    /// Sensor mounting (`x=-z,y=x,z=-y` or `rpy=ROLL,PITCH,YAW` degrees); fixes are not
-    /// affected, it is accepted so that one option set serves every command.
-    #[arg(long)]
-    pub mount: Option<String>,
-    /// Receiver dates before this are moved forward 1024 weeks (GPS week rollover),
-    /// YYYY-MM-DD. Default 2000-01-01.
-    #[arg(long)]
-    pub rollover_floor: Option<String>,
-    /// User-equivalent range error (1σ, m) for sigma_m from HDOP. Default 5.
-    #[arg(long)]
-    pub uere_m: Option<f64>,
-    /// Accept a new timeline after N consecutive epochs that went back in time (receiver
-    /// reset, concatenated logs); off by default (time going backwards is rejected).
-    #[arg(long, value_name = "N")]
-    pub time_reset_after: Option<u32>,
-    /// Accept NMEA sentences without a `*hh` checksum (rejected as no_checksum by default).
-    #[arg(long)]
-    pub accept_no_checksum: bool,
-}
-
-fn parse_date(s: &str, what: &str) -> Result<chrono::NaiveDate, CliError> {
-    chrono::NaiveDate::parse_from_str(s, "%Y-%m-%d")
-        .map_err(|_| CliError::Usage(format!("{what} `{s}`: want YYYY-MM-DD")))
-}
-
-fn options(a: &FixesArgs) -> Result<ReadOptions, CliError> {
-    let mut o = ReadOptions {
-        format: a.format.parse::<Format>().map_err(CliError::Usage)?,
-        ..Default::default()
-    };
-    if let Some(d) = &a.date {
-        o.epoch.time.date = Some(parse_date(d, "--date")?);
-    }
-    if let Some(d) = &a.rollover_floor {
-        o.epoch.time.rollover_floor = parse_date(d, "--rollover-floor")?;
-    }
-    if let Some(u) = a.uere_m {
-        if !(u.is_finite() && u > 0.0) {
-            return Err(CliError::Usage(format!(
-                "--uere-m {u}: want a positive number"
-            )));
-        }
-        o.epoch.uere_m = u;
-    }
-    o.accept_no_checksum = a.accept_no_checksum;
-    if let Some(n) = a.time_reset_after {
-        if n == 0 {
-            return Err(CliError::Usage("--time-reset-after: want N ≥ 1".into()));
-        }
-        o.epoch.time_reset_after = Some(n);
-    }
-    if let Some(m) = &a.mount {
-        o.mount = m
-            .parse::<Mount>()
-            .map_err(|e| CliError::Usage(e.to_string()))?;
-    }
-    if let Some(m) = &a.map {
-        let text = match m.strip_prefix('@') {
-            Some(path) => std::fs::read_to_string(path)
-                .map_err(|e| CliError::Usage(format!("--map {m}: {e}")))?,
-            None => m.clone(),
-        };
-        o.csv = Some(
-            text.parse::<CsvMapping>()
-                .map_err(|e| CliError::Usage(e.to_string()))?,
-        );
-    }
-    Ok(o)
 }
 
 /// Appends `x` with `decimals` fixed decimals (as `{:.N}` does, without the slow exact
@@ -254,19 +180,9 @@ fn stream(
     Ok(r.into_stats())
 }
 
-fn dir_files(p: &Path) -> Result<Vec<PathBuf>, CliError> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(p)
-        .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file())
-        .collect();
-    v.sort();
-    Ok(v)
-}
-
 /// Runs `fixes`.
 pub fn run(a: FixesArgs) -> Result<(), CliError> {
-    let o = options(&a)?;
+    let o = a.read.read_options()?;
     let stdout = io::stdout();
     let mut out = BufWriter::new(stdout.lock());
     let emit_header = |out: &mut BufWriter<io::StdoutLock<'_>>| -> Result<(), CliError> {
@@ -280,31 +196,15 @@ pub fn run(a: FixesArgs) -> Result<(), CliError> {
         stream(io::stdin().lock(), &o, &mut out, a.json, true)?
     } else if Path::new(&a.input).is_dir() {
         // Several files (one per sensor): read each, merge the epochs by time.
-        let mut all: Vec<GnssFix> = Vec::new();
-        let mut stats = Stats::default();
-        for p in dir_files(Path::new(&a.input))? {
-            let f = File::open(&p).map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
-            let mut fo = o.clone();
-            if fo.format == Format::Auto && p.extension().is_some_and(|e| e == "csv") {
-                fo.format = Format::Csv;
-            }
-            let (recs, s) = match deadreckon::log::read_all(f, &fo) {
-                Ok(x) => x,
-                // A file of another kind in the folder (Sensor Logger's barometer.csv):
-                // say so and go on.
-                Err(deadreckon::log::ReadError::Format(m)) => {
-                    eprintln!("deadreckon: {}: skipped: {m}", p.display());
-                    continue;
-                }
-                Err(e) => return Err(CliError::Io(format!("{}: {e}", p.display()))),
-            };
-            stats.merge(&s);
-            all.extend(recs.into_iter().filter_map(|r| match r {
+        let (recs, stats) =
+            super::input::read_dir_records(&super::input::dir_files(Path::new(&a.input))?, &o)?;
+        let all: Vec<GnssFix> = recs
+            .into_iter()
+            .filter_map(|r| match r {
                 Record::Fix(f) => Some(f),
                 _ => None,
-            }));
-        }
-        all.sort_by(|x, y| x.t_s.total_cmp(&y.t_s));
+            })
+            .collect();
         emit_header(&mut out)?;
         for f in &all {
             write_fix(&mut out, f, a.json)?;

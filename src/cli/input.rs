@@ -30,6 +30,31 @@ pub struct InputArgs {
     /// User-equivalent range error (1σ, m) for sigma_m from HDOP. Default 5.
     #[arg(long)]
     pub uere_m: Option<f64>,
+    /// Accept a new timeline after N consecutive epochs that went back in time (receiver
+    /// reset, concatenated logs); off by default (time going backwards is rejected).
+    #[arg(long, value_name = "N")]
+    pub time_reset_after: Option<u32>,
+    /// Accept NMEA sentences without a `*hh` checksum (rejected as no_checksum by default).
+    #[arg(long)]
+    pub accept_no_checksum: bool,
+}
+
+/// Parses `--mount`.
+pub fn parse_mount(m: &str) -> Result<Mount, CliError> {
+    m.parse::<Mount>()
+        .map_err(|e| CliError::Usage(format!("--mount {m}: {e}")))
+}
+
+/// Parses `--map`: a mapping, or `@FILE` holding one.
+pub fn parse_map(m: &str) -> Result<CsvMapping, CliError> {
+    let text = match m.strip_prefix('@') {
+        Some(path) => {
+            std::fs::read_to_string(path).map_err(|e| CliError::Usage(format!("--map {m}: {e}")))?
+        }
+        None => m.to_string(),
+    };
+    text.parse::<CsvMapping>()
+        .map_err(|e| CliError::Usage(format!("--map: {e}")))
 }
 
 /// Parses a `YYYY-MM-DD` argument.
@@ -59,21 +84,18 @@ impl InputArgs {
             }
             o.epoch.uere_m = u;
         }
+        o.accept_no_checksum = self.accept_no_checksum;
+        if let Some(n) = self.time_reset_after {
+            if n == 0 {
+                return Err(CliError::Usage("--time-reset-after: want N ≥ 1".into()));
+            }
+            o.epoch.time_reset_after = Some(n);
+        }
         if let Some(m) = &self.mount {
-            o.mount = m
-                .parse::<Mount>()
-                .map_err(|e| CliError::Usage(format!("--mount {m}: {e}")))?;
+            o.mount = parse_mount(m)?;
         }
         if let Some(m) = &self.map {
-            let text = match m.strip_prefix('@') {
-                Some(path) => std::fs::read_to_string(path)
-                    .map_err(|e| CliError::Usage(format!("--map {m}: {e}")))?,
-                None => m.clone(),
-            };
-            o.csv = Some(
-                text.parse::<CsvMapping>()
-                    .map_err(|e| CliError::Usage(format!("--map: {e}")))?,
-            );
+            o.csv = Some(parse_map(m)?);
         }
         Ok(o)
     }
@@ -97,13 +119,7 @@ impl Source {
         }
         let p = Path::new(input);
         if p.is_dir() {
-            let mut v: Vec<PathBuf> = std::fs::read_dir(p)
-                .map_err(|e| CliError::Io(format!("{input}: {e}")))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.is_file())
-                .collect();
-            v.sort();
-            return Ok(Source::Dir(v));
+            return Ok(Source::Dir(dir_files(p)?));
         }
         let f = File::open(p).map_err(|e| CliError::Io(format!("{input}: {e}")))?;
         let len = f.metadata().map(|m| m.len()).unwrap_or(0);
@@ -111,8 +127,20 @@ impl Source {
     }
 }
 
+/// The files of a directory, sorted by name.
+pub fn dir_files(p: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(p)
+        .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file())
+        .collect();
+    v.sort();
+    Ok(v)
+}
+
 /// Reads every file of a directory and merges the records by time (stable, so records of
-/// one time keep their file order).
+/// one time keep their file order). A `.csv` file is read as CSV when the format is `auto`;
+/// a file of another kind (Sensor Logger's barometer.csv) is skipped with a note on stderr.
 pub fn read_dir_records(
     files: &[PathBuf],
     o: &ReadOptions,
@@ -121,8 +149,18 @@ pub fn read_dir_records(
     let mut stats = Stats::default();
     for p in files {
         let f = File::open(p).map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
-        let (recs, s) = deadreckon::log::read_all(io::BufReader::new(f), o)
-            .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
+        let mut fo = o.clone();
+        if fo.format == Format::Auto && p.extension().is_some_and(|e| e == "csv") {
+            fo.format = Format::Csv;
+        }
+        let (recs, s) = match deadreckon::log::read_all(io::BufReader::new(f), &fo) {
+            Ok(x) => x,
+            Err(deadreckon::log::ReadError::Format(m)) => {
+                eprintln!("deadreckon: {}: skipped: {m}", p.display());
+                continue;
+            }
+            Err(e) => return Err(CliError::Io(format!("{}: {e}", p.display()))),
+        };
         stats.merge(&s);
         all.extend(recs);
     }
