@@ -83,6 +83,7 @@ fn noise() -> ProcessNoise {
     ProcessNoise {
         accel: 1.0,
         yaw_accel: 1.0,
+        yaw_accel_into_heading: true,
         heading: 0.0,
         position: 0.0025,
         speed_scale: 1e-10,

@@ -21,6 +21,8 @@ use core::f64::consts::PI;
 const MAX_STEPS: u32 = 20_000;
 /// Fixes needed in a consistent chain to initialise or to reacquire after an outage.
 const CHAIN_FIXES: u32 = 2;
+/// Longest gap between gyro samples over which the turn rate's variance grows, s.
+const MAX_GYRO_GAP_S: f64 = 2.0;
 /// Consecutive course rejections that end in a heading reset.
 const COURSE_CONFLICTS_FOR_RESET: u32 = 3;
 /// Reset events kept.
@@ -176,7 +178,9 @@ impl Fusion {
 
         let q = ProcessNoise {
             accel: sq(settings.accel_sigma_mps2),
-            yaw_accel: sq(settings.yaw_accel_sigma_rads2),
+            // With a gyro, yaw-acceleration noise enters at each gyro sample (`push_yaw`).
+            yaw_accel: 0.0,
+            yaw_accel_into_heading: false,
             heading: 0.0,
             position: sq(settings.position_rw_m_per_sqrt_s),
             speed_scale: sq(settings.speed_scale_rw_per_sqrt_s),
@@ -190,6 +194,7 @@ impl Fusion {
             settings,
             q_free: ProcessNoise {
                 yaw_accel: sq(settings.yaw_accel_sigma_no_gyro_rads2),
+                yaw_accel_into_heading: true,
                 heading: sq(settings.heading_rw_no_gyro_deg_per_sqrt_s * d2r),
                 ..q
             },
@@ -365,6 +370,15 @@ impl Fusion {
     }
 
     fn push_yaw(&mut self, core: &mut Core, t_s: f64, rad_s: f64) -> Result<(), Rejection> {
+        // With a gyro the turn rate is held between samples (the prediction adds no yaw
+        // acceleration noise) and may have changed by the next one: its variance grows here,
+        // by the yaw-acceleration noise over the time since the previous sample, just before
+        // the sample pulls it. Noise injected during the prediction instead would leak into
+        // the heading through the steps between gyro samples.
+        let since = self
+            .last_gyro_t_s
+            .map_or(MAX_GYRO_GAP_S, |t| (t_s - t).clamp(0.0, MAX_GYRO_GAP_S));
+        core.state.p[(W, W)] += sq(self.settings.yaw_accel_sigma_rads2) * since;
         self.last_gyro_t_s = Some(t_s);
         let sigma = self.settings.yaw_rate_sigma_dps * PI / 180.0;
         let m = update_yaw::gyro(&core.state.x, rad_s, sigma * sigma);

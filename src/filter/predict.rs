@@ -15,6 +15,11 @@ pub struct ProcessNoise {
     pub accel: f64,
     /// Yaw acceleration, (rad/s²)²/Hz.
     pub yaw_accel: f64,
+    /// Whether the yaw acceleration also integrates into the heading within the step
+    /// (`Q_ψψ = q dt³/3`, `Q_ψω = q dt²/2`). `false` with a gyro: the turn-rate state then
+    /// follows the gyro sample by sample, and the heading's uncertainty comes from the gyro's
+    /// (through `F`), not from the loose turn-rate noise that lets the state follow it.
+    pub yaw_accel_into_heading: bool,
     /// Heading random walk, rad²/s (used without a gyro: turns begin faster than a steady
     /// turn-rate state follows).
     pub heading: f64,
@@ -84,9 +89,12 @@ pub fn process_noise(x: &Vector, dt: f64, q: &ProcessNoise) -> Matrix {
     m[(V, V)] = qa * dt;
     // Heading and yaw rate.
     let qw = q.yaw_accel;
-    m[(PSI, PSI)] = qw * dt3 / 3.0 + q.heading * dt;
-    m[(PSI, W)] = qw * dt2 / 2.0;
-    m[(W, PSI)] = qw * dt2 / 2.0;
+    if q.yaw_accel_into_heading {
+        m[(PSI, PSI)] = qw * dt3 / 3.0;
+        m[(PSI, W)] = qw * dt2 / 2.0;
+        m[(W, PSI)] = qw * dt2 / 2.0;
+    }
+    m[(PSI, PSI)] += q.heading * dt;
     m[(W, W)] = qw * dt;
     m[(K, K)] = q.speed_scale * dt;
     m[(A, A)] = q.heading_bias * dt;

@@ -72,7 +72,8 @@ pub struct FusionSettings {
     /// Default 1.0.
     pub heading_sigma_floor_deg: f64,
     /// Compass error correlation time, s: readings closer than this share their error, so
-    /// each is weighted as if they came this far apart. Default 2.0.
+    /// each is weighted as if they came this far apart. Default 10 (deviation, tilt under
+    /// acceleration and passing traffic change slowly).
     pub heading_correlation_s: f64,
     /// Sigma multiplier for compass readings flagged `tilt_unreliable`. Default 2.
     pub tilt_unreliable_sigma_factor: f64,
@@ -148,7 +149,7 @@ impl Default for FusionSettings {
             speed_sigma_mps: 0.1,
             yaw_rate_sigma_dps: 0.3,
             heading_sigma_floor_deg: 1.0,
-            heading_correlation_s: 2.0,
+            heading_correlation_s: 10.0,
             tilt_unreliable_sigma_factor: 2.0,
             heading_sigma_per_accel_deg_per_mps2: 8.0,
             disturbed_heading: DisturbedHeading::Skip,

@@ -7,6 +7,7 @@ fn noise() -> ProcessNoise {
     ProcessNoise {
         accel: 1.0,
         yaw_accel: 0.09,
+        yaw_accel_into_heading: true,
         heading: 1e-4,
         position: 0.0025,
         speed_scale: 1e-10,
