@@ -913,7 +913,7 @@ impl Navigator for Fusion {
         };
         // One full check per input: finite, symmetric, positive definite (Cholesky).
         let result = match result {
-            Ok(_) if !core.state.is_healthy() => Err(Rejection::Numerical),
+            Ok(_) if !state::is_healthy_fast(&core.state) => Err(Rejection::Numerical),
             other => other,
         };
         let outcome = match result {

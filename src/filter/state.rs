@@ -68,6 +68,14 @@ impl State {
     }
 }
 
+/// The per-input check of the navigator: `x` finite and the Cholesky factorisation of `P`
+/// succeeding (which fails on any non-finite element of the lower triangle). Symmetry holds
+/// by construction, since every operation on `P` symmetrises it; the property tests check the
+/// full [`State::is_healthy`] after every input.
+pub fn is_healthy_fast(st: &State) -> bool {
+    st.x.iter().all(|v| v.is_finite()) && cholesky_succeeds(&st.p)
+}
+
 /// Whether `p` is finite, symmetric (to 1e-9 of the diagonal) and positive definite (its Cholesky
 /// factorisation succeeds).
 pub fn is_spd(p: &Matrix) -> bool {
