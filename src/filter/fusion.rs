@@ -119,16 +119,20 @@ struct Core {
 /// ```
 /// use deadreckon::filter::{Fusion, FusionSettings, Input, Navigator};
 /// use deadreckon::gnss::GnssFix;
-/// let mut f = Fusion::new(FusionSettings::default()).unwrap();
-/// for i in 0..5 {
+/// let mut nav = Fusion::new(FusionSettings::default()).expect("the defaults are valid");
+/// for i in 0..10 {
 ///     let t = i as f64;
-///     let mut fix = GnssFix::new(t, 48.0 + 1e-4 * t, 11.0);
-///     fix.speed_mps = Some(11.1);
+///     nav.push(&Input::Speed { t_s: t, mps: 10.0 });
+///     let mut fix = GnssFix::new(t, 48.137 + 9e-5 * t, 11.575); // 10 m/s north
+///     fix.speed_mps = Some(10.0);
 ///     fix.course_deg = Some(0.0);
-///     f.push(&Input::Fix(fix));
+///     nav.push(&Input::Fix(fix)); // Accepted, Rejected(why) or Ignored
 /// }
-/// let e = f.estimate(10.0).unwrap();
-/// assert!((e.lat_deg - 48.001).abs() < 1e-4);
+/// // lat, lon, heading, speed, sigmas, radius95_m, mode, since_fix_s, dist_since_fix_m, counters
+/// let est = nav.estimate(10.0).expect("initialised");
+/// assert_eq!(est.mode.as_str(), "gnss");
+/// let learned = nav.learned().expect("initialised"); // speed scale, heading bias, gyro bias
+/// assert!((learned.speed_scale - 1.0).abs() < 0.05);
 /// ```
 #[derive(Debug, Clone)]
 pub struct Fusion {
