@@ -21,6 +21,8 @@ use core::f64::consts::PI;
 const MAX_STEPS: u32 = 20_000;
 /// Fixes needed in a consistent chain to initialise or to reacquire after an outage.
 const CHAIN_FIXES: u32 = 2;
+/// Longest gap between gyro samples over which the turn rate's variance grows, s.
+const MAX_GYRO_GAP_S: f64 = 2.0;
 /// Consecutive course rejections that end in a heading reset.
 const COURSE_CONFLICTS_FOR_RESET: u32 = 3;
 /// Reset events kept.
@@ -117,16 +119,20 @@ struct Core {
 /// ```
 /// use deadreckon::filter::{Fusion, FusionSettings, Input, Navigator};
 /// use deadreckon::gnss::GnssFix;
-/// let mut f = Fusion::new(FusionSettings::default()).unwrap();
-/// for i in 0..5 {
+/// let mut nav = Fusion::new(FusionSettings::default()).expect("the defaults are valid");
+/// for i in 0..10 {
 ///     let t = i as f64;
-///     let mut fix = GnssFix::new(t, 48.0 + 1e-4 * t, 11.0);
-///     fix.speed_mps = Some(11.1);
+///     nav.push(&Input::Speed { t_s: t, mps: 10.0 });
+///     let mut fix = GnssFix::new(t, 48.137 + 9e-5 * t, 11.575); // 10 m/s north
+///     fix.speed_mps = Some(10.0);
 ///     fix.course_deg = Some(0.0);
-///     f.push(&Input::Fix(fix));
+///     nav.push(&Input::Fix(fix)); // Accepted, Rejected(why) or Ignored
 /// }
-/// let e = f.estimate(10.0).unwrap();
-/// assert!((e.lat_deg - 48.001).abs() < 1e-4);
+/// // lat, lon, heading, speed, sigmas, radius95_m, mode, since_fix_s, dist_since_fix_m, counters
+/// let est = nav.estimate(10.0).expect("initialised");
+/// assert_eq!(est.mode.as_str(), "gnss");
+/// let learned = nav.learned().expect("initialised"); // speed scale, heading bias, gyro bias
+/// assert!((learned.speed_scale - 1.0).abs() < 0.05);
 /// ```
 #[derive(Debug, Clone)]
 pub struct Fusion {
@@ -176,7 +182,9 @@ impl Fusion {
 
         let q = ProcessNoise {
             accel: sq(settings.accel_sigma_mps2),
-            yaw_accel: sq(settings.yaw_accel_sigma_rads2),
+            // With a gyro, yaw-acceleration noise enters at each gyro sample (`push_yaw`).
+            yaw_accel: 0.0,
+            yaw_accel_into_heading: false,
             heading: 0.0,
             position: sq(settings.position_rw_m_per_sqrt_s),
             speed_scale: sq(settings.speed_scale_rw_per_sqrt_s),
@@ -190,6 +198,7 @@ impl Fusion {
             settings,
             q_free: ProcessNoise {
                 yaw_accel: sq(settings.yaw_accel_sigma_no_gyro_rads2),
+                yaw_accel_into_heading: true,
                 heading: sq(settings.heading_rw_no_gyro_deg_per_sqrt_s * d2r),
                 ..q
             },
@@ -365,6 +374,15 @@ impl Fusion {
     }
 
     fn push_yaw(&mut self, core: &mut Core, t_s: f64, rad_s: f64) -> Result<(), Rejection> {
+        // With a gyro the turn rate is held between samples (the prediction adds no yaw
+        // acceleration noise) and may have changed by the next one: its variance grows here,
+        // by the yaw-acceleration noise over the time since the previous sample, just before
+        // the sample pulls it. Noise injected during the prediction instead would leak into
+        // the heading through the steps between gyro samples.
+        let since = self
+            .last_gyro_t_s
+            .map_or(MAX_GYRO_GAP_S, |t| (t_s - t).clamp(0.0, MAX_GYRO_GAP_S));
+        core.state.p[(W, W)] += sq(self.settings.yaw_accel_sigma_rads2) * since;
         self.last_gyro_t_s = Some(t_s);
         let sigma = self.settings.yaw_rate_sigma_dps * PI / 180.0;
         let m = update_yaw::gyro(&core.state.x, rad_s, sigma * sigma);
@@ -899,7 +917,7 @@ impl Navigator for Fusion {
         };
         // One full check per input: finite, symmetric, positive definite (Cholesky).
         let result = match result {
-            Ok(_) if !core.state.is_healthy() => Err(Rejection::Numerical),
+            Ok(_) if !state::is_healthy_fast(&core.state) => Err(Rejection::Numerical),
             other => other,
         };
         let outcome = match result {
