@@ -13,6 +13,8 @@ pub mod math;
 #[cfg(feature = "std")]
 pub mod drift;
 #[cfg(feature = "std")]
+pub mod health;
+#[cfg(feature = "std")]
 pub mod log;
 #[cfg(feature = "std")]
 pub mod pipeline;

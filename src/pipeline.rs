@@ -10,6 +10,7 @@
 use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
 use crate::filter::{HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
+use crate::health::{Fault, HealthConfig, HealthMonitor, Stream};
 use crate::log::{Record, Truth};
 use chrono::{DateTime, Duration, Utc};
 
@@ -35,6 +36,8 @@ pub struct PipelineConfig {
     pub remove_vehicle_accel: bool,
     /// Distance after which the World Magnetic Model is evaluated again, m. Default 20 km.
     pub wmm_refresh_m: f64,
+    /// Sensor health checks (stuck, saturated, stale fixes, wheel vs GNSS): [`crate::health`].
+    pub health: HealthConfig,
 }
 
 impl Default for PipelineConfig {
@@ -47,6 +50,7 @@ impl Default for PipelineConfig {
             accel_max_age_s: 0.1,
             remove_vehicle_accel: true,
             wmm_refresh_m: 20_000.0,
+            health: HealthConfig::default(),
         }
     }
 }
@@ -71,8 +75,16 @@ pub enum Dropped {
     NoHeading,
     /// An accelerometer sample: kept for pairing, not an input itself.
     Accelerometer,
-    /// A non-finite sensor value.
+    /// A non-finite sensor value, or one no sensor of the kind can report.
     InvalidSensor,
+    /// A sample of a stuck sensor stream ([`crate::health`]).
+    Stuck,
+    /// A saturated (full-scale or clipped) sample ([`crate::health`]).
+    Saturated,
+    /// A GNSS fix repeating the previous position while the vehicle moves.
+    StaleFix,
+    /// A wheel speed of zero while GNSS says the vehicle moves.
+    SpeedDisagreesGnss,
 }
 
 /// Counters of the conversion.
@@ -96,6 +108,14 @@ pub struct PipelineStats {
     pub disturbed: u64,
     /// Times the World Magnetic Model was evaluated.
     pub wmm_evaluations: u64,
+    /// Samples of a stuck sensor dropped (hazard E7).
+    pub stuck: u64,
+    /// Saturated sensor samples dropped (hazard E7).
+    pub saturated: u64,
+    /// Stale GNSS fixes dropped (hazard D3).
+    pub stale_fix: u64,
+    /// Wheel speeds dropped because GNSS says the vehicle moves (hazard E8).
+    pub speed_disagrees_gnss: u64,
 }
 
 /// The streaming record → input converter.
@@ -112,6 +132,7 @@ pub struct Pipeline {
     last_heading_t_s: f64,
     utc_offset: Option<(f64, DateTime<Utc>)>,
     stats: PipelineStats,
+    health: HealthMonitor,
 }
 
 fn finite3(v: &[f64; 3]) -> bool {
@@ -136,6 +157,7 @@ impl Pipeline {
             last_heading_t_s: f64::NEG_INFINITY,
             utc_offset: None,
             stats: PipelineStats::default(),
+            health: HealthMonitor::new(cfg.health),
             cfg,
         })
     }
@@ -143,6 +165,11 @@ impl Pipeline {
     /// The counters so far.
     pub fn stats(&self) -> &PipelineStats {
         &self.stats
+    }
+
+    /// The sensor streams' health ([`crate::health`]).
+    pub fn health(&self) -> &HealthMonitor {
+        &self.health
     }
 
     /// UTC at a time on the common clock, from the latest fix that carried UTC.
@@ -183,6 +210,10 @@ impl Pipeline {
             Dropped::Decimated => &mut self.stats.decimated,
             Dropped::NoHeading => &mut self.stats.no_heading,
             Dropped::InvalidSensor => &mut self.stats.invalid_sensor,
+            Dropped::Stuck => &mut self.stats.stuck,
+            Dropped::Saturated => &mut self.stats.saturated,
+            Dropped::StaleFix => &mut self.stats.stale_fix,
+            Dropped::SpeedDisagreesGnss => &mut self.stats.speed_disagrees_gnss,
             Dropped::Accelerometer => return None,
         };
         *c = c.saturating_add(1);
@@ -202,6 +233,9 @@ impl Pipeline {
         self.stats.records = self.stats.records.saturating_add(1);
         match r {
             Record::Fix(f) => {
+                if let Some(why) = self.health_fix(f) {
+                    return self.drop(why);
+                }
                 if let Some(u) = f.utc {
                     self.utc_offset = Some((f.t_s, u));
                     if f.kind.is_gnss_position() && f.lat_deg.is_finite() && f.lon_deg.is_finite() {
@@ -213,6 +247,9 @@ impl Pipeline {
             Record::Spd { t_s, mps } => {
                 if !mps.is_finite() || !t_s.is_finite() {
                     return self.drop(Dropped::InvalidSensor);
+                }
+                if let Some(why) = self.health_speed(*t_s, *mps) {
+                    return self.drop(why);
                 }
                 if let Some((t0, v0)) = self.last_speed {
                     let dt = t_s - t0;
@@ -235,6 +272,9 @@ impl Pipeline {
                 if !finite3(rad_s) || !t_s.is_finite() {
                     return self.drop(Dropped::InvalidSensor);
                 }
+                if let Some(why) = self.health_sample(Stream::Gyr, rad_s) {
+                    return self.drop(why);
+                }
                 self.yaw_rate_rad_s = rad_s[2];
                 self.emit(Item::Input(Input::YawRate {
                     t_s: *t_s,
@@ -244,6 +284,12 @@ impl Pipeline {
             Record::Acc { t_s, mps2 } => {
                 if !finite3(mps2) || !t_s.is_finite() {
                     return self.drop(Dropped::InvalidSensor);
+                }
+                if let Some(why) = self.health_sample(Stream::Acc, mps2) {
+                    // Not paired with the magnetometer: its headings go without tilt
+                    // (flagged `tilt_unreliable`).
+                    self.last_acc = None;
+                    return self.drop(why);
                 }
                 self.last_acc = Some((*t_s, *mps2));
                 self.drop(Dropped::Accelerometer)
@@ -272,6 +318,9 @@ impl Pipeline {
     fn mag(&mut self, t_s: f64, ut: &[f64; 3]) -> Option<Item> {
         if !finite3(ut) || !t_s.is_finite() {
             return self.drop(Dropped::InvalidSensor);
+        }
+        if let Some(why) = self.health_sample(Stream::Mag, ut) {
+            return self.drop(why);
         }
         if !self.fixed_declination && self.field_at.is_none() {
             return self.drop(Dropped::AwaitingField);
@@ -308,5 +357,31 @@ impl Pipeline {
             sigma_deg: self.cfg.heading_sigma_deg,
             flags: reading.flags,
         })))
+    }
+}
+
+// ------------------------------------------------------------------ health hooks (E1, E7, E8, D3)
+
+fn dropped(f: Fault) -> Dropped {
+    match f {
+        Fault::Stuck => Dropped::Stuck,
+        Fault::Saturated => Dropped::Saturated,
+        Fault::Invalid => Dropped::InvalidSensor,
+        Fault::StaleFix => Dropped::StaleFix,
+        Fault::SpeedDisagreesGnss => Dropped::SpeedDisagreesGnss,
+    }
+}
+
+impl Pipeline {
+    fn health_sample(&mut self, s: Stream, v: &[f64; 3]) -> Option<Dropped> {
+        self.health.sample(s, v).map(dropped)
+    }
+
+    fn health_speed(&mut self, t_s: f64, mps: f64) -> Option<Dropped> {
+        self.health.wheel_speed(t_s, mps).map(dropped)
+    }
+
+    fn health_fix(&mut self, f: &crate::gnss::GnssFix) -> Option<Dropped> {
+        self.health.fix(f).map(dropped)
     }
 }
