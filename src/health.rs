@@ -282,9 +282,11 @@ impl HealthMonitor {
     /// Checks a GNSS fix; `Some` drops it. Fixes that are not satellite positions pass (the
     /// filter labels and rejects them itself).
     pub fn fix(&mut self, f: &GnssFix) -> Option<Fault> {
-        if !f.kind.is_gnss_position()
-            || !(f.t_s.is_finite() && f.lat_deg.is_finite() && f.lon_deg.is_finite())
-        {
+        let usable = f.kind.is_gnss_position()
+            && f.t_s.is_finite()
+            && f.lat_deg.is_finite()
+            && f.lon_deg.is_finite();
+        if !usable {
             return None;
         }
         let own_speed = f.speed_mps.filter(|v| v.is_finite() && *v >= 0.0);
@@ -301,9 +303,7 @@ impl HealthMonitor {
             .last_wheel
             .filter(|(tw, _)| (f.t_s - tw).abs() <= self.cfg.wheel_recent_s)
             .map(|(_, v)| v.abs());
-        let Some(speed) = wheel.or(own_speed) else {
-            return None;
-        };
+        let speed = wheel.or(own_speed)?;
         let moved = horizontal_distance_m(lat0, lon0, f.lat_deg, f.lon_deg);
         (speed * dt >= self.cfg.stale_min_motion_m && moved <= self.cfg.stale_fix_max_m)
             .then_some(Fault::StaleFix)

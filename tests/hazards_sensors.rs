@@ -9,7 +9,7 @@ mod drive;
 #[path = "common/records.rs"]
 mod records;
 
-use deadreckon::filter::{Input, Mode, Navigator, Outcome, Rejection};
+use deadreckon::filter::{Input, Mode, Outcome, Rejection};
 use deadreckon::health::Status;
 use deadreckon::log::Record;
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
