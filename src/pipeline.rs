@@ -239,7 +239,7 @@ impl Pipeline {
                 if let Some(u) = f.utc {
                     self.utc_offset = Some((f.t_s, u));
                     if f.kind.is_gnss_position() && f.lat_deg.is_finite() && f.lon_deg.is_finite() {
-                        self.refresh_field(f.lat_deg, f.lon_deg, f.alt_m.unwrap_or(0.0), u);
+                        self.refresh_field(f.lat_deg, f.lon_deg, plausible_alt_m(f.alt_m), u);
                     }
                 }
                 self.emit(Item::Input(Input::Fix(f.clone())))
@@ -370,6 +370,14 @@ fn dropped(f: Fault) -> Dropped {
         Fault::StaleFix => Dropped::StaleFix,
         Fault::SpeedDisagreesGnss => Dropped::SpeedDisagreesGnss,
     }
+}
+
+/// The altitude for the World Magnetic Model: the fix's when plausible (−1 km … 50 km),
+/// else 0 (hazard D9: an absurd altitude must not cost the compass its declination).
+fn plausible_alt_m(alt_m: Option<f64>) -> f64 {
+    alt_m
+        .filter(|h| h.is_finite() && (-1000.0..=50_000.0).contains(h))
+        .unwrap_or(0.0)
 }
 
 impl Pipeline {
