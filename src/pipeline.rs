@@ -38,10 +38,12 @@ pub struct PipelineConfig {
     /// Distance after which the World Magnetic Model is evaluated again, m. Default 20 km.
     pub wmm_refresh_m: f64,
     /// Speed and yaw-rate samples are averaged over windows of this length and handed on as
-    /// one input per window, s; 0 hands on every sample. Default 0.05 s (20 Hz): vehicle
-    /// motion has no content above a few hertz, and a 100 Hz CAN bus or IMU would otherwise
-    /// cost the filter five updates for the information of one. The mean is stamped with
-    /// the time of the sample that closes the window (a lag of half a window, 25 ms).
+    /// one input per window, s; 0 hands on every sample. Averaging a 100 Hz CAN bus or IMU
+    /// into 20 Hz (0.05) halves the cost of a replay, but the filter's gyro noise enters per
+    /// sample, so fewer, averaged samples make it trust the gyro more than it should: on a
+    /// clean 100 Hz straight drive the heading error grows from under 2° to 2.1°. Default 0
+    /// (every sample) until the filter's noise model is per unit time. The mean is stamped
+    /// with the time of the sample that closes the window (a lag of half a window).
     pub motion_interval_s: f64,
     /// Track hard-iron drift while driving (`calibration::online`), learning only from
     /// samples whose |B| and dip agree with the World Magnetic Model. Needs a calibration
@@ -64,7 +66,7 @@ impl Default for PipelineConfig {
             accel_max_age_s: 0.1,
             remove_vehicle_accel: true,
             wmm_refresh_m: 20_000.0,
-            motion_interval_s: 0.05,
+            motion_interval_s: 0.0,
             online_hard_iron: None,
             health: HealthConfig::default(),
         }
@@ -108,8 +110,10 @@ pub enum Dropped {
 /// Counters of the conversion.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct PipelineStats {
-    /// Records seen.
+    /// Records seen: always `inputs + truths + dropped()`.
     pub records: u64,
+    /// Accelerometer samples (kept for pairing with the magnetometer, not inputs themselves).
+    pub accelerometer: u64,
     /// Inputs produced.
     pub inputs: u64,
     /// Truth records passed on.
@@ -138,6 +142,26 @@ pub struct PipelineStats {
     pub stale_fix: u64,
     /// Wheel speeds dropped because GNSS says the vehicle moves (hazard E8).
     pub speed_disagrees_gnss: u64,
+}
+
+impl PipelineStats {
+    /// Records that produced no input, by any reason (accelerometer samples included).
+    pub fn dropped(&self) -> u64 {
+        [
+            self.accelerometer,
+            self.awaiting_field,
+            self.decimated,
+            self.no_heading,
+            self.invalid_sensor,
+            self.averaged,
+            self.stuck,
+            self.saturated,
+            self.stale_fix,
+            self.speed_disagrees_gnss,
+        ]
+        .iter()
+        .fold(0u64, |a, b| a.saturating_add(*b))
+    }
 }
 
 /// The streaming record → input converter.
@@ -286,7 +310,7 @@ impl Pipeline {
             Dropped::Saturated => &mut self.stats.saturated,
             Dropped::StaleFix => &mut self.stats.stale_fix,
             Dropped::SpeedDisagreesGnss => &mut self.stats.speed_disagrees_gnss,
-            Dropped::Accelerometer => return None,
+            Dropped::Accelerometer => &mut self.stats.accelerometer,
         };
         *c = c.saturating_add(1);
         None

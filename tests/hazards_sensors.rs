@@ -54,7 +54,8 @@ fn clean_drive_baseline() {
     );
     let last = r.estimates.last().unwrap();
     assert!(error_m(last, &truth) < 3.0);
-    assert!(max_heading_err(&r, &truth, 30.0, 90.0) < 2.0);
+    let he = max_heading_err(&r, &truth, 30.0, 90.0);
+    assert!(he < 2.0, "heading error {he}");
     assert_eq!(last.mode, Mode::Gnss);
 }
 

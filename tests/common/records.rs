@@ -301,24 +301,10 @@ pub fn run_with(records: &[Record], pcfg: PipelineConfig, fs: FusionSettings) ->
         steps.push(step);
     }
     let s = pipeline.stats();
-    let dropped = s.awaiting_field
-        + s.decimated
-        + s.no_heading
-        + s.invalid_sensor
-        + s.stuck
-        + s.saturated
-        + s.stale_fix
-        + s.speed_disagrees_gnss;
-    let accs = records
-        .iter()
-        .filter(|r| matches!(r, Record::Acc { .. }))
-        .count() as u64;
-    // Pipeline accounting: every record is an input, a truth, a counted drop, or an
-    // accelerometer sample kept for pairing (not counted: at most one per accelerometer
-    // record).
-    assert!(
-        s.inputs + s.truths + dropped <= s.records
-            && s.records - (s.inputs + s.truths + dropped) <= accs,
+    // Pipeline accounting: every record is an input, a truth or a counted drop.
+    assert_eq!(
+        s.records,
+        s.inputs + s.truths + s.dropped(),
         "pipeline accounting: {s:?}"
     );
     Run {
