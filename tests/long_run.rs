@@ -1,5 +1,5 @@
 //! A long run (hazards F1, F3, F5): 24 simulated hours at 10 Hz GNSS and 100 Hz speed, yaw
-//! rate and compass, with an outage every ten minutes. At every step: no NaN, the covariance
+//! rate and compass, with an outage every ten minutes and the receiver's 0.15 s latency. At every step: no NaN, the covariance
 //! symmetric positive definite. Memory is flat: after the first hour the filter allocates
 //! nothing at all (a counting global allocator proves it). The 95 % radius is consistent
 //! with the error during outages.
@@ -63,6 +63,10 @@ fn twenty_four_hours_stay_finite_spd_flat_and_consistent() {
     let speed_scale = 1.02;
 
     COUNT_HERE.with(|c| c.set(true));
+    // The receiver's latency: a fix stamped t describes the position 0.15 s earlier (the
+    // filter's default `gnss_latency_s`). A ring of past positions, no allocation.
+    const LATENCY_STEPS: usize = 15;
+    let mut past = [(0.0f64, 0.0f64); LATENCY_STEPS + 1];
     let steps = (HOURS * 3600.0 / DT_S) as u64;
     let warm = (3600.0 / DT_S) as u64;
     let mut allocs_at_warm = 0;
@@ -97,6 +101,12 @@ fn twenty_four_hours_stay_finite_spd_flat_and_consistent() {
         psi += w * DT_S;
         e += v * psi.sin() * DT_S;
         n += v * psi.cos() * DT_S;
+        past[(k as usize) % (LATENCY_STEPS + 1)] = (e, n);
+        let (e_fix, n_fix) = if k as usize >= LATENCY_STEPS {
+            past[(k as usize - LATENCY_STEPS) % (LATENCY_STEPS + 1)]
+        } else {
+            (e, n)
+        };
 
         let mut push = |i: Input| {
             f.push(&i);
@@ -134,8 +144,8 @@ fn twenty_four_hours_stay_finite_spd_flat_and_consistent() {
         let in_outage = (300.0..300.0 + outage_len).contains(&cycle);
         if k % 10 == 0 && !in_outage {
             let (lat, lon) = frame.en_to_lat_lon(
-                e + 2.0 * unit.sample(&mut rng),
-                n + 2.0 * unit.sample(&mut rng),
+                e_fix + 2.0 * unit.sample(&mut rng),
+                n_fix + 2.0 * unit.sample(&mut rng),
             );
             let mut fix = GnssFix::new(t + 0.006, lat, lon);
             fix.sigma_m = Some(2.5);
