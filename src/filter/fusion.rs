@@ -565,7 +565,10 @@ impl Fusion {
         let dt_prev = self.last_fix_seen_t_s.map(|t| fix.t_s - t);
         self.last_fix_seen_t_s = Some(fix.t_s);
         let var = policy::correlated_var(sigma * sigma, dt_prev, s.gnss_correlation_s);
-        let m = update_gnss::position(&core.state.x, e, n, var, s.gnss_latency_s);
+        let mut m = update_gnss::position(&core.state.x, e, n, var, s.gnss_latency_s);
+        // An unknown part of the latency is an along-track error of speed × latency sigma.
+        let along = latency_cov(&core.state.x, s.gnss_latency_sigma_s);
+        m.r += along;
         let (off_e, off_n) = (m.y[0], m.y[1]);
         let dist = hypot(off_e, off_n);
         let since_fix = self.last_fix_t_s.map_or(f64::INFINITY, |t| fix.t_s - t);
@@ -588,7 +591,7 @@ impl Fusion {
             Ok(())
         };
         if verdict.is_ok() {
-            let r_gate = nalgebra::SMatrix::<f64, 2, 2>::identity() * (sigma * sigma);
+            let r_gate = nalgebra::SMatrix::<f64, 2, 2>::identity() * (sigma * sigma) + along;
             verdict = match update::apply_gated_with(&mut core.state, &m, &r_gate, self.gates.two) {
                 Ok(_) => Ok(()),
                 Err(UpdateError::Gate { nis }) => Err(Rejection::Gate { nis }),
@@ -647,7 +650,8 @@ impl Fusion {
         };
         let c = course * d2r;
         let sc = (s.gnss_speed_sigma_mps / sp).max(0.3 * d2r);
-        let var = sc * sc;
+        // In a turn an uncertain latency is a heading error of turn rate × latency sigma.
+        let var = sc * sc + sq(core.state.x[W] * s.gnss_latency_sigma_s);
         if !self.heading_known {
             let backwards = core.state.x[V] < 0.0;
             set_heading(
@@ -748,6 +752,15 @@ fn set_heading(st: &mut State, psi: f64, var: f64) {
     }
     st.x[PSI] = wrap_rad_pi(psi);
     st.p[(PSI, PSI)] = var;
+}
+
+/// Covariance of the along-track position error that an uncertain GNSS latency (sigma
+/// `sigma_s`) causes at the current speed and heading, m².
+fn latency_cov(x: &Vector, sigma_s: f64) -> nalgebra::SMatrix<f64, 2, 2> {
+    let (s, c) = crate::math::sin_cos(x[PSI]);
+    let d = x[V] * sigma_s;
+    let var = d * d;
+    nalgebra::SMatrix::<f64, 2, 2>::new(var * s * s, var * s * c, var * s * c, var * c * c)
 }
 
 /// How fast the offset between GNSS and the dead-reckoned track may change, m/s: cross-track

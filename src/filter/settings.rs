@@ -97,9 +97,13 @@ pub struct FusionSettings {
     /// GNSS speed-over-ground noise, m/s. Default 0.2.
     pub gnss_speed_sigma_mps: f64,
     /// GNSS position latency: a fix stamped `t` describes the position at `t − latency`, s.
-    /// Applied to position and course. Default 0.15 (the typical delivery delay of consumer
-    /// receivers, 0.1–0.2 s; set 0 when the time stamps are the receiver's own epoch times).
+    /// Applied to position and course. Default 0 (time stamps are the receiver's epoch times);
+    /// set the delivery delay (consumer receivers: 0.1–0.2 s) when the logger stamps fixes
+    /// on arrival and it is known, e.g. the simulator's `gnss.latency_s`.
     pub gnss_latency_s: f64,
+    /// Uncertainty of that latency, s: fixes are weighted and gated with the along-track
+    /// error it causes (speed × this). Default 0.1.
+    pub gnss_latency_sigma_s: f64,
 
     // --- policy ------------------------------------------------------------------------
     /// Probability of the chi-square innovation gate (per measurement). Default 0.9999.
@@ -158,7 +162,8 @@ impl Default for FusionSettings {
             gnss_sigma_floor_m: 0.5,
             gnss_correlation_s: 30.0,
             gnss_speed_sigma_mps: 0.2,
-            gnss_latency_s: 0.15,
+            gnss_latency_s: 0.0,
+            gnss_latency_sigma_s: 0.1,
             gate_probability: 0.9999,
             course_min_speed_mps: 2.0,
             stop_speed_mps: 0.15,
@@ -222,7 +227,8 @@ impl FusionSettings {
         const NN: &str = "finite and >= 0";
         const POS: &str = "finite and > 0";
         let s = self;
-        let nonneg: [(&'static str, f64); 13] = [
+        let nonneg: [(&'static str, f64); 14] = [
+            ("gnss_latency_sigma_s", s.gnss_latency_sigma_s),
             (
                 "heading_rw_no_gyro_deg_per_sqrt_s",
                 s.heading_rw_no_gyro_deg_per_sqrt_s,
