@@ -1,0 +1,95 @@
+//! NMEA text for the time hazards: GGA and RMC sentences of a vehicle driving north at
+//! 15 m/s, with the times of day and dates the test chooses, and a runner that reads the bytes
+//! with `log::Reader` and feeds `Pipeline` → `Fusion`, asserting the invariants after every
+//! record.
+
+#![allow(dead_code)]
+
+use crate::records::is_spd;
+use deadreckon::filter::{Fusion, FusionSettings, Navigator, Outcome};
+use deadreckon::gnss::GnssFix;
+use deadreckon::log::{Event, ReadOptions, Reader, Record, Stats};
+use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+
+/// Speed of the generated vehicle, m/s (north).
+pub const SPEED_MPS: f64 = 15.0;
+
+pub fn nmea(body: &str) -> String {
+    let cs = body.bytes().fold(0u8, |a, b| a ^ b);
+    format!("${body}*{cs:02X}\r\n")
+}
+
+fn dm(v: f64, deg_digits: usize) -> String {
+    let a = v.abs();
+    let d = a.floor();
+    let m = (a - d) * 60.0;
+    format!("{:0w$}{:07.4}", d as u32, m, w = deg_digits)
+}
+
+/// Position after `k_s` seconds of driving north from the origin.
+pub fn position(k_s: f64) -> (f64, f64) {
+    crate::drive::origin().en_to_lat_lon(0.0, SPEED_MPS * k_s)
+}
+
+/// GGA for time of day `hms` ("235959.00") at drive second `k_s`; RMC too when `ddmmyy`.
+pub fn epoch(hms: &str, ddmmyy: Option<&str>, k_s: f64) -> String {
+    let (lat, lon) = position(k_s);
+    let (la, lo) = (dm(lat, 2), dm(lon, 3));
+    let mut s = nmea(&format!(
+        "GPGGA,{hms},{la},N,{lo},E,1,09,0.9,520.0,M,47.0,M,,"
+    ));
+    if let Some(d) = ddmmyy {
+        let kn = SPEED_MPS / 0.514_444;
+        s.push_str(&nmea(&format!(
+            "GPRMC,{hms},A,{la},N,{lo},E,{kn:.2},0.0,{d},,,A"
+        )));
+    }
+    s
+}
+
+/// `hh mm ss` after adding `k` seconds to `h:m:s` (within the day, wrapping at midnight).
+pub fn hms_plus(h: u32, m: u32, s: u32, k: u32) -> String {
+    let t = (h * 3600 + m * 60 + s + k) % 86_400;
+    format!("{:02}{:02}{:02}.00", t / 3600, (t / 60) % 60, t % 60)
+}
+
+pub struct TimeRun {
+    pub fixes: Vec<GnssFix>,
+    pub outcomes: Vec<Outcome>,
+    pub stats: Stats,
+    pub pipeline: Pipeline,
+    pub fusion: Fusion,
+}
+
+/// Reads `text` and replays it; the filter's time never goes backwards.
+pub fn replay(text: &str, opts: &ReadOptions) -> TimeRun {
+    let mut reader = Reader::new(text.as_bytes(), opts);
+    let mut pipeline = Pipeline::new(PipelineConfig::default()).unwrap();
+    let mut fusion = Fusion::new(FusionSettings::default()).unwrap();
+    let (mut fixes, mut outcomes) = (Vec::new(), Vec::new());
+    let mut t_filter = f64::NEG_INFINITY;
+    while let Some(ev) = reader.next_event().unwrap() {
+        let Event::Record(r) = ev else { continue };
+        if let Record::Fix(f) = &r {
+            fixes.push(f.clone());
+        }
+        if let Some(Item::Input(i)) = pipeline.push(&r) {
+            outcomes.push(fusion.push(&i));
+            if let Some(st) = fusion.state() {
+                assert!(st.x.iter().all(|v| v.is_finite()));
+                assert!(is_spd(&st.p));
+                assert!(st.t_s >= t_filter, "filter rewound");
+                t_filter = st.t_s;
+            }
+        }
+    }
+    let stats = reader.stats().clone();
+    assert!(stats.balanced(), "{stats:?}");
+    TimeRun {
+        fixes,
+        outcomes,
+        stats,
+        pipeline,
+        fusion,
+    }
+}
