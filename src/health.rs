@@ -271,12 +271,16 @@ impl HealthMonitor {
         if !mps.is_finite() || !t_s.is_finite() || mps.abs() > self.cfg.max_wheel_speed_mps {
             return Some(Fault::Invalid);
         }
-        self.last_wheel = Some((t_s, mps));
         let gnss_moving = self.last_gnss_speed.is_some_and(|(tf, v)| {
             let age = t_s - tf;
             (0.0..=self.cfg.gnss_recent_s).contains(&age) && v >= self.cfg.gnss_moving_mps
         });
-        (gnss_moving && mps.abs() < self.cfg.wheel_stopped_mps).then_some(Fault::SpeedDisagreesGnss)
+        if gnss_moving && mps.abs() < self.cfg.wheel_stopped_mps {
+            // Dropped: it does not vouch for the fixes either.
+            return Some(Fault::SpeedDisagreesGnss);
+        }
+        self.last_wheel = Some((t_s, mps));
+        None
     }
 
     /// Checks a GNSS fix; `Some` drops it. Fixes that are not satellite positions pass (the
@@ -290,22 +294,140 @@ impl HealthMonitor {
             return None;
         }
         let own_speed = f.speed_mps.filter(|v| v.is_finite() && *v >= 0.0);
+        let prev = self.last_fix.replace((f.t_s, f.lat_deg, f.lon_deg));
+        let stale = prev.is_some_and(|p| self.is_stale(f, p, own_speed));
+        if stale {
+            // A stale fix's speed is as stale as its position.
+            return Some(Fault::StaleFix);
+        }
         if let Some(v) = own_speed {
             self.last_gnss_speed = Some((f.t_s, v));
         }
-        let prev = self.last_fix.replace((f.t_s, f.lat_deg, f.lon_deg));
-        let (t0, lat0, lon0) = prev?;
+        None
+    }
+
+    /// Whether `f` repeats the previous fix `(t, lat, lon)` although the vehicle moves.
+    fn is_stale(&self, f: &GnssFix, prev: (f64, f64, f64), own_speed: Option<f64>) -> bool {
+        let (t0, lat0, lon0) = prev;
         let dt = f.t_s - t0;
         if dt <= 0.0 {
-            return None;
+            return false;
         }
         let wheel = self
             .last_wheel
             .filter(|(tw, _)| (f.t_s - tw).abs() <= self.cfg.wheel_recent_s)
             .map(|(_, v)| v.abs());
-        let speed = wheel.or(own_speed)?;
+        let Some(speed) = wheel.or(own_speed) else {
+            return false;
+        };
         let moved = horizontal_distance_m(lat0, lon0, f.lat_deg, f.lon_deg);
-        (speed * dt >= self.cfg.stale_min_motion_m && moved <= self.cfg.stale_fix_max_m)
-            .then_some(Fault::StaleFix)
+        speed * dt >= self.cfg.stale_min_motion_m && moved <= self.cfg.stale_fix_max_m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stuck_after_n_identical_samples_and_recovers_on_change() {
+        let mut h = HealthMonitor::default();
+        let v = [20.0, -3.0, 44.0];
+        for i in 1..100 {
+            assert_eq!(h.sample(Stream::Mag, &v), None, "sample {i}");
+        }
+        assert_eq!(h.sample(Stream::Mag, &v), Some(Fault::Stuck));
+        assert_eq!(h.mag.status, Status::Stuck);
+        assert_eq!(h.sample(Stream::Mag, &v), Some(Fault::Stuck));
+        assert_eq!((h.mag.stuck_samples, h.mag.episodes), (2, 1));
+        assert_eq!(h.sample(Stream::Mag, &[20.1, -3.0, 44.0]), None);
+        assert!(h.mag.is_healthy());
+        assert!(h.acc.is_healthy() && h.gyr.status == Status::Unknown);
+    }
+
+    #[test]
+    fn full_scale_and_clipped_axis_are_saturated() {
+        let mut h = HealthMonitor::default();
+        let fs = HealthConfig::default().acc_full_scale_mps2;
+        assert_eq!(
+            h.sample(Stream::Acc, &[fs, 0.0, -9.8]),
+            Some(Fault::Saturated)
+        );
+        assert_eq!(h.sample(Stream::Acc, &[0.1, 0.0, -9.8]), None);
+        // x pinned at 2 g while y moves: clipped after 20 readings.
+        let mut faults = 0;
+        for i in 0..30 {
+            if h.sample(Stream::Acc, &[19.6133, 0.01 * i as f64, -9.8])
+                .is_some()
+            {
+                faults += 1;
+            }
+        }
+        assert_eq!(faults, 11);
+        assert_eq!(h.acc.episodes, 2);
+        // A small axis value repeating (a quantised zero) is not clipping.
+        for i in 0..30 {
+            assert_eq!(h.sample(Stream::Gyr, &[0.0, 0.0, 0.001 * i as f64]), None);
+        }
+    }
+
+    #[test]
+    fn impossible_values_are_invalid_and_do_not_count_as_repeats() {
+        let mut h = HealthMonitor::default();
+        for bad in [f64::NAN, f64::INFINITY, 1e300] {
+            assert_eq!(
+                h.sample(Stream::Gyr, &[0.0, bad, 0.0]),
+                Some(Fault::Invalid)
+            );
+        }
+        assert_eq!(h.gyr.status, Status::Unknown);
+        assert_eq!(h.wheel_speed(0.0, 1e300), Some(Fault::Invalid));
+        assert_eq!(h.wheel_speed(0.0, -f64::INFINITY), Some(Fault::Invalid));
+        assert_eq!(h.wheel_speed(0.0, -3.0), None);
+    }
+
+    fn fix(t: f64, lat: f64, speed: Option<f64>) -> GnssFix {
+        let mut f = GnssFix::new(t, lat, 11.0);
+        f.speed_mps = speed;
+        f
+    }
+
+    #[test]
+    fn repeated_position_while_moving_is_stale() {
+        let mut h = HealthMonitor::default();
+        assert_eq!(h.fix(&fix(0.0, 48.0, Some(15.0))), None);
+        // Moved 15 m: fine.
+        assert_eq!(h.fix(&fix(1.0, 48.000135, Some(15.0))), None);
+        // Same position 1 s later at 15 m/s (the fix's own speed): stale.
+        assert_eq!(
+            h.fix(&fix(2.0, 48.000135, Some(15.0))),
+            Some(Fault::StaleFix)
+        );
+        // A stopped wheel while the (last good) fix said 15 m/s is itself dropped, and does
+        // not vouch for the next repeat.
+        assert_eq!(h.wheel_speed(2.5, 0.0), Some(Fault::SpeedDisagreesGnss));
+        assert_eq!(
+            h.fix(&fix(3.0, 48.000135, Some(15.0))),
+            Some(Fault::StaleFix)
+        );
+        // Later the wheel is believed: a repeated position is just a parked car.
+        assert_eq!(h.wheel_speed(5.0, 0.0), None);
+        assert_eq!(h.fix(&fix(5.5, 48.000135, Some(15.0))), None);
+        // 10 Hz at 3 m/s: 0.3 m expected, below the 3 m threshold: not judged.
+        assert_eq!(h.wheel_speed(5.55, 3.0), None);
+        assert_eq!(h.fix(&fix(5.6, 48.000135, None)), None);
+    }
+
+    #[test]
+    fn stopped_wheel_while_gnss_moves_disagrees() {
+        let mut h = HealthMonitor::default();
+        assert_eq!(h.fix(&fix(0.0, 48.0, Some(15.0))), None);
+        assert_eq!(h.wheel_speed(0.5, 0.0), Some(Fault::SpeedDisagreesGnss));
+        assert_eq!(h.wheel_speed(0.6, 14.9), None);
+        // The fix is too old to judge.
+        assert_eq!(h.wheel_speed(2.0, 0.0), None);
+        // GNSS slow: a stopped wheel is believed.
+        assert_eq!(h.fix(&fix(3.0, 48.0, Some(0.3))), None);
+        assert_eq!(h.wheel_speed(3.1, 0.0), None);
     }
 }
