@@ -7,6 +7,7 @@
 //!
 //! A batch replay is [`Pipeline::push`] in a loop; nothing here looks ahead.
 
+use crate::calibration::{OnlineCalibrator, OnlineSettings};
 use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
 use crate::filter::{HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
@@ -36,6 +37,19 @@ pub struct PipelineConfig {
     pub remove_vehicle_accel: bool,
     /// Distance after which the World Magnetic Model is evaluated again, m. Default 20 km.
     pub wmm_refresh_m: f64,
+    /// Speed and yaw-rate samples are averaged over windows of this length and handed on as
+    /// one input per window, s; 0 hands on every sample. Default 0.05 s (20 Hz): vehicle
+    /// motion has no content above a few hertz, and a 100 Hz CAN bus or IMU would otherwise
+    /// cost the filter five updates for the information of one. The mean is stamped with
+    /// the time of the sample that closes the window (a lag of half a window, 25 ms).
+    pub motion_interval_s: f64,
+    /// Track hard-iron drift while driving (`calibration::online`), learning only from
+    /// samples whose |B| and dip agree with the World Magnetic Model. Needs a calibration
+    /// that outputs µT (`compass.check_field_magnitude`); without one every sample is off
+    /// the model and nothing is learned. Default off: on the simulated drives a fitted
+    /// calibration stays right, and the tracker's small steps on anomalies inside the gate
+    /// (bridges, trucks) cost more than they gain (60 s outages, median d/S 0.82 % → 0.95 %).
+    pub online_hard_iron: Option<OnlineSettings>,
     /// Sensor health checks (stuck, saturated, stale fixes, wheel vs GNSS): [`crate::health`].
     pub health: HealthConfig,
 }
@@ -50,6 +64,8 @@ impl Default for PipelineConfig {
             accel_max_age_s: 0.1,
             remove_vehicle_accel: true,
             wmm_refresh_m: 20_000.0,
+            motion_interval_s: 0.05,
+            online_hard_iron: None,
             health: HealthConfig::default(),
         }
     }
@@ -77,6 +93,8 @@ pub enum Dropped {
     Accelerometer,
     /// A non-finite sensor value, or one no sensor of the kind can report.
     InvalidSensor,
+    /// A speed or yaw-rate sample folded into the mean of its window (`motion_interval_s`).
+    Averaged,
     /// A sample of a stuck sensor stream ([`crate::health`]).
     Stuck,
     /// A saturated (full-scale or clipped) sample ([`crate::health`]).
@@ -104,10 +122,14 @@ pub struct PipelineStats {
     pub no_heading: u64,
     /// Non-finite sensor values dropped.
     pub invalid_sensor: u64,
+    /// Speed and yaw-rate samples folded into a window's mean.
+    pub averaged: u64,
     /// Headings flagged magnetically disturbed (still passed on, with the flag).
     pub disturbed: u64,
     /// Times the World Magnetic Model was evaluated.
     pub wmm_evaluations: u64,
+    /// Magnetometer samples the online hard-iron tracker learned from.
+    pub online_used: u64,
     /// Samples of a stuck sensor dropped (hazard E7).
     pub stuck: u64,
     /// Saturated sensor samples dropped (hazard E7).
@@ -129,10 +151,51 @@ pub struct Pipeline {
     last_speed: Option<(f64, f64)>,
     accel_long_mps2: f64,
     yaw_rate_rad_s: f64,
+    online: Option<OnlineCalibrator>,
+    online_pending: u32,
+    speed_window: Window,
+    yaw_window: Window,
     last_heading_t_s: f64,
     utc_offset: Option<(f64, DateTime<Utc>)>,
     stats: PipelineStats,
     health: HealthMonitor,
+}
+
+/// The running mean of one sensor stream over fixed windows of log time.
+#[derive(Debug, Clone, Copy, Default)]
+struct Window {
+    /// End of the last closed window, s (`None` before the first sample).
+    closed_t_s: Option<f64>,
+    sum: f64,
+    n: u32,
+}
+
+impl Window {
+    /// Adds a sample; returns the window's mean when this sample closes it.
+    fn push(&mut self, t_s: f64, v: f64, interval_s: f64) -> Option<f64> {
+        if interval_s <= 0.0 {
+            return Some(v);
+        }
+        self.sum += v;
+        self.n += 1;
+        let closed = match self.closed_t_s {
+            None => t_s - interval_s,
+            Some(c) => c,
+        };
+        // A small tolerance so that 100 Hz samples close a 50 ms window on the fifth one.
+        if t_s < closed + interval_s - 1e-6 {
+            return None;
+        }
+        let mean = self.sum / f64::from(self.n);
+        self.sum = 0.0;
+        self.n = 0;
+        self.closed_t_s = Some(if t_s - closed > 2.0 * interval_s {
+            t_s
+        } else {
+            closed + interval_s
+        });
+        Some(mean)
+    }
 }
 
 fn finite3(v: &[f64; 3]) -> bool {
@@ -154,6 +217,10 @@ impl Pipeline {
             last_speed: None,
             accel_long_mps2: 0.0,
             yaw_rate_rad_s: 0.0,
+            online: None,
+            online_pending: 0,
+            speed_window: Window::default(),
+            yaw_window: Window::default(),
             last_heading_t_s: f64::NEG_INFINITY,
             utc_offset: None,
             stats: PipelineStats::default(),
@@ -194,9 +261,13 @@ impl Pipeline {
         let Ok(field) = wmm_field(lat_deg, lon_deg, alt_m, utc.date_naive()) else {
             return;
         };
-        let mut cc = self.cfg.compass;
+        // Keep what the online tracker has learned so far.
+        let mut cc = *self.compass.config();
         cc.declination = Some(Declination::from_deg(field.declination_deg));
         cc.expected = Some(field);
+        if let (Some(settings), true) = (self.cfg.online_hard_iron, cc.check_field_magnitude) {
+            self.online = OnlineCalibrator::new(cc.iron, &field, settings);
+        }
         if let Ok(c) = Compass::new(cc) {
             self.compass = c;
             self.field_at = Some((lat_deg, lon_deg));
@@ -210,6 +281,7 @@ impl Pipeline {
             Dropped::Decimated => &mut self.stats.decimated,
             Dropped::NoHeading => &mut self.stats.no_heading,
             Dropped::InvalidSensor => &mut self.stats.invalid_sensor,
+            Dropped::Averaged => &mut self.stats.averaged,
             Dropped::Stuck => &mut self.stats.stuck,
             Dropped::Saturated => &mut self.stats.saturated,
             Dropped::StaleFix => &mut self.stats.stale_fix,
@@ -263,9 +335,15 @@ impl Pipeline {
                     }
                 }
                 self.last_speed = Some((*t_s, *mps));
+                let Some(mean) = self
+                    .speed_window
+                    .push(*t_s, *mps, self.cfg.motion_interval_s)
+                else {
+                    return self.drop(Dropped::Averaged);
+                };
                 self.emit(Item::Input(Input::Speed {
                     t_s: *t_s,
-                    mps: *mps,
+                    mps: mean,
                 }))
             }
             Record::Gyr { t_s, rad_s } => {
@@ -276,9 +354,15 @@ impl Pipeline {
                     return self.drop(why);
                 }
                 self.yaw_rate_rad_s = rad_s[2];
+                let Some(mean) = self
+                    .yaw_window
+                    .push(*t_s, rad_s[2], self.cfg.motion_interval_s)
+                else {
+                    return self.drop(Dropped::Averaged);
+                };
                 self.emit(Item::Input(Input::YawRate {
                     t_s: *t_s,
-                    rad_s: rad_s[2],
+                    rad_s: mean,
                 }))
             }
             Record::Acc { t_s, mps2 } => {
@@ -315,6 +399,26 @@ impl Pipeline {
         }
     }
 
+    /// Feeds the online hard-iron tracker; every 50 learned samples the compass takes its
+    /// correction (rebuilding the compass per sample would cost more than the heading).
+    fn track_hard_iron(&mut self, ut: &[f64; 3], acc: Option<[f64; 3]>) {
+        let Some(online) = self.online.as_mut() else {
+            return;
+        };
+        if online.update(*ut, acc).is_some_and(|o| o.used) {
+            self.stats.online_used = self.stats.online_used.saturating_add(1);
+            self.online_pending += 1;
+            if self.online_pending >= 50 {
+                self.online_pending = 0;
+                let mut cc = *self.compass.config();
+                cc.iron = *online.correction();
+                if let Ok(c) = Compass::new(cc) {
+                    self.compass = c;
+                }
+            }
+        }
+    }
+
     fn mag(&mut self, t_s: f64, ut: &[f64; 3]) -> Option<Item> {
         if !finite3(ut) || !t_s.is_finite() {
             return self.drop(Dropped::InvalidSensor);
@@ -325,13 +429,14 @@ impl Pipeline {
         if !self.fixed_declination && self.field_at.is_none() {
             return self.drop(Dropped::AwaitingField);
         }
-        if t_s - self.last_heading_t_s < self.cfg.heading_interval_s {
-            return self.drop(Dropped::Decimated);
-        }
         let acc = self
             .last_acc
             .filter(|(ta, _)| (t_s - ta).abs() <= self.cfg.accel_max_age_s)
             .map(|(_, a)| a);
+        self.track_hard_iron(ut, acc);
+        if t_s - self.last_heading_t_s < self.cfg.heading_interval_s {
+            return self.drop(Dropped::Decimated);
+        }
         let vehicle = if self.cfg.remove_vehicle_accel && acc.is_some() {
             let v = self.last_speed.map(|(_, v)| v).unwrap_or(0.0);
             Some([self.accel_long_mps2, v * self.yaw_rate_rad_s, 0.0])
@@ -391,5 +496,43 @@ impl Pipeline {
 
     fn health_fix(&mut self, f: &crate::gnss::GnssFix) -> Option<Dropped> {
         self.health.fix(f).map(dropped)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn window_averages_100_hz_into_20_hz() {
+        let mut w = Window::default();
+        let mut out = Vec::new();
+        for k in 0..=100 {
+            let t = 10.0 + k as f64 * 0.01;
+            if let Some(m) = w.push(t, k as f64, 0.05) {
+                out.push((t, m));
+            }
+        }
+        // The first sample goes straight through, then one mean per 50 ms of five samples.
+        assert_eq!(out[0], (10.0, 0.0));
+        assert_eq!(out.len(), 21);
+        assert!((out[1].0 - 10.05).abs() < 1e-9 && (out[1].1 - 3.0).abs() < 1e-12);
+        assert!((out[20].0 - 11.0).abs() < 1e-9 && (out[20].1 - 98.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn window_passes_slower_streams_and_gaps_through() {
+        let mut w = Window::default();
+        // 20 Hz against a 50 ms window: every sample is its own window.
+        for k in 0..40 {
+            let t = k as f64 * 0.05;
+            assert_eq!(w.push(t, k as f64, 0.05), Some(k as f64), "t={t}");
+        }
+        // After a gap the next sample closes at once.
+        assert_eq!(w.push(100.0, 7.0, 0.05), Some(7.0));
+        // Zero interval: no averaging.
+        let mut w = Window::default();
+        assert_eq!(w.push(0.0, 1.0, 0.0), Some(1.0));
+        assert_eq!(w.push(0.001, 2.0, 0.0), Some(2.0));
     }
 }

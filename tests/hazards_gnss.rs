@@ -153,7 +153,7 @@ fn d3_stale_fixes_are_detected_and_not_fused() {
         },
         ..PipelineConfig::default()
     };
-    let r2 = run_with(&recs, pcfg, Default::default());
+    let r2 = run_with(&recs, pcfg, settings());
     assert_eq!(r2.pipeline.stats().stale_fix, 0);
     let o = fix_outcomes(&r2, 65.5, 84.5);
     assert_eq!(o.len(), 19);
@@ -268,7 +268,7 @@ fn c4_large_forward_gap() {
         .filter(|r| !(70.05..190.0).contains(&r.t_s()))
         .collect();
     let mut p = deadreckon::pipeline::Pipeline::new(PipelineConfig::default()).unwrap();
-    let mut f = deadreckon::filter::Fusion::new(Default::default()).unwrap();
+    let mut f = deadreckon::filter::Fusion::new(settings()).unwrap();
     for rec in recs.iter().filter(|r| r.t_s() < 100.0) {
         if let Some(deadreckon::pipeline::Item::Input(i)) = p.push(rec) {
             f.push(&i);
@@ -344,7 +344,7 @@ fn f3_hour_gap_prediction_is_degraded_and_finite() {
     let truth = track(&[straight(20.0, 0.0)], 20.0);
     let recs = records(&truth, &Rates::default(), 30);
     let mut p = deadreckon::pipeline::Pipeline::new(PipelineConfig::default()).unwrap();
-    let mut f = deadreckon::filter::Fusion::new(Default::default()).unwrap();
+    let mut f = deadreckon::filter::Fusion::new(settings()).unwrap();
     for rec in &recs {
         if let Some(deadreckon::pipeline::Item::Input(i)) = p.push(rec) {
             f.push(&i);
