@@ -355,3 +355,46 @@ fn f3_hour_gap_prediction_is_degraded_and_finite() {
     assert!(e.radius95_m.is_finite() && e.radius95_m > 1000.0, "{e:?}");
     assert!(e.lat_deg.is_finite() && e.lon_deg.is_finite());
 }
+
+/// D5: poor geometry for 20 s — HDOP 20, 3 satellites, no reported sigma, and positions
+/// scattered by 25 m (1σ per axis). The filter weights each fix by HDOP × UERE (60 m), so it
+/// keeps fusing them (no gap in the `gnss` mode) but they barely pull: the estimate stays
+/// within 8 m of the truth, and when the DOP recovers the normal fixes are fused at once.
+#[test]
+fn d5_poor_geometry_is_down_weighted() {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let truth = track(&[straight(40.0, 0.0)], 20.0);
+    let mut recs = records(&truth, &Rates::default(), 31);
+    let frame = drive::origin();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+    let n = Normal::new(0.0, 25.0).unwrap();
+    for r in recs.iter_mut() {
+        if let Record::Fix(f) = r {
+            if (64.5..84.5).contains(&f.t_s) {
+                let (e, no) = frame.lat_lon_to_en(f.lat_deg, f.lon_deg);
+                let (lat, lon) =
+                    frame.en_to_lat_lon(e + n.sample(&mut rng), no + n.sample(&mut rng));
+                f.lat_deg = lat;
+                f.lon_deg = lon;
+                f.sigma_m = None;
+                f.hdop = Some(20.0);
+                f.sats = Some(3);
+            }
+        }
+    }
+    let r = run(&recs);
+    let poor = fix_outcomes(&r, 64.5, 84.5);
+    assert_eq!(poor.len(), 20);
+    let accepted = poor.iter().filter(|o| **o == Outcome::Accepted).count();
+    assert!(accepted >= 18, "{poor:?}");
+    assert!(max_err(&r, &truth, 60.0, 100.0) < 8.0);
+    let after = fix_outcomes(&r, 84.5, 100.0);
+    assert!(after.iter().all(|o| *o == Outcome::Accepted), "{after:?}");
+    assert!(
+        r.estimates
+            .iter()
+            .filter(|e| (65.0..85.0).contains(&e.t_s))
+            .all(|e| e.mode == Mode::Gnss)
+    );
+}
