@@ -29,6 +29,10 @@
 //!   [`HealthConfig::gnss_recent_s`] old says the vehicle moves at
 //!   [`HealthConfig::gnss_moving_mps`] or more. Dropped as `speed_disagrees_gnss` (a
 //!   stopped wheel would also make the filter hold the turn rate at zero).
+//!
+//! A dropped sample vouches for nothing: a wheel speed dropped as `speed_disagrees_gnss` is
+//! not used to judge the next fix, and a stale fix's speed is not used to judge the wheel.
+//! A stream with NaN thresholds in its settings simply never trips the check concerned.
 
 use crate::geodesy::horizontal_distance_m;
 use crate::gnss::GnssFix;
