@@ -315,12 +315,17 @@ pub fn run_with(records: &[Record], pcfg: PipelineConfig, fs: FusionSettings) ->
     }
 }
 
+/// The filter's settings for the generated logs: the defaults, except that the fixes are
+/// stamped with the instant they describe (no receiver latency).
+pub fn settings() -> FusionSettings {
+    FusionSettings {
+        gnss_latency_s: 0.0,
+        ..FusionSettings::default()
+    }
+}
+
 pub fn run(records: &[Record]) -> Run {
-    run_with(
-        records,
-        PipelineConfig::default(),
-        FusionSettings::default(),
-    )
+    run_with(records, PipelineConfig::default(), settings())
 }
 
 /// Horizontal error of an estimate against the truth, m.
