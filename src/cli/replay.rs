@@ -238,6 +238,17 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         eprintln!("line {}: {}: {}", r.line, r.reason, r.excerpt);
     }
     let counters = last.map(|e| e.counters).unwrap_or_default();
-    eprintln!("{}{}", stats.summary_line(), counters_summary(&counters));
+    let p = replay.pipeline().stats();
+    eprintln!(
+        "{}{} invalid_sensor={} stuck={} saturated={} stale_fix={} speed_disagrees_gnss={} heading_disturbed={}",
+        stats.summary_line(),
+        counters_summary(&counters),
+        p.invalid_sensor,
+        p.stuck,
+        p.saturated,
+        p.stale_fix,
+        p.speed_disagrees_gnss,
+        p.disturbed
+    );
     Ok(())
 }
