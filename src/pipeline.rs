@@ -35,6 +35,16 @@ pub struct PipelineConfig {
     pub remove_vehicle_accel: bool,
     /// Distance after which the World Magnetic Model is evaluated again, m. Default 20 km.
     pub wmm_refresh_m: f64,
+    /// Take the yaw rate as the gyro vector projected on the down direction found from the
+    /// (low-passed) accelerometer, `−ω·f̂` (`f` the specific force, which points up), instead
+    /// of the body-frame gyro z. This works whatever the sensor's orientation (a phone in a
+    /// holder, no `--mount`), because the gyro and the accelerometer share one frame; before
+    /// the first accelerometer sample, and for logs without one, gyro z is used. Default
+    /// false (see [`GravityYaw`]).
+    pub yaw_from_gravity: bool,
+    /// Time constant of the low-pass on the accelerometer that gives the gravity direction
+    /// for [`yaw_from_gravity`](Self::yaw_from_gravity), s. Default 2 s.
+    pub gravity_time_constant_s: f64,
 }
 
 impl Default for PipelineConfig {
@@ -47,6 +57,8 @@ impl Default for PipelineConfig {
             accel_max_age_s: 0.1,
             remove_vehicle_accel: true,
             wmm_refresh_m: 20_000.0,
+            yaw_from_gravity: false,
+            gravity_time_constant_s: 2.0,
         }
     }
 }
@@ -63,7 +75,9 @@ pub enum Item {
 /// Why a record produced nothing. Counted in [`PipelineStats`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Dropped {
-    /// A magnetometer sample before the declination was known (no fix with a date yet).
+    /// A magnetometer sample before the declination was known (no fix with a date yet, or
+    /// only fixes dated outside the World Magnetic Model, after which headings go out
+    /// magnetic).
     AwaitingField,
     /// A magnetometer sample inside the heading interval of the previous heading.
     Decimated,
@@ -104,6 +118,7 @@ pub struct Pipeline {
     cfg: PipelineConfig,
     compass: Compass,
     fixed_declination: bool,
+    field_unavailable: bool,
     field_at: Option<(f64, f64)>,
     last_acc: Option<(f64, [f64; 3])>,
     last_speed: Option<(f64, f64)>,
@@ -111,7 +126,78 @@ pub struct Pipeline {
     yaw_rate_rad_s: f64,
     last_heading_t_s: f64,
     utc_offset: Option<(f64, DateTime<Utc>)>,
+    gravity: GravityYaw,
     stats: PipelineStats,
+}
+
+/// The gravity direction in the sensor frame, low-passed from the accelerometer, and the yaw
+/// rate about it.
+///
+/// The specific force `f` of a vehicle that is not accelerating points up, so the down unit
+/// vector is `d = −f/|f|` and the rate of turn about the vertical (positive turning right,
+/// heading increasing, `docs/conventions.md`) is `ω·d` for a gyro `ω` in the same frame. In
+/// the body frame, level, `d = (0, 0, 1)` and this is gyro z. Samples whose magnitude is far
+/// from g (bumps, hard braking) or taken while turning (the centripetal acceleration would
+/// tilt the estimate) do not update the direction; it is held.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GravityYaw {
+    /// Low-passed specific force, m/s², sensor frame.
+    f_mps2: Option<[f64; 3]>,
+    t_s: f64,
+}
+
+impl GravityYaw {
+    /// Samples farther than this from g do not update the direction, m/s².
+    pub const MAX_G_ERROR_MPS2: f64 = 1.5;
+    /// While turning faster than this the direction is held, rad/s.
+    pub const MAX_TURN_RAD_S: f64 = 0.1;
+
+    /// Takes one accelerometer sample (specific force, m/s², sensor frame) at `t_s`, with the
+    /// latest turn rate `turn_rad_s`, low-passed with time constant `tau_s`.
+    pub fn push_accel(&mut self, t_s: f64, f_mps2: [f64; 3], turn_rad_s: f64, tau_s: f64) {
+        let norm = crate::math::sqrt(f_mps2.iter().map(|x| x * x).sum());
+        if !norm.is_finite() || (norm - 9.80665).abs() > Self::MAX_G_ERROR_MPS2 {
+            return;
+        }
+        match &mut self.f_mps2 {
+            None => {
+                self.f_mps2 = Some(f_mps2);
+                self.t_s = t_s;
+            }
+            Some(f) => {
+                let dt = t_s - self.t_s;
+                if dt.is_nan() || dt <= 0.0 {
+                    return;
+                }
+                self.t_s = t_s;
+                if turn_rad_s.abs() > Self::MAX_TURN_RAD_S {
+                    return;
+                }
+                let k = if tau_s > 0.0 {
+                    (dt / tau_s).min(1.0)
+                } else {
+                    1.0
+                };
+                for (a, b) in f.iter_mut().zip(f_mps2) {
+                    *a += k * (b - *a);
+                }
+            }
+        }
+    }
+
+    /// The down unit vector in the sensor frame, once an accelerometer sample was taken.
+    pub fn down(&self) -> Option<[f64; 3]> {
+        let f = self.f_mps2?;
+        let n = crate::math::sqrt(f.iter().map(|x| x * x).sum());
+        (n.is_finite() && n > 1.0).then(|| [-f[0] / n, -f[1] / n, -f[2] / n])
+    }
+
+    /// Yaw rate about the vertical, rad/s (positive turning right) from a gyro sample in the
+    /// sensor frame; `None` before the gravity direction is known.
+    pub fn yaw_rate(&self, gyro_rad_s: &[f64; 3]) -> Option<f64> {
+        let d = self.down()?;
+        Some(gyro_rad_s[0] * d[0] + gyro_rad_s[1] * d[1] + gyro_rad_s[2] * d[2])
+    }
 }
 
 fn finite3(v: &[f64; 3]) -> bool {
@@ -127,6 +213,7 @@ impl Pipeline {
         let compass = Compass::new(cfg.compass)?;
         Ok(Self {
             fixed_declination: cfg.compass.declination.is_some(),
+            field_unavailable: false,
             compass,
             field_at: None,
             last_acc: None,
@@ -135,6 +222,7 @@ impl Pipeline {
             yaw_rate_rad_s: 0.0,
             last_heading_t_s: f64::NEG_INFINITY,
             utc_offset: None,
+            gravity: GravityYaw::default(),
             stats: PipelineStats::default(),
             cfg,
         })
@@ -165,6 +253,9 @@ impl Pipeline {
             }
         }
         let Ok(field) = wmm_field(lat_deg, lon_deg, alt_m, utc.date_naive()) else {
+            // Outside the bundled models (a 2018 log): headings stay magnetic, and the
+            // filter's heading bias absorbs the declination.
+            self.field_unavailable = true;
             return;
         };
         let mut cc = self.cfg.compass;
@@ -235,10 +326,15 @@ impl Pipeline {
                 if !finite3(rad_s) || !t_s.is_finite() {
                     return self.drop(Dropped::InvalidSensor);
                 }
-                self.yaw_rate_rad_s = rad_s[2];
+                let yaw = if self.cfg.yaw_from_gravity {
+                    self.gravity.yaw_rate(rad_s).unwrap_or(rad_s[2])
+                } else {
+                    rad_s[2]
+                };
+                self.yaw_rate_rad_s = yaw;
                 self.emit(Item::Input(Input::YawRate {
                     t_s: *t_s,
-                    rad_s: rad_s[2],
+                    rad_s: yaw,
                 }))
             }
             Record::Acc { t_s, mps2 } => {
@@ -246,6 +342,14 @@ impl Pipeline {
                     return self.drop(Dropped::InvalidSensor);
                 }
                 self.last_acc = Some((*t_s, *mps2));
+                if self.cfg.yaw_from_gravity {
+                    self.gravity.push_accel(
+                        *t_s,
+                        *mps2,
+                        self.yaw_rate_rad_s,
+                        self.cfg.gravity_time_constant_s,
+                    );
+                }
                 self.drop(Dropped::Accelerometer)
             }
             Record::Mag { t_s, ut } => self.mag(*t_s, ut),
@@ -273,7 +377,7 @@ impl Pipeline {
         if !finite3(ut) || !t_s.is_finite() {
             return self.drop(Dropped::InvalidSensor);
         }
-        if !self.fixed_declination && self.field_at.is_none() {
+        if !self.fixed_declination && self.field_at.is_none() && !self.field_unavailable {
             return self.drop(Dropped::AwaitingField);
         }
         if t_s - self.last_heading_t_s < self.cfg.heading_interval_s {
@@ -308,5 +412,113 @@ impl Pipeline {
             sigma_deg: self.cfg.heading_sigma_deg,
             flags: reading.flags,
         })))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rot(axis: [f64; 3], angle_rad: f64, v: [f64; 3]) -> [f64; 3] {
+        // Rodrigues.
+        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+        let k = [axis[0] / n, axis[1] / n, axis[2] / n];
+        let (s, c) = angle_rad.sin_cos();
+        let kxv = [
+            k[1] * v[2] - k[2] * v[1],
+            k[2] * v[0] - k[0] * v[2],
+            k[0] * v[1] - k[1] * v[0],
+        ];
+        let kv = k[0] * v[0] + k[1] * v[1] + k[2] * v[2];
+        [0, 1, 2].map(|i| v[i] * c + kxv[i] * s + k[i] * kv * (1.0 - c))
+    }
+
+    fn yaw_rates(cfg: &PipelineConfig, map: impl Fn([f64; 3]) -> [f64; 3]) -> Vec<f64> {
+        let mut p = Pipeline::new(cfg.clone()).unwrap();
+        let mut out = Vec::new();
+        for i in 0..200 {
+            let t = f64::from(i) * 0.05;
+            // Level vehicle, gravity plus a little road noise; a right turn after 5 s.
+            let noise = 0.05 * (f64::from(i) * 1.7).sin();
+            let acc = [noise, -noise, -9.81];
+            let w = if t < 5.0 { 0.0 } else { 0.2 };
+            let gyr = [0.01 * noise, -0.02 * noise, w];
+            p.push(&Record::Acc {
+                t_s: t,
+                mps2: map(acc),
+            });
+            if let Some(Item::Input(Input::YawRate { rad_s, .. })) = p.push(&Record::Gyr {
+                t_s: t,
+                rad_s: map(gyr),
+            }) {
+                out.push(rad_s);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn gravity_yaw_is_independent_of_the_sensor_orientation() {
+        let grav = PipelineConfig {
+            yaw_from_gravity: true,
+            ..PipelineConfig::default()
+        };
+        let body = yaw_rates(&grav, |v| v);
+        // The body-frame result equals gyro z.
+        let plain = yaw_rates(&PipelineConfig::default(), |v| v);
+        for (a, b) in body.iter().zip(&plain) {
+            assert!((a - b).abs() < 2e-4, "{a} vs {b}");
+        }
+        // A phone upright in a holder (x=-z,y=x,z=-y style) and an arbitrary tilt.
+        for (axis, ang) in [
+            ([1.0, 0.0, 0.0], 90.0_f64),
+            ([0.3, -1.0, 0.4], 137.0),
+            ([0.0, 1.0, 0.0], 180.0),
+        ] {
+            let turned = yaw_rates(&grav, |v| rot(axis, ang.to_radians(), v));
+            let z_only = yaw_rates(&PipelineConfig::default(), |v| {
+                rot(axis, ang.to_radians(), v)
+            });
+            assert_eq!(turned.len(), body.len());
+            for (a, b) in turned.iter().zip(&body) {
+                assert!((a - b).abs() < 1e-9, "{axis:?} {ang}: {a} vs {b}");
+            }
+            // Gyro z alone is wrong in these frames during the turn.
+            let last = z_only.last().copied().unwrap_or(0.0);
+            assert!((last - 0.2).abs() > 0.01, "{axis:?} {ang}: z gave {last}");
+        }
+    }
+
+    #[test]
+    fn gravity_yaw_falls_back_to_gyro_z_and_skips_bad_samples() {
+        let mut g = GravityYaw::default();
+        assert_eq!(g.yaw_rate(&[0.0, 0.0, 0.3]), None);
+        // A bump far from g is not taken.
+        g.push_accel(0.0, [0.0, 0.0, -30.0], 0.0, 2.0);
+        assert_eq!(g.down(), None);
+        g.push_accel(0.1, [0.0, -9.81, 0.0], 0.0, 2.0);
+        let d = g.down().unwrap();
+        assert!((d[1] - 1.0).abs() < 1e-12);
+        // While turning the direction is held.
+        g.push_accel(0.2, [9.81, 0.0, 0.0], 0.5, 2.0);
+        assert_eq!(g.down().unwrap(), d);
+        assert!((g.yaw_rate(&[0.0, 0.25, 0.0]).unwrap() - 0.25).abs() < 1e-12);
+        // No accelerometer in the log: the pipeline uses gyro z.
+        let mut p = Pipeline::new(PipelineConfig {
+            yaw_from_gravity: true,
+            ..PipelineConfig::default()
+        })
+        .unwrap();
+        let got = p.push(&Record::Gyr {
+            t_s: 1.0,
+            rad_s: [0.1, 0.2, 0.3],
+        });
+        assert_eq!(
+            got,
+            Some(Item::Input(Input::YawRate {
+                t_s: 1.0,
+                rad_s: 0.3
+            }))
+        );
     }
 }

@@ -62,6 +62,11 @@ pub struct DriftArgs {
     /// FILE).
     #[arg(long, default_value_t = 1)]
     pub drives: u32,
+    /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
+    /// the accelerometer's `gravity` direction (any sensor orientation). Default: the
+    /// pipeline's default.
+    #[arg(long, value_parser = ["z", "gravity"])]
+    pub yaw_source: Option<String>,
 }
 
 /// One drive's inputs and truth.
@@ -160,7 +165,7 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             }
         };
         eprintln!("{}", stats.summary_line());
-        let cfg = super::replay::pipeline_config(a.cal.as_deref())?;
+        let cfg = super::replay::pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
         let (inputs, truths) = through_pipeline(&records, cfg)?;
         if a.drives != 1 {
             return Err(CliError::Usage(
@@ -200,13 +205,14 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
         let d = simulate(scenario, &cfg, seed).map_err(|e| CliError::Usage(e.to_string()))?;
         // The vehicle's compass is calibrated: the simulator's exact iron correction stands
         // in for a `--cal` file. The board's small mounting misalignment stays uncorrected.
-        let pcfg = PipelineConfig {
+        let mut pcfg = PipelineConfig {
             compass: CompassConfig {
                 iron: d.exact_iron_correction(),
                 ..CompassConfig::default()
             },
             ..PipelineConfig::default()
         };
+        super::replay::apply_yaw_source(&mut pcfg, a.yaw_source.as_deref());
         drives.push(through_pipeline(&d.records, pcfg)?);
     }
     let what = if a.drives == 1 {

@@ -32,6 +32,11 @@ pub struct ReplayArgs {
     /// Also write the track: `.csv`, `.geojson` (or `.json`) or `.gpx`, by extension.
     #[arg(long)]
     pub out: Option<String>,
+    /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
+    /// the accelerometer's `gravity` direction (any sensor orientation). Default: the
+    /// pipeline's default.
+    #[arg(long, value_parser = ["z", "gravity"])]
+    pub yaw_source: Option<String>,
 }
 
 /// Reads `Read` and counts the bytes, for the progress bar.
@@ -100,9 +105,22 @@ fn out_kind(path: &str) -> Result<OutKind, CliError> {
     }
 }
 
-/// Builds the pipeline settings from the shared options and `--cal`.
-pub fn pipeline_config(cal: Option<&str>) -> Result<PipelineConfig, CliError> {
-    let cfg = PipelineConfig::default();
+/// Applies `--yaw-source z|gravity` (None: leave the default).
+pub fn apply_yaw_source(cfg: &mut PipelineConfig, yaw_source: Option<&str>) {
+    match yaw_source {
+        Some("gravity") => cfg.yaw_from_gravity = true,
+        Some("z") => cfg.yaw_from_gravity = false,
+        _ => {}
+    }
+}
+
+/// Builds the pipeline settings from the shared options, `--cal` and `--yaw-source`.
+pub fn pipeline_config(
+    cal: Option<&str>,
+    yaw_source: Option<&str>,
+) -> Result<PipelineConfig, CliError> {
+    let mut cfg = PipelineConfig::default();
+    apply_yaw_source(&mut cfg, yaw_source);
     if let Some(path) = cal {
         return super::calibrate::pipeline_with_cal(path, cfg);
     }
@@ -119,7 +137,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     }
     let kind = a.out.as_deref().map(out_kind).transpose()?;
     let o = a.read.read_options()?;
-    let cfg = pipeline_config(a.cal.as_deref())?;
+    let cfg = pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
     let pipeline =
         Pipeline::new(cfg).map_err(|e| CliError::Usage(format!("compass settings: {e}")))?;
     let nav: Box<dyn Navigator> = navigator(&a.method, &FusionSettings::default())

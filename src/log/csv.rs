@@ -485,8 +485,12 @@ impl CsvState {
                 if !(-90.0..=90.0).contains(&lat) || !(-180.0..=180.0).contains(&lon) {
                     return Err(RejectReason::OutOfRange.into());
                 }
+                // The fix is placed on the common clock at the row that brought it (its
+                // position time is often a fraction of a second older, and placing it there
+                // would put it before the other sensors of the previous row, out of time
+                // order); its own time goes to `utc`.
                 let ft = fix_time.unwrap_or(t);
-                let mut fix = GnssFix::new(ft, lat, lon);
+                let mut fix = GnssFix::new(t, lat, lon);
                 fix.utc = DateTime::from_timestamp_micros((ft * 1e6).round() as i64);
                 fix.alt_m = self
                     .num(&f, "alt")?
