@@ -14,7 +14,11 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn simulated_log() -> PathBuf {
-    let log = tmp("city.log");
+    // One file per call: tests run in parallel, and one rewriting the log while another
+    // replays it made `replay_is_deterministic` fail intermittently.
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let log = tmp(&format!("city-{n}.log"));
     let st = bin()
         .args(["simulate", "city", "--seed", "3", "--minutes", "2", "--out"])
         .arg(&log)
