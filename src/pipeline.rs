@@ -7,9 +7,11 @@
 //!
 //! A batch replay is [`Pipeline::push`] in a loop; nothing here looks ahead.
 
+use crate::calibration::{OnlineCalibrator, OnlineSettings};
 use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
 use crate::filter::{HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
+use crate::health::{Fault, HealthConfig, HealthMonitor, Stream};
 use crate::log::{Record, Truth};
 use chrono::{DateTime, Duration, Utc};
 
@@ -35,6 +37,23 @@ pub struct PipelineConfig {
     pub remove_vehicle_accel: bool,
     /// Distance after which the World Magnetic Model is evaluated again, m. Default 20 km.
     pub wmm_refresh_m: f64,
+    /// Speed and yaw-rate samples are averaged over windows of this length and handed on as
+    /// one input per window, s; 0 hands on every sample. Averaging a 100 Hz CAN bus or IMU
+    /// into 20 Hz (0.05) halves the cost of a replay, but the filter's gyro noise enters per
+    /// sample, so fewer, averaged samples make it trust the gyro more than it should: on a
+    /// clean 100 Hz straight drive the heading error grows from under 2° to 2.1°. Default 0
+    /// (every sample) until the filter's noise model is per unit time. The mean is stamped
+    /// with the time of the sample that closes the window (a lag of half a window).
+    pub motion_interval_s: f64,
+    /// Track hard-iron drift while driving (`calibration::online`), learning only from
+    /// samples whose |B| and dip agree with the World Magnetic Model. Needs a calibration
+    /// that outputs µT (`compass.check_field_magnitude`); without one every sample is off
+    /// the model and nothing is learned. Default off: on the simulated drives a fitted
+    /// calibration stays right, and the tracker's small steps on anomalies inside the gate
+    /// (bridges, trucks) cost more than they gain (60 s outages, median d/S 0.82 % → 0.95 %).
+    pub online_hard_iron: Option<OnlineSettings>,
+    /// Sensor health checks (stuck, saturated, stale fixes, wheel vs GNSS): [`crate::health`].
+    pub health: HealthConfig,
     /// Take the yaw rate as the gyro vector projected on the down direction found from the
     /// (low-passed) accelerometer, `−ω·f̂` (`f` the specific force, which points up), instead
     /// of the body-frame gyro z. This works whatever the sensor's orientation (a phone in a
@@ -57,6 +76,9 @@ impl Default for PipelineConfig {
             accel_max_age_s: 0.1,
             remove_vehicle_accel: true,
             wmm_refresh_m: 20_000.0,
+            motion_interval_s: 0.0,
+            online_hard_iron: None,
+            health: HealthConfig::default(),
             yaw_from_gravity: false,
             gravity_time_constant_s: 2.0,
         }
@@ -85,15 +107,27 @@ pub enum Dropped {
     NoHeading,
     /// An accelerometer sample: kept for pairing, not an input itself.
     Accelerometer,
-    /// A non-finite sensor value.
+    /// A non-finite sensor value, or one no sensor of the kind can report.
     InvalidSensor,
+    /// A speed or yaw-rate sample folded into the mean of its window (`motion_interval_s`).
+    Averaged,
+    /// A sample of a stuck sensor stream ([`crate::health`]).
+    Stuck,
+    /// A saturated (full-scale or clipped) sample ([`crate::health`]).
+    Saturated,
+    /// A GNSS fix repeating the previous position while the vehicle moves.
+    StaleFix,
+    /// A wheel speed of zero while GNSS says the vehicle moves.
+    SpeedDisagreesGnss,
 }
 
 /// Counters of the conversion.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct PipelineStats {
-    /// Records seen.
+    /// Records seen: always `inputs + truths + dropped()`.
     pub records: u64,
+    /// Accelerometer samples (kept for pairing with the magnetometer, not inputs themselves).
+    pub accelerometer: u64,
     /// Inputs produced.
     pub inputs: u64,
     /// Truth records passed on.
@@ -106,10 +140,42 @@ pub struct PipelineStats {
     pub no_heading: u64,
     /// Non-finite sensor values dropped.
     pub invalid_sensor: u64,
+    /// Speed and yaw-rate samples folded into a window's mean.
+    pub averaged: u64,
     /// Headings flagged magnetically disturbed (still passed on, with the flag).
     pub disturbed: u64,
     /// Times the World Magnetic Model was evaluated.
     pub wmm_evaluations: u64,
+    /// Magnetometer samples the online hard-iron tracker learned from.
+    pub online_used: u64,
+    /// Samples of a stuck sensor dropped (hazard E7).
+    pub stuck: u64,
+    /// Saturated sensor samples dropped (hazard E7).
+    pub saturated: u64,
+    /// Stale GNSS fixes dropped (hazard D3).
+    pub stale_fix: u64,
+    /// Wheel speeds dropped because GNSS says the vehicle moves (hazard E8).
+    pub speed_disagrees_gnss: u64,
+}
+
+impl PipelineStats {
+    /// Records that produced no input, by any reason (accelerometer samples included).
+    pub fn dropped(&self) -> u64 {
+        [
+            self.accelerometer,
+            self.awaiting_field,
+            self.decimated,
+            self.no_heading,
+            self.invalid_sensor,
+            self.averaged,
+            self.stuck,
+            self.saturated,
+            self.stale_fix,
+            self.speed_disagrees_gnss,
+        ]
+        .iter()
+        .fold(0u64, |a, b| a.saturating_add(*b))
+    }
 }
 
 /// The streaming record → input converter.
@@ -124,10 +190,52 @@ pub struct Pipeline {
     last_speed: Option<(f64, f64)>,
     accel_long_mps2: f64,
     yaw_rate_rad_s: f64,
+    online: Option<OnlineCalibrator>,
+    online_pending: u32,
+    speed_window: Window,
+    yaw_window: Window,
     last_heading_t_s: f64,
     utc_offset: Option<(f64, DateTime<Utc>)>,
     gravity: GravityYaw,
     stats: PipelineStats,
+    health: HealthMonitor,
+}
+
+/// The running mean of one sensor stream over fixed windows of log time.
+#[derive(Debug, Clone, Copy, Default)]
+struct Window {
+    /// End of the last closed window, s (`None` before the first sample).
+    closed_t_s: Option<f64>,
+    sum: f64,
+    n: u32,
+}
+
+impl Window {
+    /// Adds a sample; returns the window's mean when this sample closes it.
+    fn push(&mut self, t_s: f64, v: f64, interval_s: f64) -> Option<f64> {
+        if interval_s <= 0.0 {
+            return Some(v);
+        }
+        self.sum += v;
+        self.n += 1;
+        let closed = match self.closed_t_s {
+            None => t_s - interval_s,
+            Some(c) => c,
+        };
+        // A small tolerance so that 100 Hz samples close a 50 ms window on the fifth one.
+        if t_s < closed + interval_s - 1e-6 {
+            return None;
+        }
+        let mean = self.sum / f64::from(self.n);
+        self.sum = 0.0;
+        self.n = 0;
+        self.closed_t_s = Some(if t_s - closed > 2.0 * interval_s {
+            t_s
+        } else {
+            closed + interval_s
+        });
+        Some(mean)
+    }
 }
 
 /// The gravity direction in the sensor frame, low-passed from the accelerometer, and the yaw
@@ -220,10 +328,15 @@ impl Pipeline {
             last_speed: None,
             accel_long_mps2: 0.0,
             yaw_rate_rad_s: 0.0,
+            online: None,
+            online_pending: 0,
+            speed_window: Window::default(),
+            yaw_window: Window::default(),
             last_heading_t_s: f64::NEG_INFINITY,
             utc_offset: None,
             gravity: GravityYaw::default(),
             stats: PipelineStats::default(),
+            health: HealthMonitor::new(cfg.health),
             cfg,
         })
     }
@@ -231,6 +344,11 @@ impl Pipeline {
     /// The counters so far.
     pub fn stats(&self) -> &PipelineStats {
         &self.stats
+    }
+
+    /// The sensor streams' health ([`crate::health`]).
+    pub fn health(&self) -> &HealthMonitor {
+        &self.health
     }
 
     /// UTC at a time on the common clock, from the latest fix that carried UTC.
@@ -258,9 +376,13 @@ impl Pipeline {
             self.field_unavailable = true;
             return;
         };
-        let mut cc = self.cfg.compass;
+        // Keep what the online tracker has learned so far.
+        let mut cc = *self.compass.config();
         cc.declination = Some(Declination::from_deg(field.declination_deg));
         cc.expected = Some(field);
+        if let (Some(settings), true) = (self.cfg.online_hard_iron, cc.check_field_magnitude) {
+            self.online = OnlineCalibrator::new(cc.iron, &field, settings);
+        }
         if let Ok(c) = Compass::new(cc) {
             self.compass = c;
             self.field_at = Some((lat_deg, lon_deg));
@@ -274,7 +396,12 @@ impl Pipeline {
             Dropped::Decimated => &mut self.stats.decimated,
             Dropped::NoHeading => &mut self.stats.no_heading,
             Dropped::InvalidSensor => &mut self.stats.invalid_sensor,
-            Dropped::Accelerometer => return None,
+            Dropped::Averaged => &mut self.stats.averaged,
+            Dropped::Stuck => &mut self.stats.stuck,
+            Dropped::Saturated => &mut self.stats.saturated,
+            Dropped::StaleFix => &mut self.stats.stale_fix,
+            Dropped::SpeedDisagreesGnss => &mut self.stats.speed_disagrees_gnss,
+            Dropped::Accelerometer => &mut self.stats.accelerometer,
         };
         *c = c.saturating_add(1);
         None
@@ -293,10 +420,13 @@ impl Pipeline {
         self.stats.records = self.stats.records.saturating_add(1);
         match r {
             Record::Fix(f) => {
+                if let Some(why) = self.health_fix(f) {
+                    return self.drop(why);
+                }
                 if let Some(u) = f.utc {
                     self.utc_offset = Some((f.t_s, u));
                     if f.kind.is_gnss_position() && f.lat_deg.is_finite() && f.lon_deg.is_finite() {
-                        self.refresh_field(f.lat_deg, f.lon_deg, f.alt_m.unwrap_or(0.0), u);
+                        self.refresh_field(f.lat_deg, f.lon_deg, plausible_alt_m(f.alt_m), u);
                     }
                 }
                 self.emit(Item::Input(Input::Fix(f.clone())))
@@ -304,6 +434,9 @@ impl Pipeline {
             Record::Spd { t_s, mps } => {
                 if !mps.is_finite() || !t_s.is_finite() {
                     return self.drop(Dropped::InvalidSensor);
+                }
+                if let Some(why) = self.health_speed(*t_s, *mps) {
+                    return self.drop(why);
                 }
                 if let Some((t0, v0)) = self.last_speed {
                     let dt = t_s - t0;
@@ -317,14 +450,23 @@ impl Pipeline {
                     }
                 }
                 self.last_speed = Some((*t_s, *mps));
+                let Some(mean) = self
+                    .speed_window
+                    .push(*t_s, *mps, self.cfg.motion_interval_s)
+                else {
+                    return self.drop(Dropped::Averaged);
+                };
                 self.emit(Item::Input(Input::Speed {
                     t_s: *t_s,
-                    mps: *mps,
+                    mps: mean,
                 }))
             }
             Record::Gyr { t_s, rad_s } => {
                 if !finite3(rad_s) || !t_s.is_finite() {
                     return self.drop(Dropped::InvalidSensor);
+                }
+                if let Some(why) = self.health_sample(Stream::Gyr, rad_s) {
+                    return self.drop(why);
                 }
                 let yaw = if self.cfg.yaw_from_gravity {
                     self.gravity.yaw_rate(rad_s).unwrap_or(rad_s[2])
@@ -332,14 +474,23 @@ impl Pipeline {
                     rad_s[2]
                 };
                 self.yaw_rate_rad_s = yaw;
+                let Some(mean) = self.yaw_window.push(*t_s, yaw, self.cfg.motion_interval_s) else {
+                    return self.drop(Dropped::Averaged);
+                };
                 self.emit(Item::Input(Input::YawRate {
                     t_s: *t_s,
-                    rad_s: yaw,
+                    rad_s: mean,
                 }))
             }
             Record::Acc { t_s, mps2 } => {
                 if !finite3(mps2) || !t_s.is_finite() {
                     return self.drop(Dropped::InvalidSensor);
+                }
+                if let Some(why) = self.health_sample(Stream::Acc, mps2) {
+                    // Not paired with the magnetometer: its headings go without tilt
+                    // (flagged `tilt_unreliable`).
+                    self.last_acc = None;
+                    return self.drop(why);
                 }
                 self.last_acc = Some((*t_s, *mps2));
                 if self.cfg.yaw_from_gravity {
@@ -373,20 +524,44 @@ impl Pipeline {
         }
     }
 
+    /// Feeds the online hard-iron tracker; every 50 learned samples the compass takes its
+    /// correction (rebuilding the compass per sample would cost more than the heading).
+    fn track_hard_iron(&mut self, ut: &[f64; 3], acc: Option<[f64; 3]>) {
+        let Some(online) = self.online.as_mut() else {
+            return;
+        };
+        if online.update(*ut, acc).is_some_and(|o| o.used) {
+            self.stats.online_used = self.stats.online_used.saturating_add(1);
+            self.online_pending += 1;
+            if self.online_pending >= 50 {
+                self.online_pending = 0;
+                let mut cc = *self.compass.config();
+                cc.iron = *online.correction();
+                if let Ok(c) = Compass::new(cc) {
+                    self.compass = c;
+                }
+            }
+        }
+    }
+
     fn mag(&mut self, t_s: f64, ut: &[f64; 3]) -> Option<Item> {
         if !finite3(ut) || !t_s.is_finite() {
             return self.drop(Dropped::InvalidSensor);
         }
+        if let Some(why) = self.health_sample(Stream::Mag, ut) {
+            return self.drop(why);
+        }
         if !self.fixed_declination && self.field_at.is_none() && !self.field_unavailable {
             return self.drop(Dropped::AwaitingField);
-        }
-        if t_s - self.last_heading_t_s < self.cfg.heading_interval_s {
-            return self.drop(Dropped::Decimated);
         }
         let acc = self
             .last_acc
             .filter(|(ta, _)| (t_s - ta).abs() <= self.cfg.accel_max_age_s)
             .map(|(_, a)| a);
+        self.track_hard_iron(ut, acc);
+        if t_s - self.last_heading_t_s < self.cfg.heading_interval_s {
+            return self.drop(Dropped::Decimated);
+        }
         let vehicle = if self.cfg.remove_vehicle_accel && acc.is_some() {
             let v = self.last_speed.map(|(_, v)| v).unwrap_or(0.0);
             Some([self.accel_long_mps2, v * self.yaw_rate_rad_s, 0.0])
@@ -415,9 +590,76 @@ impl Pipeline {
     }
 }
 
+// ------------------------------------------------------------------ health hooks (E1, E7, E8, D3)
+
+fn dropped(f: Fault) -> Dropped {
+    match f {
+        Fault::Stuck => Dropped::Stuck,
+        Fault::Saturated => Dropped::Saturated,
+        Fault::Invalid => Dropped::InvalidSensor,
+        Fault::StaleFix => Dropped::StaleFix,
+        Fault::SpeedDisagreesGnss => Dropped::SpeedDisagreesGnss,
+    }
+}
+
+/// The altitude for the World Magnetic Model: the fix's when plausible (−1 km … 50 km),
+/// else 0 (hazard D9: an absurd altitude must not cost the compass its declination).
+fn plausible_alt_m(alt_m: Option<f64>) -> f64 {
+    alt_m
+        .filter(|h| h.is_finite() && (-1000.0..=50_000.0).contains(h))
+        .unwrap_or(0.0)
+}
+
+impl Pipeline {
+    fn health_sample(&mut self, s: Stream, v: &[f64; 3]) -> Option<Dropped> {
+        self.health.sample(s, v).map(dropped)
+    }
+
+    fn health_speed(&mut self, t_s: f64, mps: f64) -> Option<Dropped> {
+        self.health.wheel_speed(t_s, mps).map(dropped)
+    }
+
+    fn health_fix(&mut self, f: &crate::gnss::GnssFix) -> Option<Dropped> {
+        self.health.fix(f).map(dropped)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn window_averages_100_hz_into_20_hz() {
+        let mut w = Window::default();
+        let mut out = Vec::new();
+        for k in 0..=100 {
+            let t = 10.0 + k as f64 * 0.01;
+            if let Some(m) = w.push(t, k as f64, 0.05) {
+                out.push((t, m));
+            }
+        }
+        // The first sample goes straight through, then one mean per 50 ms of five samples.
+        assert_eq!(out[0], (10.0, 0.0));
+        assert_eq!(out.len(), 21);
+        assert!((out[1].0 - 10.05).abs() < 1e-9 && (out[1].1 - 3.0).abs() < 1e-12);
+        assert!((out[20].0 - 11.0).abs() < 1e-9 && (out[20].1 - 98.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn window_passes_slower_streams_and_gaps_through() {
+        let mut w = Window::default();
+        // 20 Hz against a 50 ms window: every sample is its own window.
+        for k in 0..40 {
+            let t = k as f64 * 0.05;
+            assert_eq!(w.push(t, k as f64, 0.05), Some(k as f64), "t={t}");
+        }
+        // After a gap the next sample closes at once.
+        assert_eq!(w.push(100.0, 7.0, 0.05), Some(7.0));
+        // Zero interval: no averaging.
+        let mut w = Window::default();
+        assert_eq!(w.push(0.0, 1.0, 0.0), Some(1.0));
+        assert_eq!(w.push(0.001, 2.0, 0.0), Some(2.0));
+    }
 
     fn rot(axis: [f64; 3], angle_rad: f64, v: [f64; 3]) -> [f64; 3] {
         // Rodrigues.

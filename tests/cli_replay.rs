@@ -13,12 +13,9 @@ fn tmp(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-fn simulated_log() -> PathBuf {
-    // One file per call: tests run in parallel, and one rewriting the log while another
-    // replays it made `replay_is_deterministic` fail intermittently.
-    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let log = tmp(&format!("city-{n}.log"));
+/// A short simulated drive in a file of its own (tests run in parallel).
+fn simulated_log(name: &str) -> PathBuf {
+    let log = tmp(name);
     let st = bin()
         .args(["simulate", "city", "--seed", "3", "--minutes", "2", "--out"])
         .arg(&log)
@@ -30,7 +27,7 @@ fn simulated_log() -> PathBuf {
 
 #[test]
 fn replay_prints_the_exact_header_and_a_row_per_second() {
-    let log = simulated_log();
+    let log = simulated_log("header.log");
     let gj = tmp("track.geojson");
     let gpx = tmp("track.gpx");
     let out = bin()
@@ -97,7 +94,7 @@ fn replay_prints_the_exact_header_and_a_row_per_second() {
 
 #[test]
 fn replay_is_deterministic() {
-    let log = simulated_log();
+    let log = simulated_log("determinism.log");
     let run = || {
         bin()
             .arg("replay")

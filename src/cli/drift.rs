@@ -14,14 +14,55 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
 use super::input::{InputArgs, Source, read_dir_records};
-use deadreckon::compass::CompassConfig;
+use deadreckon::calibration::{FitSettings, Method as FitMethod, fit, fit_auto};
+use deadreckon::compass::{CompassConfig, IronCorrection, wmm_field};
 use deadreckon::drift::{self, DriftConfig, Method, plot, report};
 use deadreckon::filter::baseline::Hold;
 use deadreckon::filter::methods::{METHODS, navigator};
 use deadreckon::filter::{FusionSettings, Input};
 use deadreckon::log::{Record, Truth, read_all};
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
-use deadreckon::sim::{Scenario, SimConfig, simulate};
+use deadreckon::sim::{Scenario, SimConfig, SimDrive, simulate};
+
+/// The simulated drive's calibration is fitted on its first this many seconds.
+const CAL_FIT_S: f64 = 180.0;
+
+/// The compass calibration a user would get for drive `d`, the paper's way: a 2-D ellipse
+/// fit (scaled to the WMM field at the start) on its first [`CAL_FIT_S`] — the mixed drive's
+/// car-park circles — else `calibrate`'s automatic choice on the whole drive. Returns the
+/// correction and whether it is in µT.
+///
+/// Not the automatic choice on the first minutes: there it takes the little tilt of a
+/// car park for 3-D coverage and picks ellipsoid fits whose z hard iron is tens of µT off.
+fn fitted_calibration(d: &SimDrive) -> Result<(IronCorrection, bool), CliError> {
+    let o = &d.config.origin;
+    let expected = wmm_field(
+        o.lat_deg,
+        o.lon_deg,
+        o.height_m,
+        d.config.start_utc.date_naive(),
+    )
+    .map_err(|e| CliError::Usage(format!("simulated drive: {e}")))?;
+    let mag = |until_s: f64| -> Vec<[f64; 3]> {
+        d.records
+            .iter()
+            .filter_map(|r| match r {
+                Record::Mag { t_s, ut } if *t_s <= until_s => Some(*ut),
+                _ => None,
+            })
+            .collect()
+    };
+    let settings = FitSettings::default();
+    let cal = fit(
+        &mag(CAL_FIT_S),
+        FitMethod::Ellipse,
+        Some(&expected),
+        &settings,
+    )
+    .or_else(|_| fit_auto(&mag(f64::INFINITY), Some(&expected), &settings))
+    .map_err(|e| CliError::Usage(format!("calibrating the simulated drive: {e}")))?;
+    Ok((cal.correction, cal.scaled_to_place))
+}
 
 /// Arguments of `drift`.
 #[derive(Args, Debug)]
@@ -58,6 +99,15 @@ pub struct DriftArgs {
     /// Length of the simulated drive, minutes (without FILE).
     #[arg(long, default_value_t = 30.0)]
     pub minutes: f64,
+    /// GNSS fix rate of the simulated drive, Hz (1–10; without FILE).
+    #[arg(long, default_value_t = 1.0)]
+    pub gnss_hz: f64,
+    /// Compass calibration of the simulated drive: `fitted` (the crate's 2-D ellipse fit on
+    /// the drive's first 3 minutes, the mixed drive's car-park circles; `calibrate`'s
+    /// automatic fit on the whole drive if those do not suffice) or `exact` (the simulator's
+    /// own iron, a perfect calibration).
+    #[arg(long, default_value = "fitted", value_parser = ["fitted", "exact"])]
+    pub sim_cal: String,
     /// Pool this many simulated drives (seeds SEED, SEED+1, ...) for more outages (without
     /// FILE).
     #[arg(long, default_value_t = 1)]
@@ -133,7 +183,7 @@ fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
     Ok(out)
 }
 
-/// Records → inputs and truths through the real pipeline.
+/// Records → inputs and truths through the real pipeline, each in time order.
 fn through_pipeline(
     records: &[Record],
     cfg: PipelineConfig,
@@ -149,6 +199,12 @@ fn through_pipeline(
             None => {}
         }
     }
+    // Each stream arrives in order, but streams can interleave out of order (a phone CSV
+    // whose fix time lags its row time by a second): the benchmark puts the inputs in time
+    // order, stably, as a reorder buffer would, so that it measures navigation and not
+    // stale-input rejections.
+    inputs.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
+    truths.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     Ok((inputs, truths))
 }
 
@@ -195,19 +251,26 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             a.minutes
         )));
     }
-    let cfg = SimConfig {
+    let mut cfg = SimConfig {
         duration_s: a.minutes * 60.0,
         ..SimConfig::default()
     };
+    cfg.gnss.rate_hz = a.gnss_hz;
     let mut drives = Vec::new();
     for k in 0..u64::from(a.drives) {
         let seed = a.seed.wrapping_add(k);
         let d = simulate(scenario, &cfg, seed).map_err(|e| CliError::Usage(e.to_string()))?;
-        // The vehicle's compass is calibrated: the simulator's exact iron correction stands
-        // in for a `--cal` file. The board's small mounting misalignment stays uncorrected.
+        // The vehicle's compass is calibrated, by a fit or exactly; the board's small
+        // mounting misalignment stays uncorrected either way.
+        let (iron, in_ut) = if a.sim_cal == "exact" {
+            (d.exact_iron_correction(), true)
+        } else {
+            fitted_calibration(&d)?
+        };
         let mut pcfg = PipelineConfig {
             compass: CompassConfig {
-                iron: d.exact_iron_correction(),
+                iron,
+                check_field_magnitude: in_ut,
                 ..CompassConfig::default()
             },
             ..PipelineConfig::default()
@@ -217,16 +280,17 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
     }
     let what = if a.drives == 1 {
         format!(
-            "simulated {scenario} drive, {} min, seed {}",
-            a.minutes, a.seed
+            "simulated {scenario} drive, {} min, seed {}, {} compass calibration",
+            a.minutes, a.seed, a.sim_cal
         )
     } else {
         format!(
-            "{} simulated {scenario} drives of {} min pooled, seeds {}..={}",
+            "{} simulated {scenario} drives of {} min pooled, seeds {}..={}, {} compass calibration",
             a.drives,
             a.minutes,
             a.seed,
-            a.seed.wrapping_add(u64::from(a.drives) - 1)
+            a.seed.wrapping_add(u64::from(a.drives) - 1),
+            a.sim_cal
         )
     };
     Ok((drives, what))
