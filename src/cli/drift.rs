@@ -112,6 +112,11 @@ pub struct DriftArgs {
     /// FILE).
     #[arg(long, default_value_t = 1)]
     pub drives: u32,
+    /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
+    /// the accelerometer's `gravity` direction (any sensor orientation). Default: the
+    /// pipeline's default.
+    #[arg(long, value_parser = ["z", "gravity"])]
+    pub yaw_source: Option<String>,
 }
 
 /// One drive's inputs and truth.
@@ -216,7 +221,7 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             }
         };
         eprintln!("{}", stats.summary_line());
-        let cfg = super::replay::pipeline_config(a.cal.as_deref())?;
+        let cfg = super::replay::pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
         let (inputs, truths) = through_pipeline(&records, cfg)?;
         if a.drives != 1 {
             return Err(CliError::Usage(
@@ -262,7 +267,7 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
         } else {
             fitted_calibration(&d)?
         };
-        let pcfg = PipelineConfig {
+        let mut pcfg = PipelineConfig {
             compass: CompassConfig {
                 iron,
                 check_field_magnitude: in_ut,
@@ -270,6 +275,7 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             },
             ..PipelineConfig::default()
         };
+        super::replay::apply_yaw_source(&mut pcfg, a.yaw_source.as_deref());
         drives.push(through_pipeline(&d.records, pcfg)?);
     }
     let what = if a.drives == 1 {
