@@ -117,15 +117,19 @@ pub struct DriftArgs {
     /// pipeline's default.
     #[arg(long, value_parser = ["z", "gravity"])]
     pub yaw_source: Option<String>,
+    /// The receiver's latency for the fusion filter (a fix stamped t describes the position
+    /// at t − latency), s. Default: the simulator's receiver latency for simulated drives
+    /// (0.15 s), 0 for a log FILE (receiver epoch times).
+    #[arg(long, value_name = "S")]
+    pub gnss_latency_s: Option<f64>,
 }
 
 /// One drive's inputs and truth.
 type Drive = (Vec<Input>, Vec<Truth>);
 
 /// A method by name from [`METHODS`], its factory validated once.
-fn make_method(name: &str) -> Option<Method> {
+fn make_method(name: &str, settings: FusionSettings) -> Option<Method> {
     let name: &'static str = METHODS.iter().copied().find(|m| *m == name)?;
-    let settings = FusionSettings::default();
     navigator(name, &settings)?;
     Some(Method::new(name, move || {
         navigator(name, &settings).unwrap_or_else(|| Box::new(Hold::new()))
@@ -153,7 +157,7 @@ fn parse_outages(s: &str) -> Result<Vec<f64>, CliError> {
     Ok(out)
 }
 
-fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
+fn parse_methods(s: Option<&str>, settings: FusionSettings) -> Result<Vec<Method>, CliError> {
     let names: Vec<String> = match s {
         Some(s) => s
             .split(',')
@@ -167,7 +171,7 @@ fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
         if out.iter().any(|m| &m.name == n) {
             continue;
         }
-        match make_method(n) {
+        match make_method(n, settings) {
             Some(m) => out.push(m),
             None => {
                 return Err(CliError::Usage(format!(
@@ -305,7 +309,19 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
             a.every
         )));
     }
-    let methods = parse_methods(a.methods.as_deref())?;
+    let latency_s = match (a.gnss_latency_s, &a.file) {
+        (Some(l), _) => l,
+        (None, None) => deadreckon::sim::SimConfig::default().gnss.latency_s,
+        (None, Some(_)) => 0.0,
+    };
+    let settings = FusionSettings {
+        gnss_latency_s: latency_s,
+        ..FusionSettings::default()
+    };
+    settings
+        .validate()
+        .map_err(|e| CliError::Usage(format!("--gnss-latency-s {latency_s}: {e}")))?;
+    let methods = parse_methods(a.methods.as_deref(), settings)?;
     let (drives, what) = load(a)?;
     let cfg = DriftConfig {
         outages_s,

@@ -32,6 +32,10 @@ pub struct ReplayArgs {
     /// Also write the track: `.csv`, `.geojson` (or `.json`) or `.gpx`, by extension.
     #[arg(long)]
     pub out: Option<String>,
+    /// The receiver's latency (a fix stamped t describes the position at t − latency), s:
+    /// set it for logs whose fixes are stamped on arrival. Default 0.
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    pub gnss_latency_s: f64,
     /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
     /// the accelerometer's `gravity` direction (any sensor orientation). Default: the
     /// pipeline's default.
@@ -140,7 +144,14 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let cfg = pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
     let pipeline =
         Pipeline::new(cfg).map_err(|e| CliError::Usage(format!("compass settings: {e}")))?;
-    let nav: Box<dyn Navigator> = navigator(&a.method, &FusionSettings::default())
+    let settings = FusionSettings {
+        gnss_latency_s: a.gnss_latency_s,
+        ..FusionSettings::default()
+    };
+    settings
+        .validate()
+        .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
+    let nav: Box<dyn Navigator> = navigator(&a.method, &settings)
         .ok_or_else(|| CliError::Usage(format!("--method {}: unknown", a.method)))?;
     let mut replay = Replay::new(pipeline, nav, a.every);
 
