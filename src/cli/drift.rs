@@ -22,7 +22,7 @@ use deadreckon::filter::methods::{METHODS, navigator};
 use deadreckon::filter::{FusionSettings, Input};
 use deadreckon::log::{Record, Truth, read_all};
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
-use deadreckon::sim::{Scenario, SimConfig, SimDrive, simulate};
+use deadreckon::sim::{SimDrive, simulate};
 
 /// The simulated drive's calibration is fitted on its first this many seconds.
 const CAL_FIT_S: f64 = 180.0;
@@ -245,21 +245,7 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             a.drives
         )));
     }
-    let scenario: Scenario = a
-        .scenario
-        .parse()
-        .map_err(|e: deadreckon::sim::UnknownScenario| CliError::Usage(e.to_string()))?;
-    if !(a.minutes.is_finite() && a.minutes > 0.0 && a.minutes <= 240.0) {
-        return Err(CliError::Usage(format!(
-            "--minutes must be in (0, 240], got {}",
-            a.minutes
-        )));
-    }
-    let mut cfg = SimConfig {
-        duration_s: a.minutes * 60.0,
-        ..SimConfig::default()
-    };
-    cfg.gnss.rate_hz = a.gnss_hz;
+    let (scenario, cfg) = super::simulate::scenario_config(&a.scenario, a.minutes, a.gnss_hz)?;
     let mut drives = Vec::new();
     for k in 0..u64::from(a.drives) {
         let seed = a.seed.wrapping_add(k);

@@ -31,23 +31,32 @@ pub struct SimulateArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Runs `simulate`.
-pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
-    let scenario: Scenario = a
-        .scenario
+/// The scenario and simulator settings that `SCENARIO`, `--minutes` and `--gnss-hz` name
+/// (shared by `simulate` and `drift`).
+pub fn scenario_config(
+    scenario: &str,
+    minutes: f64,
+    gnss_hz: f64,
+) -> Result<(Scenario, SimConfig), CliError> {
+    let scenario: Scenario = scenario
         .parse()
         .map_err(|e: deadreckon::sim::UnknownScenario| CliError::Usage(e.to_string()))?;
-    if !(a.minutes.is_finite() && a.minutes > 0.0 && a.minutes <= 240.0) {
+    if !(minutes.is_finite() && minutes > 0.0 && minutes <= 240.0) {
         return Err(CliError::Usage(format!(
-            "--minutes must be in (0, 240], got {}",
-            a.minutes
+            "--minutes must be in (0, 240], got {minutes}"
         )));
     }
     let mut cfg = SimConfig {
-        duration_s: a.minutes * 60.0,
+        duration_s: minutes * 60.0,
         ..SimConfig::default()
     };
-    cfg.gnss.rate_hz = a.gnss_hz;
+    cfg.gnss.rate_hz = gnss_hz;
+    Ok((scenario, cfg))
+}
+
+/// Runs `simulate`.
+pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
+    let (scenario, cfg) = scenario_config(&a.scenario, a.minutes, a.gnss_hz)?;
     let drive = simulate(scenario, &cfg, a.seed).map_err(|e| CliError::Usage(e.to_string()))?;
     let header = format!(
         "# deadreckon simulate {scenario} --seed {} --minutes {} --gnss-hz {}\n# origin {} {} date {}\n",
