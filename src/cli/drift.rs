@@ -390,12 +390,17 @@ mod tests {
 
     #[test]
     fn methods_parse() {
-        let m = parse_methods(Some("paper,hold")).unwrap();
+        let m = parse_methods(Some("paper,hold"), FusionSettings::default()).unwrap();
         assert_eq!(
             m.iter().map(|m| m.name.as_str()).collect::<Vec<_>>(),
             ["paper", "hold"]
         );
-        assert!(parse_methods(Some("magic")).is_err());
-        assert_eq!(parse_methods(None).unwrap().len(), METHODS.len());
+        assert!(parse_methods(Some("magic"), FusionSettings::default()).is_err());
+        assert_eq!(
+            parse_methods(None, FusionSettings::default())
+                .unwrap()
+                .len(),
+            METHODS.len()
+        );
     }
 }
