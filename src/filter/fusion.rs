@@ -160,6 +160,8 @@ pub struct Fusion {
     last_speed_mps: Option<f64>,
     stop: StopDetector,
     course_conflicts: u32,
+    /// Speed at the last accepted fix, m/s (for the latency term of the reported radius).
+    speed_at_fix_mps: f64,
     accel: AccelTracker,
     /// Chain of fixes towards initialisation or reacquisition.
     acquire: Chain,
@@ -220,6 +222,7 @@ impl Fusion {
             last_speed_mps: None,
             stop: StopDetector::default(),
             course_conflicts: 0,
+            speed_at_fix_mps: 0.0,
             accel: AccelTracker::default(),
             acquire: Chain::default(),
             acquire_anchor: None,
@@ -603,6 +606,7 @@ impl Fusion {
                 self.disagree.clear();
                 self.acquire.clear();
                 self.last_fix_t_s = Some(fix.t_s);
+                self.speed_at_fix_mps = core.state.x[V].abs();
                 core.dist_since_fix_m = 0.0;
                 self.fuse_motion(core, fix);
                 Ok(())
@@ -619,6 +623,7 @@ impl Fusion {
                     self.disagree.clear();
                     self.acquire.clear();
                     self.last_fix_t_s = Some(fix.t_s);
+                    self.speed_at_fix_mps = core.state.x[V].abs();
                     core.dist_since_fix_m = 0.0;
                     self.fuse_motion(core, fix);
                     return Ok(());
@@ -960,7 +965,12 @@ impl Navigator for Fusion {
         }
         let (lat, lon) = frame.en_to_lat_lon(st.x[E], st.x[NO]);
         let p = &st.p;
-        let mut r95 = radius95_m(p[(E, E)], p[(E, NO)], p[(NO, NO)]);
+        // Fixes with an unknown latency place the track behind or ahead of the truth by the
+        // speed at the fix × latency sigma: a bias the filter cannot see in its own covariance,
+        // added to the reported uncertainty (per axis, as its direction is the fix's).
+        let lat_var = sq(self.speed_at_fix_mps * self.settings.gnss_latency_sigma_s);
+        let (ee, nn) = (p[(E, E)] + lat_var, p[(NO, NO)] + lat_var);
+        let mut r95 = radius95_m(ee, p[(E, NO)], nn);
         if !self.heading_known {
             // Without a heading the vehicle may be anywhere it could have driven to.
             r95 = r95.max(core.dist_since_fix_m);
@@ -973,8 +983,8 @@ impl Navigator for Fusion {
             heading_deg: wrap_deg_360(st.x[PSI].to_degrees()),
             heading_sigma_deg: sqrt(p[(PSI, PSI)].max(0.0)).to_degrees(),
             speed_mps: st.x[V],
-            sigma_e_m: sqrt(p[(E, E)].max(0.0)),
-            sigma_n_m: sqrt(p[(NO, NO)].max(0.0)),
+            sigma_e_m: sqrt(ee.max(0.0)),
+            sigma_n_m: sqrt(nn.max(0.0)),
             radius95_m: r95,
             mode: super::mode::mode(since, r95, &self.settings),
             since_fix_s: since,
