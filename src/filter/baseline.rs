@@ -143,6 +143,19 @@ impl Base {
         }
     }
 
+    /// What `hold` and `cv` do with an input: fixes move the anchor; speed only measures
+    /// the distance for the radius bound; yaw rate and heading are not used.
+    fn take_fix_or_speed(&mut self, input: &Input) -> Outcome {
+        match input {
+            Input::Fix(f) => match self.take_fix(f) {
+                Ok(()) => Outcome::Accepted,
+                Err(r) => Outcome::Rejected(r),
+            },
+            Input::Speed { t_s, mps } => self.take_speed(*t_s, *mps),
+            Input::YawRate { .. } | Input::Heading(_) => Outcome::Ignored,
+        }
+    }
+
     fn take_speed(&mut self, t_s: f64, mps: f64) -> Outcome {
         if let Err(r) = self.admit(t_s) {
             sat_inc(&mut self.counters.speed.rejected);
@@ -283,14 +296,7 @@ impl Navigator for Hold {
     }
 
     fn push(&mut self, input: &Input) -> Outcome {
-        match input {
-            Input::Fix(f) => match self.base.take_fix(f) {
-                Ok(()) => Outcome::Accepted,
-                Err(r) => Outcome::Rejected(r),
-            },
-            Input::Speed { t_s, mps } => self.base.take_speed(*t_s, *mps),
-            Input::YawRate { .. } | Input::Heading(_) => Outcome::Ignored,
-        }
+        self.base.take_fix_or_speed(input)
     }
 
     fn estimate(&self, t_s: f64) -> Option<Estimate> {
@@ -350,15 +356,7 @@ impl Navigator for ConstantVelocity {
     }
 
     fn push(&mut self, input: &Input) -> Outcome {
-        match input {
-            Input::Fix(f) => match self.base.take_fix(f) {
-                Ok(()) => Outcome::Accepted,
-                Err(r) => Outcome::Rejected(r),
-            },
-            // Speed inputs only measure the distance for the radius bound.
-            Input::Speed { t_s, mps } => self.base.take_speed(*t_s, *mps),
-            Input::YawRate { .. } | Input::Heading(_) => Outcome::Ignored,
-        }
+        self.base.take_fix_or_speed(input)
     }
 
     fn estimate(&self, t_s: f64) -> Option<Estimate> {
