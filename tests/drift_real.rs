@@ -4,8 +4,7 @@
 use std::path::PathBuf;
 
 use deadreckon::drift::{self, DriftConfig, Method, ReferenceKind, report};
-use deadreckon::filter::Navigator;
-use deadreckon::filter::methods::{METHODS, navigator};
+use deadreckon::filter::methods::METHODS;
 use deadreckon::filter::{FusionSettings, Input};
 use deadreckon::log::{ReadOptions, Record, read_all};
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
@@ -35,11 +34,7 @@ fn pixel6a_drive_with_injected_outages() {
         .collect();
     let methods: Vec<Method> = METHODS
         .iter()
-        .map(|&m| {
-            Method::new(m, move || -> Box<dyn Navigator> {
-                navigator(m, &FusionSettings::default()).unwrap()
-            })
-        })
+        .map(|&m| Method::named(m, FusionSettings::default()).expect("a known method"))
         .collect();
     let cfg = DriftConfig {
         outages_s: vec![30.0, 60.0],
@@ -81,11 +76,7 @@ fn cloudpose_phone_with_injected_outages() {
     inputs.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
     let methods: Vec<Method> = METHODS
         .iter()
-        .map(|&m| {
-            Method::new(m, move || -> Box<dyn Navigator> {
-                navigator(m, &FusionSettings::default()).unwrap()
-            })
-        })
+        .map(|&m| Method::named(m, FusionSettings::default()).expect("a known method"))
         .collect();
     let cfg = DriftConfig {
         outages_s: vec![30.0, 60.0],

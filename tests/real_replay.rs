@@ -11,8 +11,8 @@
 use std::path::PathBuf;
 
 use deadreckon::drift::{self, DriftConfig, DriftResult, Method, ReferenceKind, report};
-use deadreckon::filter::methods::{METHODS, navigator};
-use deadreckon::filter::{Estimate, Fusion, FusionSettings, Input, Navigator};
+use deadreckon::filter::methods::METHODS;
+use deadreckon::filter::{Estimate, Fusion, FusionSettings, Input};
 use deadreckon::log::{Mount, ReadOptions, Reader, Record, read_all};
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
 use deadreckon::replay::Replay;
@@ -91,11 +91,7 @@ fn inputs(records: &[Record], cfg: &PipelineConfig) -> Vec<Input> {
 fn drift_30_60(inputs: &[Input]) -> DriftResult {
     let methods: Vec<Method> = METHODS
         .iter()
-        .map(|&m| {
-            Method::new(m, move || -> Box<dyn Navigator> {
-                navigator(m, &FusionSettings::default()).unwrap()
-            })
-        })
+        .map(|&m| Method::named(m, FusionSettings::default()).expect("a known method"))
         .collect();
     let cfg = DriftConfig {
         outages_s: vec![30.0, 60.0],

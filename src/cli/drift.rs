@@ -17,8 +17,7 @@ use super::input::{InputArgs, Source, read_dir_records};
 use deadreckon::calibration::{FitSettings, Method as FitMethod, fit, fit_auto};
 use deadreckon::compass::{CompassConfig, IronCorrection, wmm_field};
 use deadreckon::drift::{self, DriftConfig, Method, plot, report};
-use deadreckon::filter::baseline::Hold;
-use deadreckon::filter::methods::{METHODS, navigator};
+use deadreckon::filter::methods::METHODS;
 use deadreckon::filter::{FusionSettings, Input};
 use deadreckon::log::{Record, Truth, read_all};
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
@@ -127,15 +126,6 @@ pub struct DriftArgs {
 /// One drive's inputs and truth.
 type Drive = (Vec<Input>, Vec<Truth>);
 
-/// A method by name from [`METHODS`], its factory validated once.
-fn make_method(name: &str, settings: FusionSettings) -> Option<Method> {
-    let name: &'static str = METHODS.iter().copied().find(|m| *m == name)?;
-    navigator(name, &settings)?;
-    Some(Method::new(name, move || {
-        navigator(name, &settings).unwrap_or_else(|| Box::new(Hold::new()))
-    }))
-}
-
 fn parse_outages(s: &str) -> Result<Vec<f64>, CliError> {
     let mut out = Vec::new();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -171,7 +161,7 @@ fn parse_methods(s: Option<&str>, settings: FusionSettings) -> Result<Vec<Method
         if out.iter().any(|m| &m.name == n) {
             continue;
         }
-        match make_method(n, settings) {
+        match Method::named(n, settings) {
             Some(m) => out.push(m),
             None => {
                 return Err(CliError::Usage(format!(

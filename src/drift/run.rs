@@ -5,7 +5,9 @@
 use super::metrics::{ERR_AT_S, Epoch, OutageScore, Summary, summarize};
 use super::outage::{Motion, OutageConfig, Window, plan};
 use crate::angle::diff_deg;
-use crate::filter::{Input, Navigator};
+use crate::filter::baseline::Hold;
+use crate::filter::methods::{METHODS, navigator};
+use crate::filter::{FusionSettings, Input, Navigator};
 use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;
 use crate::log::Truth;
@@ -31,6 +33,17 @@ impl Method {
             name: name.to_string(),
             make: Box::new(make),
         }
+    }
+
+    /// A method by its name in [`METHODS`] (`fusion` built with `settings`); `None` for an
+    /// unknown name or settings the filter refuses (checked once, here).
+    pub fn named(name: &str, settings: FusionSettings) -> Option<Self> {
+        let name: &'static str = METHODS.iter().copied().find(|m| *m == name)?;
+        navigator(name, &settings)?;
+        Some(Self::new(name, move || {
+            // Validated above; the fallback is never taken.
+            navigator(name, &settings).unwrap_or_else(|| Box::new(Hold::new()))
+        }))
     }
 }
 
