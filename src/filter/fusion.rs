@@ -908,9 +908,7 @@ impl Navigator for Fusion {
             self.heading_known = false;
             forget_heading(&mut core.state);
         }
-        if !core.state.x.iter().all(|v| v.is_finite())
-            || !core.state.p.iter().all(|v| v.is_finite())
-        {
+        if !state::all_finite(&core.state.x) || !state::all_finite(&core.state.p) {
             // Defence in depth: never let a broken state out; fall back to the last good one.
             self.log_reset(t, ResetReason::Numerical, 0.0);
             return self.count(source, Outcome::Rejected(Rejection::Numerical));
@@ -960,7 +958,7 @@ impl Navigator for Fusion {
             self.predict_to(&mut core, t_s);
         }
         let st = &core.state;
-        if !st.x.iter().all(|v| v.is_finite()) || !st.p.iter().all(|v| v.is_finite()) {
+        if !state::all_finite(&st.x) || !state::all_finite(&st.p) {
             return None;
         }
         let (lat, lon) = frame.en_to_lat_lon(st.x[E], st.x[NO]);

@@ -71,6 +71,13 @@ pub fn jacobian(x: &Vector, dt: f64) -> Matrix {
 #[inline]
 pub fn process_noise(x: &Vector, dt: f64, q: &ProcessNoise) -> Matrix {
     let mut m = Matrix::zeros();
+    add_process_noise(&mut m, x, dt, q);
+    m
+}
+
+/// `P ← P + Q(x, dt)` ([`process_noise`]) without forming `Q`.
+#[inline]
+fn add_process_noise(m: &mut Matrix, x: &Vector, dt: f64, q: &ProcessNoise) {
     let (s, c) = sin_cos(x[PSI]);
     let dt2 = dt * dt;
     let dt3 = dt2 * dt;
@@ -78,78 +85,70 @@ pub fn process_noise(x: &Vector, dt: f64, q: &ProcessNoise) -> Matrix {
     let qa = q.accel;
     let pp = qa * dt3 / 3.0;
     let pv = qa * dt2 / 2.0;
-    m[(E, E)] = pp * s * s + q.position * dt;
-    m[(NO, NO)] = pp * c * c + q.position * dt;
-    m[(E, NO)] = pp * s * c;
-    m[(NO, E)] = pp * s * c;
-    m[(E, V)] = pv * s;
-    m[(V, E)] = pv * s;
-    m[(NO, V)] = pv * c;
-    m[(V, NO)] = pv * c;
-    m[(V, V)] = qa * dt;
+    m[(E, E)] += pp * s * s + q.position * dt;
+    m[(NO, NO)] += pp * c * c + q.position * dt;
+    m[(E, NO)] += pp * s * c;
+    m[(NO, E)] += pp * s * c;
+    m[(E, V)] += pv * s;
+    m[(V, E)] += pv * s;
+    m[(NO, V)] += pv * c;
+    m[(V, NO)] += pv * c;
+    m[(V, V)] += qa * dt;
     // Heading and yaw rate.
     let qw = q.yaw_accel;
     if q.yaw_accel_into_heading {
-        m[(PSI, PSI)] = qw * dt3 / 3.0;
-        m[(PSI, W)] = qw * dt2 / 2.0;
-        m[(W, PSI)] = qw * dt2 / 2.0;
+        m[(PSI, PSI)] += qw * dt3 / 3.0;
+        m[(PSI, W)] += qw * dt2 / 2.0;
+        m[(W, PSI)] += qw * dt2 / 2.0;
     }
     m[(PSI, PSI)] += q.heading * dt;
-    m[(W, W)] = qw * dt;
-    m[(K, K)] = q.speed_scale * dt;
-    m[(A, A)] = q.heading_bias * dt;
-    m[(BG, BG)] = q.gyro_bias * dt;
-    m[(SG, SG)] = q.gyro_scale * dt;
+    m[(W, W)] += qw * dt;
+    m[(K, K)] += q.speed_scale * dt;
+    m[(A, A)] += q.heading_bias * dt;
+    m[(BG, BG)] += q.gyro_bias * dt;
+    m[(SG, SG)] += q.gyro_scale * dt;
     for i in [DB, DC, DD, DE] {
-        m[(i, i)] = q.deviation * dt;
+        m[(i, i)] += q.deviation * dt;
     }
-    m
 }
 
 /// Propagates `state` by `dt` (> 0) in place: `x ← f(x)`, `P ← F P Fᵀ + Q`, symmetrised.
+///
+/// `F = I + G` with `G` nonzero only in rows `e`, `n`, `ψ` and columns `ψ`, `v`, `ω`
+/// ([`jacobian`]), so `F P Fᵀ = P + G P + (G P)ᵀ + G P Gᵀ` is computed on those rows only.
 #[inline]
 pub fn predict(state: &mut State, dt: f64, q: &ProcessNoise) {
-    let f = jacobian(&state.x, dt);
-    let qd = process_noise(&state.x, dt, q);
-    state.x = transition(&state.x, dt);
-    // F = I + G with G nonzero only in rows E, NO, PSI: F P Fᵀ = P + G P + (G P)ᵀ + G P Gᵀ,
-    // computed on those rows only.
+    let x = state.x;
+    let psi_m = x[PSI] + 0.5 * x[W] * dt;
+    let (s, c) = sin_cos(psi_m);
+    let v = x[V];
+    // G's rows e, n, ψ over its columns ψ, v, ω (as in `jacobian`).
+    let rows = [E, NO, PSI];
+    let cols = [PSI, V, W];
+    let g = [
+        [v * c * dt, s * dt, 0.5 * v * c * dt * dt],
+        [-v * s * dt, c * dt, -0.5 * v * s * dt * dt],
+        [0.0, 0.0, dt],
+    ];
+    let p = &mut state.p;
+    // G P: 3×N.
     let mut gp = [[0.0f64; N]; 3];
-    for (r, row) in [E, NO, PSI].into_iter().enumerate() {
-        for (j, out) in gp[r].iter_mut().enumerate() {
-            let mut acc = 0.0;
-            for k in [PSI, V, W] {
-                let g = f[(row, k)];
-                if k != row && g != 0.0 {
-                    acc += g * state.p[(k, j)];
-                }
-            }
-            *out = acc;
+    for (a, out) in gp.iter_mut().enumerate() {
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = g[a][0] * p[(cols[0], j)] + g[a][1] * p[(cols[1], j)] + g[a][2] * p[(cols[2], j)];
         }
     }
-    let p = &mut state.p;
-    let rows = [E, NO, PSI];
-    // G P Gᵀ (3×3 block) before P changes.
+    // G P Gᵀ: 3×3, before P changes.
     let mut gpg = [[0.0f64; 3]; 3];
     for a in 0..3 {
         for b in 0..3 {
-            let mut acc = 0.0;
-            for k in [PSI, V, W] {
-                let g = f[(rows[b], k)];
-                if k != rows[b] && g != 0.0 {
-                    acc += gp[a][k] * g;
-                }
-            }
-            gpg[a][b] = acc;
+            gpg[a][b] =
+                gp[a][cols[0]] * g[b][0] + gp[a][cols[1]] * g[b][1] + gp[a][cols[2]] * g[b][2];
         }
     }
     for (a, &ra) in rows.iter().enumerate() {
         for j in 0..N {
             p[(ra, j)] += gp[a][j];
-        }
-    }
-    for (a, &ra) in rows.iter().enumerate() {
-        for j in 0..N {
             p[(j, ra)] += gp[a][j];
         }
     }
@@ -158,7 +157,8 @@ pub fn predict(state: &mut State, dt: f64, q: &ProcessNoise) {
             p[(ra, rb)] += gpg[a][b];
         }
     }
-    *p += qd;
+    add_process_noise(p, &x, dt, q);
     super::state::symmetrise(p);
+    state.x = transition(&x, dt);
     state.t_s += dt;
 }

@@ -64,7 +64,7 @@ impl State {
     /// Whether every element of `x` and `P` is finite, `P` symmetric to rounding and positive
     /// definite (its Cholesky factorisation succeeds).
     pub fn is_healthy(&self) -> bool {
-        self.t_s.is_finite() && self.x.iter().all(|v| v.is_finite()) && is_spd(&self.p)
+        self.t_s.is_finite() && all_finite(&self.x) && is_spd(&self.p)
     }
 }
 
@@ -73,13 +73,13 @@ impl State {
 /// by construction, since every operation on `P` symmetrises it; the property tests check the
 /// full [`State::is_healthy`] after every input.
 pub fn is_healthy_fast(st: &State) -> bool {
-    st.x.iter().all(|v| v.is_finite()) && cholesky_succeeds(&st.p)
+    all_finite(&st.x) && cholesky_succeeds(&st.p)
 }
 
 /// Whether `p` is finite, symmetric (to 1e-9 of the diagonal) and positive definite (its Cholesky
 /// factorisation succeeds).
 pub fn is_spd(p: &Matrix) -> bool {
-    if !p.iter().all(|v| v.is_finite()) {
+    if !all_finite(p) {
         return false;
     }
     for i in 0..N {
@@ -97,25 +97,44 @@ pub fn is_spd(p: &Matrix) -> bool {
 }
 
 /// Whether the Cholesky factorisation `P = L Lᵀ` runs to the end with positive pivots: the
-/// test of positive definiteness. Written out on a stack copy (about 400 multiply-adds for
-/// 13 states) because it runs once per input.
+/// test of positive definiteness. Computed as `L D Lᵀ` by symmetric elimination on a stack
+/// copy of the lower triangle (no square roots; the pivots `D` are the squares of `L`'s
+/// diagonal, so they are all positive exactly when the Cholesky factorisation succeeds),
+/// about 400 multiply-adds for 13 states, because it runs once per input. Fails on any
+/// non-finite element of the lower triangle.
 pub fn cholesky_succeeds(p: &Matrix) -> bool {
-    // Row-major lower triangle on the stack; row i holds L[i][0..=i].
-    let mut l = [[0.0f64; N]; N];
-    for i in 0..N {
-        let (done, rest) = l.split_at_mut(i);
-        let row = &mut rest[0];
-        for (j, lj) in done.iter().enumerate() {
-            let dot: f64 = row[..j].iter().zip(&lj[..j]).map(|(a, b)| a * b).sum();
-            row[j] = (p[(i, j)] - dot) / lj[j];
+    // a[j][i] for i ≥ j: column j of the lower triangle, contiguous below the diagonal.
+    let mut a = [[0.0f64; N]; N];
+    for (j, col) in a.iter_mut().enumerate() {
+        for (i, v) in col.iter_mut().enumerate().skip(j) {
+            *v = p[(i, j)];
         }
-        let d = p[(i, i)] - row[..i].iter().map(|v| v * v).sum::<f64>();
+    }
+    for k in 0..N {
+        let (done, rest) = a.split_at_mut(k + 1);
+        let ck = &done[k];
+        let d = ck[k];
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
-        row[i] = crate::math::sqrt(d);
+        let inv = 1.0 / d;
+        // Right-looking update of the trailing columns: a[j][i] −= a[k][i] a[k][j] / d.
+        for (off, cj) in rest.iter_mut().enumerate() {
+            let j = k + 1 + off;
+            let f = ck[j] * inv;
+            for (v, l) in cj[j..].iter_mut().zip(&ck[j..]) {
+                *v -= l * f;
+            }
+        }
     }
     true
+}
+
+/// Whether every element of a vector or matrix is finite (a branch-free pass over its
+/// storage, which the compiler vectorises; nalgebra's element iterator does not).
+#[inline]
+pub fn all_finite<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> bool {
+    m.as_slice().iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 /// Makes `p` exactly symmetric: `(P + Pᵀ) / 2`.

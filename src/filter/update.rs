@@ -2,7 +2,7 @@
 //! Kalman gain and the Joseph-form covariance update. Policy (which gate, what to do on a
 //! rejection) is the caller's.
 
-use super::state::{A, Matrix, N, PSI, State, Vector, symmetrise};
+use super::state::{A, Matrix, N, PSI, State, Vector, all_finite, symmetrise};
 use crate::angle::wrap_rad_pi;
 use nalgebra::{SMatrix, SVector};
 
@@ -58,6 +58,9 @@ pub fn apply<const M: usize>(
 /// (so that a run of them is not trusted as independent) yet gated with its own, smaller
 /// one (so that a jump of one reading still stands out).
 ///
+/// Every product with `H` visits only its nonzero entries (a measurement touches 1–6 of
+/// the 13 states), so the update costs `O(N² M)`.
+///
 /// # Errors
 /// As [`apply`].
 pub fn apply_gated_with<const M: usize>(
@@ -66,9 +69,10 @@ pub fn apply_gated_with<const M: usize>(
     r_gate: &SMatrix<f64, M, M>,
     gate: f64,
 ) -> Result<f64, UpdateError> {
+    let h = Sparse::new(&m.h);
     let p = &state.p;
-    let ph_t = p * m.h.transpose(); // N×M
-    let hph = m.h * ph_t; // M×M
+    let u = h.mul_t(p); // P Hᵀ, N×M
+    let hph = h.mul(&u); // H P Hᵀ, M×M
     let nis = if r_gate == &m.r {
         None
     } else {
@@ -88,26 +92,93 @@ pub fn apply_gated_with<const M: usize>(
     if nis > gate {
         return Err(UpdateError::Gate { nis });
     }
-    // K = P Hᵀ S⁻¹, i.e. Kᵀ = S⁻¹ H P.
-    let k_t = chol.solve(&ph_t.transpose()); // M×N
-    let k = k_t.transpose(); // N×M
+    // K = P Hᵀ S⁻¹, i.e. Kᵀ = S⁻¹ H P = S⁻¹ Uᵀ.
+    let k: SMatrix<f64, N, M> = chol.solve(&u.transpose()).transpose();
     let mut x: Vector = state.x + k * m.y;
     x[PSI] = wrap_rad_pi(x[PSI]);
     x[A] = wrap_rad_pi(x[A]);
-    // Joseph form (I − K H) P (I − K H)ᵀ + K R Kᵀ, factored so that it costs O(N² M)
-    // instead of two dense N³ products: A = P − K (H P), then A (I − K H)ᵀ = A − (A Hᵀ) Kᵀ.
-    let a: Matrix = p - k * ph_t.transpose();
-    let mut p_new: Matrix = a - (a * m.h.transpose()) * k_t + k * m.r * k_t;
+    // Joseph form (I − K H) P (I − K H)ᵀ + K R Kᵀ, in two rank-M passes:
+    // A = (I − K H) P = P − K Uᵀ, then A (I − K H)ᵀ + K R Kᵀ = A + (K R − A Hᵀ) Kᵀ.
+    let mut a: Matrix = *p;
+    add_outer(&mut a, &(-k), &u);
+    let c: SMatrix<f64, N, M> = k * m.r - h.mul_t(&a);
+    let mut p_new = a;
+    add_outer(&mut p_new, &c, &k);
     symmetrise(&mut p_new);
     // Cheap health check here (finite, positive variances); the full Cholesky test of
     // positive definiteness runs once per input in the navigator (`State::is_healthy`).
-    if !x.iter().all(|v| v.is_finite())
-        || !p_new.iter().all(|v| v.is_finite())
-        || (0..N).any(|i| p_new[(i, i)] <= 0.0)
-    {
+    if !all_finite(&x) || !all_finite(&p_new) || (0..N).any(|i| p_new[(i, i)] <= 0.0) {
         return Err(UpdateError::Numerical);
     }
     state.x = x;
     state.p = p_new;
     Ok(nis)
+}
+
+/// `P ← P + L Rᵀ` for `N×M` factors (a rank-`M` update), column by column.
+#[inline]
+fn add_outer<const M: usize>(p: &mut Matrix, l: &SMatrix<f64, N, M>, r: &SMatrix<f64, N, M>) {
+    for j in 0..N {
+        for mm in 0..M {
+            let rj = r[(j, mm)];
+            if rj == 0.0 {
+                continue;
+            }
+            for i in 0..N {
+                p[(i, j)] += l[(i, mm)] * rj;
+            }
+        }
+    }
+}
+
+/// A measurement Jacobian by its nonzero entries: at most `N` per row.
+struct Sparse<const M: usize> {
+    /// Per row: (column, value) pairs, the first `len[row]` used.
+    entries: [[(usize, f64); N]; M],
+    len: [usize; M],
+}
+
+impl<const M: usize> Sparse<M> {
+    fn new(h: &SMatrix<f64, M, N>) -> Self {
+        let mut entries = [[(0usize, 0.0f64); N]; M];
+        let mut len = [0usize; M];
+        for row in 0..M {
+            for col in 0..N {
+                let v = h[(row, col)];
+                if v != 0.0 {
+                    entries[row][len[row]] = (col, v);
+                    len[row] += 1;
+                }
+            }
+        }
+        Self { entries, len }
+    }
+
+    /// `X Hᵀ` for an `N×N` matrix `X`: `N×M`.
+    #[inline]
+    fn mul_t(&self, x: &Matrix) -> SMatrix<f64, N, M> {
+        let mut out = SMatrix::<f64, N, M>::zeros();
+        for row in 0..M {
+            for &(col, v) in &self.entries[row][..self.len[row]] {
+                for i in 0..N {
+                    out[(i, row)] += x[(i, col)] * v;
+                }
+            }
+        }
+        out
+    }
+
+    /// `H X` for an `N×M` matrix `X`: `M×M`.
+    #[inline]
+    fn mul(&self, x: &SMatrix<f64, N, M>) -> SMatrix<f64, M, M> {
+        let mut out = SMatrix::<f64, M, M>::zeros();
+        for row in 0..M {
+            for &(col, v) in &self.entries[row][..self.len[row]] {
+                for c in 0..M {
+                    out[(row, c)] += v * x[(col, c)];
+                }
+            }
+        }
+        out
+    }
 }
