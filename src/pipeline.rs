@@ -37,14 +37,6 @@ pub struct PipelineConfig {
     pub remove_vehicle_accel: bool,
     /// Distance after which the World Magnetic Model is evaluated again, m. Default 20 km.
     pub wmm_refresh_m: f64,
-    /// Speed and yaw-rate samples are averaged over windows of this length and handed on as
-    /// one input per window, s; 0 hands on every sample. Averaging a 100 Hz CAN bus or IMU
-    /// into 20 Hz (0.05) halves the cost of a replay, but the filter's gyro noise enters per
-    /// sample, so fewer, averaged samples make it trust the gyro more than it should: on a
-    /// clean 100 Hz straight drive the heading error grows from under 2° to 2.1°. Default 0
-    /// (every sample) until the filter's noise model is per unit time. The mean is stamped
-    /// with the time of the sample that closes the window (a lag of half a window).
-    pub motion_interval_s: f64,
     /// Track hard-iron drift while driving (`calibration::online`), learning only from
     /// samples whose |B| and dip agree with the World Magnetic Model. Needs a calibration
     /// that outputs µT (`compass.check_field_magnitude`); without one every sample is off
@@ -76,7 +68,6 @@ impl Default for PipelineConfig {
             accel_max_age_s: 0.1,
             remove_vehicle_accel: true,
             wmm_refresh_m: 20_000.0,
-            motion_interval_s: 0.0,
             online_hard_iron: None,
             health: HealthConfig::default(),
             yaw_from_gravity: false,
@@ -109,8 +100,6 @@ pub enum Dropped {
     Accelerometer,
     /// A non-finite sensor value, or one no sensor of the kind can report.
     InvalidSensor,
-    /// A speed or yaw-rate sample folded into the mean of its window (`motion_interval_s`).
-    Averaged,
     /// A sample of a stuck sensor stream ([`crate::health`]).
     Stuck,
     /// A saturated (full-scale or clipped) sample ([`crate::health`]).
@@ -140,8 +129,6 @@ pub struct PipelineStats {
     pub no_heading: u64,
     /// Non-finite sensor values dropped.
     pub invalid_sensor: u64,
-    /// Speed and yaw-rate samples folded into a window's mean.
-    pub averaged: u64,
     /// Headings flagged magnetically disturbed (still passed on, with the flag).
     pub disturbed: u64,
     /// Times the World Magnetic Model was evaluated.
@@ -167,7 +154,6 @@ impl PipelineStats {
             self.decimated,
             self.no_heading,
             self.invalid_sensor,
-            self.averaged,
             self.stuck,
             self.saturated,
             self.stale_fix,
@@ -192,50 +178,11 @@ pub struct Pipeline {
     yaw_rate_rad_s: f64,
     online: Option<OnlineCalibrator>,
     online_pending: u32,
-    speed_window: Window,
-    yaw_window: Window,
     last_heading_t_s: f64,
     utc_offset: Option<(f64, DateTime<Utc>)>,
     gravity: GravityYaw,
     stats: PipelineStats,
     health: HealthMonitor,
-}
-
-/// The running mean of one sensor stream over fixed windows of log time.
-#[derive(Debug, Clone, Copy, Default)]
-struct Window {
-    /// End of the last closed window, s (`None` before the first sample).
-    closed_t_s: Option<f64>,
-    sum: f64,
-    n: u32,
-}
-
-impl Window {
-    /// Adds a sample; returns the window's mean when this sample closes it.
-    fn push(&mut self, t_s: f64, v: f64, interval_s: f64) -> Option<f64> {
-        if interval_s <= 0.0 {
-            return Some(v);
-        }
-        self.sum += v;
-        self.n += 1;
-        let closed = match self.closed_t_s {
-            None => t_s - interval_s,
-            Some(c) => c,
-        };
-        // A small tolerance so that 100 Hz samples close a 50 ms window on the fifth one.
-        if t_s < closed + interval_s - 1e-6 {
-            return None;
-        }
-        let mean = self.sum / f64::from(self.n);
-        self.sum = 0.0;
-        self.n = 0;
-        self.closed_t_s = Some(if t_s - closed > 2.0 * interval_s {
-            t_s
-        } else {
-            closed + interval_s
-        });
-        Some(mean)
-    }
 }
 
 /// The gravity direction in the sensor frame, low-passed from the accelerometer, and the yaw
@@ -330,8 +277,6 @@ impl Pipeline {
             yaw_rate_rad_s: 0.0,
             online: None,
             online_pending: 0,
-            speed_window: Window::default(),
-            yaw_window: Window::default(),
             last_heading_t_s: f64::NEG_INFINITY,
             utc_offset: None,
             gravity: GravityYaw::default(),
@@ -396,7 +341,6 @@ impl Pipeline {
             Dropped::Decimated => &mut self.stats.decimated,
             Dropped::NoHeading => &mut self.stats.no_heading,
             Dropped::InvalidSensor => &mut self.stats.invalid_sensor,
-            Dropped::Averaged => &mut self.stats.averaged,
             Dropped::Stuck => &mut self.stats.stuck,
             Dropped::Saturated => &mut self.stats.saturated,
             Dropped::StaleFix => &mut self.stats.stale_fix,
@@ -450,15 +394,9 @@ impl Pipeline {
                     }
                 }
                 self.last_speed = Some((*t_s, *mps));
-                let Some(mean) = self
-                    .speed_window
-                    .push(*t_s, *mps, self.cfg.motion_interval_s)
-                else {
-                    return self.drop(Dropped::Averaged);
-                };
                 self.emit(Item::Input(Input::Speed {
                     t_s: *t_s,
-                    mps: mean,
+                    mps: *mps,
                 }))
             }
             Record::Gyr { t_s, rad_s } => {
@@ -474,12 +412,9 @@ impl Pipeline {
                     rad_s[2]
                 };
                 self.yaw_rate_rad_s = yaw;
-                let Some(mean) = self.yaw_window.push(*t_s, yaw, self.cfg.motion_interval_s) else {
-                    return self.drop(Dropped::Averaged);
-                };
                 self.emit(Item::Input(Input::YawRate {
                     t_s: *t_s,
-                    rad_s: mean,
+                    rad_s: yaw,
                 }))
             }
             Record::Acc { t_s, mps2 } => {
@@ -627,39 +562,6 @@ impl Pipeline {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn window_averages_100_hz_into_20_hz() {
-        let mut w = Window::default();
-        let mut out = Vec::new();
-        for k in 0..=100 {
-            let t = 10.0 + k as f64 * 0.01;
-            if let Some(m) = w.push(t, k as f64, 0.05) {
-                out.push((t, m));
-            }
-        }
-        // The first sample goes straight through, then one mean per 50 ms of five samples.
-        assert_eq!(out[0], (10.0, 0.0));
-        assert_eq!(out.len(), 21);
-        assert!((out[1].0 - 10.05).abs() < 1e-9 && (out[1].1 - 3.0).abs() < 1e-12);
-        assert!((out[20].0 - 11.0).abs() < 1e-9 && (out[20].1 - 98.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn window_passes_slower_streams_and_gaps_through() {
-        let mut w = Window::default();
-        // 20 Hz against a 50 ms window: every sample is its own window.
-        for k in 0..40 {
-            let t = k as f64 * 0.05;
-            assert_eq!(w.push(t, k as f64, 0.05), Some(k as f64), "t={t}");
-        }
-        // After a gap the next sample closes at once.
-        assert_eq!(w.push(100.0, 7.0, 0.05), Some(7.0));
-        // Zero interval: no averaging.
-        let mut w = Window::default();
-        assert_eq!(w.push(0.0, 1.0, 0.0), Some(1.0));
-        assert_eq!(w.push(0.001, 2.0, 0.0), Some(2.0));
-    }
 
     fn rot(axis: [f64; 3], angle_rad: f64, v: [f64; 3]) -> [f64; 3] {
         // Rodrigues.

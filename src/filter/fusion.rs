@@ -1,6 +1,7 @@
 //! The fusion navigator: an extended Kalman filter over speed, yaw rate, compass heading and
 //! GNSS, with the policies that decide what it fuses. Model and Jacobians: `docs/filter.md`.
 
+use super::motion_batch::MotionBatch;
 use super::policy::{self, AccelTracker, Chain, CircularMean, Gates, StopDetector};
 use super::predict::{self, ProcessNoise};
 use super::radius95::radius95_m;
@@ -155,6 +156,10 @@ pub struct Fusion {
     last_heading_t_s: Option<f64>,
     last_compass: Option<CompassSample>,
     last_gyro_t_s: Option<f64>,
+    /// Latest gyro sample fused (the end of the last yaw-rate batch).
+    last_gyro_fused_t_s: Option<f64>,
+    /// Speed and yaw-rate samples waiting to be fused.
+    batch: MotionBatch,
     last_speed_t_s: Option<f64>,
     last_zero_rate_t_s: Option<f64>,
     last_speed_mps: Option<f64>,
@@ -217,6 +222,8 @@ impl Fusion {
             last_heading_t_s: None,
             last_compass: None,
             last_gyro_t_s: None,
+            last_gyro_fused_t_s: None,
+            batch: MotionBatch::default(),
             last_speed_t_s: None,
             last_zero_rate_t_s: None,
             last_speed_mps: None,
@@ -342,20 +349,96 @@ impl Fusion {
 
     // ---------------------------------------------------------------- per-source handlers
 
-    fn push_speed(&mut self, core: &mut Core, t_s: f64, mps: f64) -> Result<(), Rejection> {
-        let dt_prev = self.last_speed_t_s.map(|t| t_s - t);
+    /// Takes a speed sample into the batch, after gating it on its own against the state
+    /// (whose speed may have moved by the process noise since the state's time).
+    fn take_speed(&mut self, core: &Core, t_s: f64, mps: f64) -> Result<(), Rejection> {
         self.last_speed_t_s = Some(t_s);
         self.last_speed_mps = Some(mps);
-        let stopped = self.stop.observe(t_s, mps, self.settings.stop_speed_mps);
-        let _ = dt_prev;
-        let var = self.settings.speed_sigma_mps * self.settings.speed_sigma_mps;
-        let m = update_speed::speed(&core.state.x, mps, var);
-        apply(&mut core.state, &m, self.gates.one)?;
-        self.accel.observe(t_s, core.state.x[V]);
-        if stopped {
-            self.zero_rate(core, t_s);
+        self.stop.observe(t_s, mps, self.settings.stop_speed_mps);
+        let mut m = update_speed::speed(&core.state.x, mps, sq(self.settings.speed_sigma_mps));
+        let ahead_s = (t_s - core.state.t_s).max(0.0) + self.settings.motion_window_s;
+        m.r[(0, 0)] += sq(core.state.x[K]) * self.q.accel * ahead_s;
+        match update::nis(&core.state.p, &m) {
+            Some(nis) if nis <= self.gates.one => {}
+            Some(nis) => return Err(Rejection::Gate { nis }),
+            None => return Err(Rejection::Numerical),
+        }
+        self.batch.speed.add(t_s, mps);
+        Ok(())
+    }
+
+    /// Takes a yaw-rate sample into the batch. Not gated: the turn-rate state is a random
+    /// walk that a gyro must be free to pull through the steps of real driving (entering a
+    /// turn); absurd rates were rejected as invalid already.
+    fn take_yaw(&mut self, t_s: f64, rad_s: f64) {
+        self.last_gyro_t_s = Some(t_s);
+        self.batch.yaw.add(t_s, rad_s);
+    }
+
+    /// Fuses the means of `batch` into `core` at the state's time, before the prediction
+    /// across the interval the samples cover (maths only: the caller does the bookkeeping).
+    fn fuse_batch(&self, core: &mut Core, batch: &MotionBatch) -> Result<(), Rejection> {
+        if let Some(mps) = batch.speed.mean() {
+            let var = sq(self.settings.speed_sigma_mps) / f64::from(batch.speed.n);
+            let m = update_speed::speed(&core.state.x, mps, var);
+            // Each sample passed its own gate.
+            apply(&mut core.state, &m, f64::INFINITY)?;
+        }
+        if let Some(rad_s) = batch.yaw.mean() {
+            // With a gyro the turn rate is held through the prediction (no yaw-acceleration
+            // noise there) and may have changed by the next samples: its variance grows here,
+            // by the yaw-acceleration noise over the time since the previous samples, just
+            // before their mean pulls it. Noise injected during the prediction instead would
+            // leak into the heading.
+            let since = self.last_gyro_fused_t_s.map_or(MAX_GYRO_GAP_S, |t| {
+                (batch.yaw.last_t_s - t).clamp(0.0, MAX_GYRO_GAP_S)
+            });
+            core.state.p[(W, W)] += sq(self.settings.yaw_accel_sigma_rads2) * since;
+            let sigma = self.settings.yaw_rate_sigma_dps * PI / 180.0;
+            let var = sigma * sigma / f64::from(batch.yaw.n);
+            let m = update_yaw::gyro(&core.state.x, rad_s, var);
+            apply(&mut core.state, &m, f64::INFINITY)?;
         }
         Ok(())
+    }
+
+    /// Fuses the waiting samples into `core` and empties the batch, all or nothing: when the
+    /// result is not finite and positive definite, `core` is left as it was and the samples
+    /// count as rejected. `None` when nothing waited, else whether the batch was fused.
+    fn flush_batch(&mut self, core: &mut Core) -> Option<bool> {
+        if self.batch.is_empty() {
+            return None;
+        }
+        let batch = self.batch;
+        self.batch.clear();
+        let mut next = *core;
+        if self.fuse_batch(&mut next, &batch).is_err() || !state::is_healthy_fast(&next.state) {
+            self.reject_batch(&batch);
+            return Some(false);
+        }
+        *core = next;
+        if batch.speed.n > 0 {
+            let t = batch.speed.last_t_s;
+            self.accel.observe(t, core.state.x[V]);
+            if self.stop.is_stopped(t) {
+                self.zero_rate(core, t);
+            }
+        }
+        if batch.yaw.n > 0 {
+            self.last_gyro_fused_t_s = Some(batch.yaw.last_t_s);
+        }
+        Some(true)
+    }
+
+    /// A batch that could not be fused: its samples move from accepted to rejected.
+    fn reject_batch(&mut self, batch: &MotionBatch) {
+        for (c, n) in [
+            (&mut self.counters.speed, batch.speed.n),
+            (&mut self.counters.yaw_rate, batch.yaw.n),
+        ] {
+            c.accepted = c.accepted.saturating_sub(u64::from(n));
+            c.rejected = c.rejected.saturating_add(u64::from(n));
+        }
     }
 
     /// While stopped, the vehicle does not turn: `ω = 0` (which also calibrates the gyro
@@ -374,25 +457,6 @@ impl Fusion {
         self.last_zero_rate_t_s = Some(t_s);
         let m = update_yaw::zero_rate(&core.state.x, ZERO_RATE_SIGMA_RAD_S * ZERO_RATE_SIGMA_RAD_S);
         let _ = apply(&mut core.state, &m, self.gates.one);
-    }
-
-    fn push_yaw(&mut self, core: &mut Core, t_s: f64, rad_s: f64) -> Result<(), Rejection> {
-        // With a gyro the turn rate is held between samples (the prediction adds no yaw
-        // acceleration noise) and may have changed by the next one: its variance grows here,
-        // by the yaw-acceleration noise over the time since the previous sample, just before
-        // the sample pulls it. Noise injected during the prediction instead would leak into
-        // the heading through the steps between gyro samples.
-        let since = self
-            .last_gyro_t_s
-            .map_or(MAX_GYRO_GAP_S, |t| (t_s - t).clamp(0.0, MAX_GYRO_GAP_S));
-        core.state.p[(W, W)] += sq(self.settings.yaw_accel_sigma_rads2) * since;
-        self.last_gyro_t_s = Some(t_s);
-        let sigma = self.settings.yaw_rate_sigma_dps * PI / 180.0;
-        let m = update_yaw::gyro(&core.state.x, rad_s, sigma * sigma);
-        // Not gated: the turn-rate state is a random walk that a gyro must be free to pull
-        // through the steps of real driving (entering a turn); absurd rates were rejected as
-        // invalid already.
-        apply(&mut core.state, &m, f64::INFINITY)
     }
 
     fn push_heading(&mut self, core: &mut Core, obs: &HeadingObs) -> Result<Outcome, Rejection> {
@@ -901,6 +965,38 @@ impl Navigator for Fusion {
             return self.count(source, outcome);
         };
         let mut core = saved;
+        // Speed and yaw rate join the batch; it is fused when it spans the motion window,
+        // and before any other input.
+        let motion = matches!(input, Input::Speed { .. } | Input::YawRate { .. });
+        match input {
+            Input::Speed { mps, .. } => {
+                if let Err(r) = self.take_speed(&core, t, *mps) {
+                    return self.count(source, Outcome::Rejected(r));
+                }
+            }
+            Input::YawRate { rad_s, .. } => self.take_yaw(t, *rad_s),
+            _ => {}
+        }
+        if motion {
+            // Counted now: a batch that later fails moves its samples to rejected.
+            self.count(source, Outcome::Accepted);
+            if t - core.state.t_s < self.settings.motion_window_s {
+                return Outcome::Accepted;
+            }
+        }
+        // What a rejected fix or heading restores: the state, and the batch still waiting.
+        let mut waiting = (
+            self.batch,
+            self.accel,
+            self.last_zero_rate_t_s,
+            self.last_gyro_fused_t_s,
+        );
+        let batch_fused = self.flush_batch(&mut core);
+        if batch_fused == Some(false) {
+            // Rejected for good (counted): not to be restored.
+            waiting.0.clear();
+        }
+        let flushed = core;
         self.predict_to(&mut core, t);
         if core.state.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD) {
             // Dead reckoning without a heading sensor has lost the heading: a linearisation
@@ -908,30 +1004,27 @@ impl Navigator for Fusion {
             self.heading_known = false;
             forget_heading(&mut core.state);
         }
-        if !state::all_finite(&core.state.x) || !state::all_finite(&core.state.p) {
+        let result = if !state::all_finite(&core.state.x) || !state::all_finite(&core.state.p) {
             // Defence in depth: never let a broken state out; fall back to the last good one.
             self.log_reset(t, ResetReason::Numerical, 0.0);
-            return self.count(source, Outcome::Rejected(Rejection::Numerical));
-        }
-        let result = match input {
-            Input::Speed { mps, .. } => self
-                .push_speed(&mut core, t, *mps)
-                .map(|_| Outcome::Accepted),
-            Input::YawRate { rad_s, .. } => self
-                .push_yaw(&mut core, t, *rad_s)
-                .map(|_| Outcome::Accepted),
-            Input::Heading(h) => {
-                let mut h2 = *h;
-                h2.t_s = t;
-                self.push_heading(&mut core, &h2)
-            }
-            Input::Fix(f) => {
-                let mut f2 = f.clone();
-                f2.t_s = t;
-                self.push_fix(&mut core, &f2).map(|_| Outcome::Accepted)
+            Err(Rejection::Numerical)
+        } else {
+            match input {
+                Input::Speed { .. } | Input::YawRate { .. } => Ok(Outcome::Accepted),
+                Input::Heading(h) => {
+                    let mut h2 = *h;
+                    h2.t_s = t;
+                    self.push_heading(&mut core, &h2)
+                }
+                Input::Fix(f) => {
+                    let mut f2 = f.clone();
+                    f2.t_s = t;
+                    self.push_fix(&mut core, &f2).map(|_| Outcome::Accepted)
+                }
             }
         };
-        // One full check per input: finite, symmetric, positive definite (Cholesky).
+        // One full check per input that changed the state: finite, positive definite
+        // (Cholesky; symmetric by construction).
         let result = match result {
             Ok(_) if !state::is_healthy_fast(&core.state) => Err(Rejection::Numerical),
             other => other,
@@ -941,12 +1034,31 @@ impl Navigator for Fusion {
                 self.core = Some(core);
                 o
             }
+            Err(r) if motion => {
+                // The samples were fused; only the prediction to this one failed.
+                self.core = Some(flushed);
+                Outcome::Rejected(r)
+            }
             Err(r) => {
-                // A rejection leaves the state as it was (before the prediction too).
+                // A rejection changes nothing: the state as it was, the samples still waiting.
                 self.core = Some(saved);
+                (
+                    self.batch,
+                    self.accel,
+                    self.last_zero_rate_t_s,
+                    self.last_gyro_fused_t_s,
+                ) = waiting;
                 Outcome::Rejected(r)
             }
         };
+        if motion {
+            // The sample was counted when it joined the batch; it shares the batch's fate
+            // (a failed batch moved its samples to rejected).
+            return match batch_fused {
+                Some(false) => Outcome::Rejected(Rejection::Numerical),
+                _ => Outcome::Accepted,
+            };
+        }
         self.count(source, outcome)
     }
 
@@ -954,6 +1066,11 @@ impl Navigator for Fusion {
         let saved = self.core?;
         let frame = self.frame.as_ref()?;
         let mut core = saved;
+        // The waiting speed and yaw-rate samples count, as they will when fused.
+        let mut fused = core;
+        if !self.batch.is_empty() && self.fuse_batch(&mut fused, &self.batch).is_ok() {
+            core = fused;
+        }
         if t_s.is_finite() {
             self.predict_to(&mut core, t_s);
         }

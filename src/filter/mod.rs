@@ -11,6 +11,7 @@ pub mod input;
 #[cfg(feature = "std")]
 pub mod methods;
 pub mod mode;
+pub mod motion_batch;
 pub mod policy;
 pub mod predict;
 pub mod radius95;

@@ -2,20 +2,22 @@
 
 use crate::math::{exp, sqrt};
 
-/// Probability that a zero-mean Gaussian with principal variances `l1`, `l2` lies within `r`.
-/// With `tan θ = √(l2/l1) tan u` the polar integral becomes
+/// Probability that a zero-mean Gaussian with principal variances `l1`, `l2` lies within `r`,
+/// and its derivative in `r`. With `tan θ = √(l2/l1) tan u` the polar integral becomes
 /// `P(r) = (1/2π) ∫₀^{2π} (1 − exp(−r² / (2 q(u)))) du`, `q(u) = l1 cos²u + l2 sin²u`:
 /// a bounded, smooth periodic integrand, taken by the midpoint rule on a quarter period.
-fn mass_within(r: f64, l1: f64, l2: f64) -> f64 {
+fn mass_within(r: f64, l1: f64, l2: f64) -> (f64, f64) {
     const NODES: usize = 48;
-    let mut acc = 0.0;
+    let (mut acc, mut slope) = (0.0, 0.0);
     for i in 0..NODES {
         let u = (i as f64 + 0.5) * core::f64::consts::FRAC_PI_2 / NODES as f64;
         let (s, c) = crate::math::sin_cos(u);
         let q = l1 * c * c + l2 * s * s;
-        acc += 1.0 - exp(-0.5 * r * r / q);
+        let e = exp(-0.5 * r * r / q);
+        acc += 1.0 - e;
+        slope += r / q * e;
     }
-    acc / NODES as f64
+    (acc / NODES as f64, slope / NODES as f64)
 }
 
 /// 95 % horizontal radius, m, of the position covariance `[[ee, en], [en, nn]]` (m²).
@@ -29,16 +31,30 @@ pub fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
     let l1 = tr + d;
     let l2 = (tr - d).max(l1 * 1e-12);
     // 2.4477 = √(−2 ln 0.05): the isotropic answer; the true one lies in [1.96, 2.4477]·√l1.
+    // Newton's method from the isotropic answer, kept inside that bracket (bisecting when a
+    // step would leave it); it converges in a handful of steps.
     let (mut lo, mut hi) = (1.959_963_985 * sqrt(l1), 2.447_746_831 * sqrt(l1));
+    let mut r = hi;
     for _ in 0..40 {
-        let mid = 0.5 * (lo + hi);
-        if mass_within(mid, l1, l2) < 0.95 {
-            lo = mid;
+        let (mass, slope) = mass_within(r, l1, l2);
+        let f = mass - 0.95;
+        if f < 0.0 {
+            lo = r;
         } else {
-            hi = mid;
+            hi = r;
         }
+        let newton = r - f / slope;
+        let next = if slope > 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - r).abs() <= 1e-12 * r {
+            return next;
+        }
+        r = next;
     }
-    0.5 * (lo + hi)
+    r
 }
 
 #[cfg(test)]

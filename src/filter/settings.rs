@@ -128,6 +128,11 @@ pub struct FusionSettings {
     /// An input up to this much older than the filter's time is taken as current, s.
     /// Default 0.02.
     pub reorder_tolerance_s: f64,
+    /// Speed and yaw-rate samples are collected for up to this long and fused as one mean
+    /// per stream ([`motion_batch`](super::motion_batch)), s; a GNSS fix or a compass
+    /// heading fuses them earlier. 0 fuses every sample at once. Default 0.1 (a 100 Hz bus
+    /// costs one update per 10 samples, with the same information and no lag).
+    pub motion_window_s: f64,
 }
 
 impl Default for FusionSettings {
@@ -173,6 +178,7 @@ impl Default for FusionSettings {
             degraded_radius95_m: 50.0,
             max_predict_step_s: 0.2,
             reorder_tolerance_s: 0.02,
+            motion_window_s: 0.1,
         }
     }
 }
@@ -227,7 +233,7 @@ impl FusionSettings {
         const NN: &str = "finite and >= 0";
         const POS: &str = "finite and > 0";
         let s = self;
-        let nonneg: [(&'static str, f64); 14] = [
+        let nonneg: [(&'static str, f64); 15] = [
             ("gnss_latency_sigma_s", s.gnss_latency_sigma_s),
             (
                 "heading_rw_no_gyro_deg_per_sqrt_s",
@@ -251,6 +257,7 @@ impl FusionSettings {
             ("gnss_correlation_s", s.gnss_correlation_s),
             ("gnss_latency_s", s.gnss_latency_s),
             ("reorder_tolerance_s", s.reorder_tolerance_s),
+            ("motion_window_s", s.motion_window_s),
         ];
         for (f, v) in nonneg {
             check(f, v, v >= 0.0, NN)?;
@@ -317,6 +324,12 @@ impl FusionSettings {
             s.max_predict_step_s,
             s.max_predict_step_s <= 5.0,
             "<= 5",
+        )?;
+        check(
+            "motion_window_s",
+            s.motion_window_s,
+            s.motion_window_s <= 1.0,
+            "<= 1",
         )?;
         check(
             "init_speed_scale_sigma",

@@ -32,7 +32,8 @@ pub struct Linearised<const M: usize> {
 
 /// NIS of a linearised measurement against `p`, or `None` when `S` is not positive definite.
 pub fn nis<const M: usize>(p: &Matrix, m: &Linearised<M>) -> Option<f64> {
-    let s = m.h * p * m.h.transpose() + m.r;
+    let h = Sparse::new(&m.h);
+    let s = h.mul(&h.mul_t(p)) + m.r;
     let chol = s.cholesky()?;
     let sy = chol.solve(&m.y);
     let v = m.y.dot(&sy);
