@@ -349,22 +349,166 @@ impl Fusion {
 
     // ---------------------------------------------------------------- per-source handlers
 
-    /// Takes a speed sample into the batch, after gating it on its own against the state
-    /// (whose speed may have moved by the process noise since the state's time).
-    fn take_speed(&mut self, core: &Core, t_s: f64, mps: f64) -> Result<(), Rejection> {
-        self.last_speed_t_s = Some(t_s);
-        self.last_speed_mps = Some(mps);
-        self.stop.observe(t_s, mps, self.settings.stop_speed_mps);
-        let mut m = update_speed::speed(&core.state.x, mps, sq(self.settings.speed_sigma_mps));
-        let ahead_s = (t_s - core.state.t_s).max(0.0) + self.settings.motion_window_s;
-        m.r[(0, 0)] += sq(core.state.x[K]) * self.q.accel * ahead_s;
-        match update::nis(&core.state.p, &m) {
-            Some(nis) if nis <= self.gates.one => {}
-            Some(nis) => return Err(Rejection::Gate { nis }),
-            None => return Err(Rejection::Numerical),
+    /// NIS of a speed sample at `t_s` against the state `st` (whose speed may have moved by
+    /// the process noise since the state's time); `None` when it cannot be computed.
+    fn speed_sample_nis(&self, st: &State, t_s: f64, mps: f64) -> Option<f64> {
+        let ahead_s = (t_s - st.t_s).max(0.0) + self.settings.motion_window_s;
+        let drift = sq(st.x[K]) * self.q.accel * ahead_s;
+        update_speed::sample_nis(st, mps, sq(self.settings.speed_sigma_mps) + drift)
+    }
+
+    /// A speed or yaw-rate sample joins the batch (a speed sample after its own gate) and is
+    /// counted. Returns its outcome, or `None` when the batch now spans the motion window and
+    /// must be fused ([`Self::step`]); `None` too for any other input.
+    fn take_motion(&mut self, input: &Input, t_s: f64, source: Source) -> Option<Outcome> {
+        let state_t_s = self.core.as_ref()?.state.t_s;
+        match input {
+            Input::Speed { mps, .. } => {
+                let nis = self
+                    .core
+                    .as_ref()
+                    .and_then(|c| self.speed_sample_nis(&c.state, t_s, *mps));
+                self.last_speed_t_s = Some(t_s);
+                self.last_speed_mps = Some(*mps);
+                self.stop.observe(t_s, *mps, self.settings.stop_speed_mps);
+                match nis {
+                    Some(v) if v <= self.gates.one => self.batch.speed.add(t_s, *mps),
+                    Some(v) => {
+                        return Some(
+                            self.count(source, Outcome::Rejected(Rejection::Gate { nis: v })),
+                        );
+                    }
+                    None => {
+                        return Some(self.count(source, Outcome::Rejected(Rejection::Numerical)));
+                    }
+                }
+            }
+            Input::YawRate { rad_s, .. } => self.take_yaw(t_s, *rad_s),
+            Input::Heading(_) | Input::Fix(_) => return None,
         }
-        self.batch.speed.add(t_s, mps);
-        Ok(())
+        // Counted now: a batch that later fails moves its samples to rejected.
+        self.count(source, Outcome::Accepted);
+        (t_s - state_t_s < self.settings.motion_window_s).then_some(Outcome::Accepted)
+    }
+
+    /// Before initialisation: only fixes (and the latest speed and compass) matter.
+    fn push_uninitialised(&mut self, input: &Input, t: f64, source: Source) -> Outcome {
+        let outcome = match input {
+            Input::Fix(f) => {
+                let mut f2 = f.clone();
+                f2.t_s = t;
+                self.acquire_initial(&f2)
+            }
+            Input::Speed { mps, .. } => {
+                self.last_speed_mps = Some(*mps);
+                self.last_speed_t_s = Some(t);
+                Outcome::Ignored
+            }
+            Input::Heading(h) => {
+                self.last_compass = Some(CompassSample {
+                    t_s: t,
+                    heading_rad: h.heading_deg.to_radians(),
+                });
+                Outcome::Ignored
+            }
+            Input::YawRate { .. } => {
+                self.last_gyro_t_s = Some(t);
+                Outcome::Ignored
+            }
+        };
+        self.count(source, outcome)
+    }
+
+    /// One step of the initialised filter at `t`: the waiting speed and yaw-rate samples are
+    /// fused, the state is predicted to `t`, the input (a fix, a heading, or the motion
+    /// sample that closed the batch) is applied, and the result is checked. A rejected fix
+    /// or heading changes nothing: the state as it was, the samples still waiting.
+    fn step(&mut self, input: &Input, t: f64, source: Source) -> Outcome {
+        let Some(saved) = self.core else {
+            return Outcome::Ignored;
+        };
+        let motion = matches!(input, Input::Speed { .. } | Input::YawRate { .. });
+        let mut core = saved;
+        let mut waiting = (
+            self.batch,
+            self.accel,
+            self.last_zero_rate_t_s,
+            self.last_gyro_fused_t_s,
+        );
+        let mut batch_fused = self.flush_batch(&mut core);
+        if batch_fused == Some(false) {
+            // Rejected for good (counted): not to be restored.
+            waiting.0.clear();
+        }
+        let flushed = core;
+        self.predict_to(&mut core, t);
+        if core.state.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD) {
+            // Dead reckoning without a heading sensor has lost the heading: a linearisation
+            // about it means nothing any more. Start it afresh from the next course or compass.
+            self.heading_known = false;
+            forget_heading(&mut core.state);
+        }
+        let result = if !state::all_finite(&core.state.x) || !state::all_finite(&core.state.p) {
+            // Defence in depth: never let a broken state out; fall back to the last good one.
+            self.log_reset(t, ResetReason::Numerical, 0.0);
+            Err(Rejection::Numerical)
+        } else {
+            match input {
+                Input::Speed { .. } | Input::YawRate { .. } => Ok(Outcome::Accepted),
+                Input::Heading(h) => {
+                    let mut h2 = *h;
+                    h2.t_s = t;
+                    self.push_heading(&mut core, &h2)
+                }
+                Input::Fix(f) => {
+                    let mut f2 = f.clone();
+                    f2.t_s = t;
+                    self.push_fix(&mut core, &f2).map(|_| Outcome::Accepted)
+                }
+            }
+        };
+        // One full check per step: finite, positive definite (Cholesky; symmetric by
+        // construction).
+        let result = match result {
+            Ok(_) if !state::is_healthy_fast(&core.state) => Err(Rejection::Numerical),
+            other => other,
+        };
+        let outcome = match result {
+            Ok(o) => {
+                self.core = Some(core);
+                o
+            }
+            Err(r) => {
+                if batch_fused == Some(true) && !state::is_healthy_fast(&flushed.state) {
+                    // The batch itself broke the state: its samples are rejected.
+                    self.reject_batch(&waiting.0);
+                    waiting.0.clear();
+                    batch_fused = Some(false);
+                }
+                if motion && batch_fused == Some(true) {
+                    // The samples were fused; only the prediction to this one failed.
+                    self.core = Some(flushed);
+                } else {
+                    self.core = Some(saved);
+                    (
+                        self.batch,
+                        self.accel,
+                        self.last_zero_rate_t_s,
+                        self.last_gyro_fused_t_s,
+                    ) = waiting;
+                }
+                Outcome::Rejected(r)
+            }
+        };
+        if motion {
+            // The sample was counted when it joined the batch and shares the batch's fate.
+            return if batch_fused == Some(false) {
+                Outcome::Rejected(Rejection::Numerical)
+            } else {
+                Outcome::Accepted
+            };
+        }
+        self.count(source, outcome)
     }
 
     /// Takes a yaw-rate sample into the batch. Not gated: the turn-rate state is a random
@@ -402,9 +546,10 @@ impl Fusion {
         Ok(())
     }
 
-    /// Fuses the waiting samples into `core` and empties the batch, all or nothing: when the
-    /// result is not finite and positive definite, `core` is left as it was and the samples
-    /// count as rejected. `None` when nothing waited, else whether the batch was fused.
+    /// Fuses the waiting samples into `core` and empties the batch, all or nothing: when an
+    /// update fails (not finite, a variance not positive), `core` is left as it was and the
+    /// samples count as rejected. `None` when nothing waited, else whether the batch was
+    /// fused. The Cholesky test follows in [`Self::step`].
     fn flush_batch(&mut self, core: &mut Core) -> Option<bool> {
         if self.batch.is_empty() {
             return None;
@@ -412,7 +557,7 @@ impl Fusion {
         let batch = self.batch;
         self.batch.clear();
         let mut next = *core;
-        if self.fuse_batch(&mut next, &batch).is_err() || !state::is_healthy_fast(&next.state) {
+        if self.fuse_batch(&mut next, &batch).is_err() {
             self.reject_batch(&batch);
             return Some(false);
         }
@@ -937,129 +1082,13 @@ impl Navigator for Fusion {
         let t = t_in.max(now);
         self.last_t_s = Some(t);
 
-        let Some(saved) = self.core else {
-            // Not initialised: only fixes (and the latest speed and compass) matter.
-            let outcome = match input {
-                Input::Fix(f) => {
-                    let mut f2 = f.clone();
-                    f2.t_s = t;
-                    self.acquire_initial(&f2)
-                }
-                Input::Speed { mps, .. } => {
-                    self.last_speed_mps = Some(*mps);
-                    self.last_speed_t_s = Some(t);
-                    Outcome::Ignored
-                }
-                Input::Heading(h) => {
-                    self.last_compass = Some(CompassSample {
-                        t_s: t,
-                        heading_rad: h.heading_deg.to_radians(),
-                    });
-                    Outcome::Ignored
-                }
-                Input::YawRate { .. } => {
-                    self.last_gyro_t_s = Some(t);
-                    Outcome::Ignored
-                }
-            };
-            return self.count(source, outcome);
-        };
-        let mut core = saved;
-        // Speed and yaw rate join the batch; it is fused when it spans the motion window,
-        // and before any other input.
-        let motion = matches!(input, Input::Speed { .. } | Input::YawRate { .. });
-        match input {
-            Input::Speed { mps, .. } => {
-                if let Err(r) = self.take_speed(&core, t, *mps) {
-                    return self.count(source, Outcome::Rejected(r));
-                }
-            }
-            Input::YawRate { rad_s, .. } => self.take_yaw(t, *rad_s),
-            _ => {}
+        if self.core.is_none() {
+            return self.push_uninitialised(input, t, source);
         }
-        if motion {
-            // Counted now: a batch that later fails moves its samples to rejected.
-            self.count(source, Outcome::Accepted);
-            if t - core.state.t_s < self.settings.motion_window_s {
-                return Outcome::Accepted;
-            }
+        if let Some(outcome) = self.take_motion(input, t, source) {
+            return outcome;
         }
-        // What a rejected fix or heading restores: the state, and the batch still waiting.
-        let mut waiting = (
-            self.batch,
-            self.accel,
-            self.last_zero_rate_t_s,
-            self.last_gyro_fused_t_s,
-        );
-        let batch_fused = self.flush_batch(&mut core);
-        if batch_fused == Some(false) {
-            // Rejected for good (counted): not to be restored.
-            waiting.0.clear();
-        }
-        let flushed = core;
-        self.predict_to(&mut core, t);
-        if core.state.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD) {
-            // Dead reckoning without a heading sensor has lost the heading: a linearisation
-            // about it means nothing any more. Start it afresh from the next course or compass.
-            self.heading_known = false;
-            forget_heading(&mut core.state);
-        }
-        let result = if !state::all_finite(&core.state.x) || !state::all_finite(&core.state.p) {
-            // Defence in depth: never let a broken state out; fall back to the last good one.
-            self.log_reset(t, ResetReason::Numerical, 0.0);
-            Err(Rejection::Numerical)
-        } else {
-            match input {
-                Input::Speed { .. } | Input::YawRate { .. } => Ok(Outcome::Accepted),
-                Input::Heading(h) => {
-                    let mut h2 = *h;
-                    h2.t_s = t;
-                    self.push_heading(&mut core, &h2)
-                }
-                Input::Fix(f) => {
-                    let mut f2 = f.clone();
-                    f2.t_s = t;
-                    self.push_fix(&mut core, &f2).map(|_| Outcome::Accepted)
-                }
-            }
-        };
-        // One full check per input that changed the state: finite, positive definite
-        // (Cholesky; symmetric by construction).
-        let result = match result {
-            Ok(_) if !state::is_healthy_fast(&core.state) => Err(Rejection::Numerical),
-            other => other,
-        };
-        let outcome = match result {
-            Ok(o) => {
-                self.core = Some(core);
-                o
-            }
-            Err(r) if motion => {
-                // The samples were fused; only the prediction to this one failed.
-                self.core = Some(flushed);
-                Outcome::Rejected(r)
-            }
-            Err(r) => {
-                // A rejection changes nothing: the state as it was, the samples still waiting.
-                self.core = Some(saved);
-                (
-                    self.batch,
-                    self.accel,
-                    self.last_zero_rate_t_s,
-                    self.last_gyro_fused_t_s,
-                ) = waiting;
-                Outcome::Rejected(r)
-            }
-        };
-        if motion {
-            // The sample was counted when it joined the batch; it shares the batch's fate
-            // (a failed batch moved its samples to rejected).
-            return match batch_fused {
-                Some(false) => Outcome::Rejected(Rejection::Numerical),
-                _ => Outcome::Accepted,
-            };
-        }
-        self.count(source, outcome)
+        self.step(input, t, source)
     }
 
     fn estimate(&self, t_s: f64) -> Option<Estimate> {

@@ -125,3 +125,18 @@ fn hand_cholesky_agrees_with_nalgebra() {
     nan[(5, 5)] = f64::NAN;
     assert!(!state::cholesky_succeeds(&nan));
 }
+
+#[test]
+fn speed_sample_nis_equals_the_general_one() {
+    use crate::filter::update_speed;
+    let st = full_state();
+    for z in [-3.0, 0.0, 8.5, 9.0, 30.0] {
+        let m = update_speed::speed(&st.x, z, 0.04);
+        let general = update::nis(&st.p, &m).unwrap();
+        let direct = update_speed::sample_nis(&st, z, 0.04).unwrap();
+        assert!(
+            (general - direct).abs() <= 1e-12 * general.max(1.0),
+            "{general} {direct}"
+        );
+    }
+}
