@@ -66,19 +66,21 @@ pub fn jacobian(x: &Vector, dt: f64) -> Matrix {
     f
 }
 
-/// Discrete process noise over `dt` at `x`: integrated white acceleration along track and
-/// white yaw acceleration (with their position/heading cross terms), plus random walks.
+/// Discrete process noise over `dt` at `x`: integrated white acceleration along the track
+/// (the step's midpoint heading `ψ + ω dt/2`) and white yaw acceleration (with their
+/// position/heading cross terms), plus random walks.
 #[inline]
 pub fn process_noise(x: &Vector, dt: f64, q: &ProcessNoise) -> Matrix {
     let mut m = Matrix::zeros();
-    add_process_noise(&mut m, x, dt, q);
+    let (s, c) = sin_cos(x[PSI] + 0.5 * x[W] * dt);
+    add_process_noise(&mut m, s, c, dt, q);
     m
 }
 
-/// `P ← P + Q(x, dt)` ([`process_noise`]) without forming `Q`.
+/// `P ← P + Q` ([`process_noise`]) without forming `Q`; `(s, c)` is the sine and cosine of
+/// the midpoint heading.
 #[inline]
-fn add_process_noise(m: &mut Matrix, x: &Vector, dt: f64, q: &ProcessNoise) {
-    let (s, c) = sin_cos(x[PSI]);
+fn add_process_noise(m: &mut Matrix, s: f64, c: f64, dt: f64, q: &ProcessNoise) {
     let dt2 = dt * dt;
     let dt3 = dt2 * dt;
     // Along-track: speed and the position it integrates into.
@@ -157,8 +159,12 @@ pub fn predict(state: &mut State, dt: f64, q: &ProcessNoise) {
             p[(ra, rb)] += gpg[a][b];
         }
     }
-    add_process_noise(p, &x, dt, q);
+    add_process_noise(p, s, c, dt, q);
     super::state::symmetrise(p);
-    state.x = transition(&x, dt);
+    // `transition`, with the sine and cosine already at hand.
+    let y = &mut state.x;
+    y[E] += v * s * dt;
+    y[NO] += v * c * dt;
+    y[PSI] = wrap_rad_pi(x[PSI] + x[W] * dt);
     state.t_s += dt;
 }
