@@ -390,3 +390,103 @@ fn modes_through_an_outage() {
     assert!(modes.contains(&Mode::Degraded));
     assert_eq!(*modes.last().unwrap(), Mode::Gnss);
 }
+
+/// A 100 Hz speed sensor and gyro: batched into 0.1 s means (the default) the filter drifts
+/// as little as fusing every sample, and counts every sample.
+#[test]
+fn batched_100_hz_motion_matches_sample_by_sample() {
+    let extra = [
+        straight(10.0, 0.0),
+        straight(4.0, -1.5),
+        turn(90.0, 20.0),
+        straight(4.0, 1.5),
+        straight(15.0, 0.0),
+        turn(-90.0, 20.0),
+        straight(25.0, 0.0),
+    ];
+    let mut phases = warm_up();
+    let t0: f64 = phases.iter().map(|p| p.dur_s).sum();
+    phases.extend_from_slice(&extra);
+    phases.push(straight(30.0, 0.0));
+    let truth = integrate(&phases, 40.0);
+    let outages = vec![(t0 + 5.0, t0 + 65.0)];
+    let s = Sensors {
+        outages: outages.clone(),
+        speed_hz: 100.0,
+        gyro_hz: 100.0,
+        ..car()
+    };
+    let d = sense(&truth, &s, 2);
+    let n_speed = d
+        .inputs
+        .iter()
+        .filter(|i| matches!(i, Input::Speed { .. }))
+        .count() as u64;
+    let mut ends = Vec::new();
+    let mut counted = Vec::new();
+    for window_s in [0.0, 0.1] {
+        let mut f = Fusion::new(FusionSettings {
+            motion_window_s: window_s,
+            ..FusionSettings::default()
+        })
+        .unwrap();
+        let sc = run(&mut f, &d, &outages);
+        check(&format!("100 Hz, window {window_s} s"), &sc, 1.5);
+        let c = f.counters().speed;
+        // Every sample after the initialisation is counted (the first ones are ignored).
+        assert!(
+            c.accepted + c.rejected > n_speed * 99 / 100,
+            "{c:?} of {n_speed}"
+        );
+        assert!(c.rejected < n_speed / 100, "{c:?}");
+        counted.push(c.accepted + c.rejected);
+        ends.push(sc.ends[0].0);
+    }
+    assert_eq!(counted[0], counted[1], "both count every sample");
+    assert!(
+        (ends[0] - ends[1]).abs() < 1.0,
+        "end errors {ends:?} m: sample by sample vs batched"
+    );
+}
+
+/// Samples waiting in a batch already count in the estimate, and a speed glitch is rejected
+/// on its own without entering the batch.
+#[test]
+fn waiting_samples_count_and_glitches_are_gated() {
+    let mut f = fusion();
+    let mut t = 0.0;
+    for i in 0..5 {
+        let mut fix = deadreckon::gnss::GnssFix::new(t, 48.0 + 9e-5 * i as f64, 11.0);
+        fix.speed_mps = Some(10.0);
+        fix.course_deg = Some(0.0);
+        f.push(&Input::Speed { t_s: t, mps: 10.0 });
+        f.push(&Input::Fix(fix));
+        t += 1.0;
+    }
+    let t_state = f.state().unwrap().t_s;
+    // Speed up to 10.4 m/s in 100 Hz samples inside one window.
+    for k in 1..=5 {
+        let outcome = f.push(&Input::Speed {
+            t_s: t_state + 0.01 * k as f64,
+            mps: 10.4,
+        });
+        assert_eq!(outcome, Outcome::Accepted);
+    }
+    assert_eq!(
+        f.state().unwrap().t_s,
+        t_state,
+        "the batch is still waiting"
+    );
+    let est = f.estimate(t_state + 0.05).unwrap();
+    assert!(est.speed_mps > 10.2, "the waiting samples count: {est:?}");
+    // A 40 m/s glitch among them is rejected by its own gate.
+    let glitch = f.push(&Input::Speed {
+        t_s: t_state + 0.06,
+        mps: 40.0,
+    });
+    assert!(
+        matches!(glitch, Outcome::Rejected(Rejection::Gate { .. })),
+        "{glitch:?}"
+    );
+    assert_eq!(f.counters().speed.rejected, 1);
+}

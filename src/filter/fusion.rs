@@ -362,6 +362,13 @@ impl Fusion {
     /// must be fused ([`Self::step`]); `None` too for any other input.
     fn take_motion(&mut self, input: &Input, t_s: f64, source: Source) -> Option<Outcome> {
         let state_t_s = self.core.as_ref()?.state.t_s;
+        // The interval since this stream's previous sample.
+        let interval_s = match input {
+            Input::Speed { .. } => self.last_speed_t_s,
+            Input::YawRate { .. } => self.last_gyro_t_s,
+            Input::Heading(_) | Input::Fix(_) => return None,
+        }
+        .map_or(f64::INFINITY, |prev| t_s - prev);
         match input {
             Input::Speed { mps, .. } => {
                 let nis = self
@@ -388,7 +395,11 @@ impl Fusion {
         }
         // Counted now: a batch that later fails moves its samples to rejected.
         self.count(source, Outcome::Accepted);
-        (t_s - state_t_s < self.settings.motion_window_s).then_some(Outcome::Accepted)
+        // A stream with fewer than about three samples per window gains little from a mean
+        // and loses their timing within it: such samples are fused one by one.
+        let window_s = self.settings.motion_window_s;
+        let waits = t_s - state_t_s < window_s && interval_s < 0.4 * window_s;
+        waits.then_some(Outcome::Accepted)
     }
 
     /// Before initialisation: only fixes (and the latest speed and compass) matter.
@@ -519,9 +530,11 @@ impl Fusion {
         self.batch.yaw.add(t_s, rad_s);
     }
 
-    /// Fuses the means of `batch` into `core` at the state's time, before the prediction
-    /// across the interval the samples cover (maths only: the caller does the bookkeeping).
+    /// Fuses the means of `batch` into `core` at [`MotionBatch::fuse_at_s`] (its first
+    /// sample), before the prediction across the interval the samples cover (maths only: the
+    /// caller does the bookkeeping).
     fn fuse_batch(&self, core: &mut Core, batch: &MotionBatch) -> Result<(), Rejection> {
+        self.predict_to(core, batch.fuse_at_s(core.state.t_s));
         if let Some(mps) = batch.speed.mean() {
             let var = sq(self.settings.speed_sigma_mps) / f64::from(batch.speed.n);
             let m = update_speed::speed(&core.state.x, mps, var);

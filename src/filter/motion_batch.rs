@@ -16,6 +16,8 @@ pub struct Mean {
     sum: f64,
     /// Samples taken.
     pub n: u32,
+    /// Time of the first sample, s.
+    pub first_t_s: f64,
     /// Time of the latest sample, s.
     pub last_t_s: f64,
 }
@@ -24,6 +26,9 @@ impl Mean {
     /// Adds a sample taken at `t_s`.
     #[inline]
     pub fn add(&mut self, t_s: f64, v: f64) {
+        if self.n == 0 {
+            self.first_t_s = t_s;
+        }
         self.sum += v;
         self.n = self.n.saturating_add(1);
         self.last_t_s = t_s;
@@ -52,6 +57,21 @@ impl MotionBatch {
         self.speed.n == 0 && self.yaw.n == 0
     }
 
+    /// When to fuse the batch, s: at its first sample (never before the state's time). The
+    /// mean of samples taken over `[first, last]` stands for the motion over that span, and
+    /// the prediction integrates it from there; the interval before the first sample keeps
+    /// the previous batch's motion. A batch of one sample is fused at its own time and held
+    /// until the next, as a filter fusing every sample would.
+    pub fn fuse_at_s(&self, state_t_s: f64) -> f64 {
+        let first = match (self.speed.n, self.yaw.n) {
+            (0, 0) => return state_t_s,
+            (0, _) => self.yaw.first_t_s,
+            (_, 0) => self.speed.first_t_s,
+            _ => self.speed.first_t_s.min(self.yaw.first_t_s),
+        };
+        first.max(state_t_s)
+    }
+
     /// Empties the batch.
     #[inline]
     pub fn clear(&mut self) {
@@ -73,6 +93,9 @@ mod tests {
         assert_eq!(b.speed.mean(), Some(11.0));
         assert_eq!((b.speed.n, b.speed.last_t_s), (2, 0.02));
         assert_eq!(b.yaw.mean(), Some(-0.1));
+        assert_eq!((b.speed.first_t_s, b.yaw.first_t_s), (0.01, 0.015));
+        assert_eq!(b.fuse_at_s(0.0), 0.01);
+        assert_eq!(b.fuse_at_s(0.012), 0.012);
         b.clear();
         assert!(b.is_empty());
     }
