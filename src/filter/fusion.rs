@@ -1,6 +1,7 @@
 //! The fusion navigator: an extended Kalman filter over speed, yaw rate, compass heading and
 //! GNSS, with the policies that decide what it fuses. Model and Jacobians: `docs/filter.md`.
 
+use super::heading_start::{self, Track, TrackHeading, TrackPoint};
 use super::policy::{self, AccelTracker, Chain, CircularMean, Gates, StopDetector};
 use super::predict::{self, ProcessNoise};
 use super::radius95::radius95_m;
@@ -14,7 +15,7 @@ use super::{
 use crate::angle::{wrap_deg_360, wrap_rad_pi};
 use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;
-use crate::math::{atan2, hypot, sqrt};
+use crate::math::{hypot, sqrt};
 use core::f64::consts::PI;
 
 /// Most prediction steps for one gap; longer gaps use longer steps.
@@ -47,6 +48,11 @@ const INIT_YAW_RATE_SIGMA_RAD_S: f64 = 0.3;
 const INIT_SPEED_SIGMA_MPS: f64 = 10.0;
 /// Beyond this heading sigma the heading counts as lost, rad (60°).
 const HEADING_LOST_SIGMA_RAD: f64 = PI / 3.0;
+/// A heading from the track this far from the filter's means the heading was wrong (and what
+/// the filter learned through it is suspect), rad (45°).
+const WRONG_HEADING_RAD: f64 = PI / 4.0;
+/// Longest gap between fixes of a track for the heading, s.
+const TRACK_MAX_GAP_S: f64 = 5.0;
 /// Heading sigma while the heading is unknown, rad.
 const UNKNOWN_HEADING_SIGMA_RAD: f64 = PI;
 
@@ -60,6 +66,11 @@ pub enum ResetReason {
     CourseDisagreement,
     /// The state stopped being finite or positive definite (defence in depth).
     Numerical,
+    /// GNSS positions that disagreed persistently (or a heading that was unknown) moved in a
+    /// direction the heading contradicted: the heading (and, without a speed sensor, the
+    /// direction of travel) was taken from their displacement. `jump_m` is 0 (a position reset
+    /// logged beside it carries the jump).
+    HeadingFromTrack,
 }
 
 /// One logged reset.
@@ -169,6 +180,10 @@ pub struct Fusion {
     acquire_anchor: Option<LocalFrame>,
     /// Chain of rejected fixes (persistent disagreement).
     disagree: Chain,
+    /// First and last fixes of `disagree`, for the heading from their displacement.
+    disagree_track: Track,
+    /// Accepted fixes while the heading is unknown, for a heading from their displacement.
+    track: Track,
     events: [Option<ResetEvent>; EVENT_LOG],
     event_count: u64,
 }
@@ -227,6 +242,8 @@ impl Fusion {
             acquire: Chain::default(),
             acquire_anchor: None,
             disagree: Chain::default(),
+            disagree_track: Track::default(),
+            track: Track::default(),
             events: [None; EVENT_LOG],
             event_count: 0,
         })
@@ -526,14 +543,20 @@ impl Fusion {
             .filter(|(_, sp)| sp.abs() >= s.course_min_speed_mps)
             .map(|(c, sp)| (c.to_radians(), s.gnss_speed_sigma_mps / sp.abs()));
         let disp = hypot(e - prev.off_e_m, n - prev.off_n_m);
+        // The displacement between the two fixes only when it is long for their sigmas (13 m
+        // between 11 m fixes says nothing); else the heading starts unknown and comes from the
+        // track of the next fixes (`track_heading`), a course or a compass.
         let course = course.or_else(|| {
-            let tol = 4.0 * sqrt(sigma * sigma + prev.sigma_m * prev.sigma_m);
-            (disp > 3.0 * tol && fix.t_s - prev.last_t_s <= 2.0).then(|| {
-                (
-                    atan2(e - prev.off_e_m, n - prev.off_n_m),
-                    sqrt(sigma * sigma + prev.sigma_m * prev.sigma_m) / disp,
-                )
-            })
+            (fix.t_s - prev.last_t_s <= 2.0)
+                .then(|| {
+                    heading_start::direction(
+                        e - prev.off_e_m,
+                        n - prev.off_n_m,
+                        sigma,
+                        prev.sigma_m,
+                    )
+                })
+                .flatten()
         });
         if let Some((c, sc)) = course {
             let backwards = self.last_speed_mps.is_some_and(|m| m < 0.0);
@@ -557,6 +580,16 @@ impl Fusion {
         self.last_fix_seen_t_s = Some(fix.t_s);
         self.acquire.clear();
         self.acquire_anchor = None;
+        self.track.clear();
+        if !self.heading_known {
+            self.track.start(TrackPoint {
+                t_s: fix.t_s,
+                e_m: 0.0,
+                n_m: 0.0,
+                sigma_m: sigma,
+                psi_rad: st.x[PSI],
+            });
+        }
         Outcome::Accepted
     }
 
@@ -604,23 +637,56 @@ impl Fusion {
         match verdict {
             Ok(()) => {
                 self.disagree.clear();
+                self.disagree_track.clear();
                 self.acquire.clear();
                 self.last_fix_t_s = Some(fix.t_s);
                 self.speed_at_fix_mps = core.state.x[V].abs();
                 core.dist_since_fix_m = 0.0;
                 self.fuse_motion(core, fix);
+                self.heading_from_unknown(core, fix, (e, n, sigma), None);
                 Ok(())
             }
-            Err(Rejection::Holdoff) => Err(Rejection::Holdoff),
+            Err(Rejection::Holdoff) => {
+                if self.heading_from_unknown(core, fix, (e, n, sigma), Some(dist)) {
+                    return Ok(());
+                }
+                Err(Rejection::Holdoff)
+            }
             Err(r) => {
+                if r != Rejection::ImplausibleMotion
+                    && self.heading_from_unknown(core, fix, (e, n, sigma), Some(dist))
+                {
+                    return Ok(());
+                }
                 // Persistent, self-consistent disagreement ends in a reset.
                 let drift = dr_drift_mps(&core.state);
-                self.disagree
+                let len = self
+                    .disagree
                     .offer(fix.t_s, off_e, off_n, sigma, drift, 3.0);
+                let point = TrackPoint {
+                    t_s: fix.t_s,
+                    e_m: e,
+                    n_m: n,
+                    sigma_m: sigma,
+                    psi_rad: core.state.x[PSI],
+                };
+                if len == 1 {
+                    self.disagree_track.start(point);
+                } else {
+                    self.disagree_track.extend(point, f64::INFINITY);
+                }
                 if self.disagree.duration_s() >= s.reset_after_s {
+                    // The fixes that disagreed moved in some direction: when the heading is
+                    // unknown, or contradicts it, the heading was wrong, not (only) the
+                    // position.
+                    if let Some(h) = self.disagree_track.heading() {
+                        self.heading_from_track(core, &h, fix.t_s, true);
+                    }
                     reset_position(&mut core.state, e, n, sigma * sigma);
                     self.log_reset(fix.t_s, ResetReason::PersistentDisagreement, dist);
                     self.disagree.clear();
+                    self.disagree_track.clear();
+                    self.track.clear();
                     self.acquire.clear();
                     self.last_fix_t_s = Some(fix.t_s);
                     self.speed_at_fix_mps = core.state.x[V].abs();
@@ -631,6 +697,119 @@ impl Fusion {
                 Err(r)
             }
         }
+    }
+
+    /// While the heading is unknown (no course, no compass), the fixes make a track, whether
+    /// the filter accepted them or not (a filter driving the wrong way gates them); once it is
+    /// long enough for their sigmas the heading starts from its direction. `rejected`: the
+    /// fix was not fused (its distance from the prediction, m); then the position is reset to
+    /// it as well, the fix counts as accepted and this returns true.
+    fn heading_from_unknown(
+        &mut self,
+        core: &mut Core,
+        fix: &GnssFix,
+        (e, n, sigma): (f64, f64, f64),
+        rejected: Option<f64>,
+    ) -> bool {
+        if self.heading_known {
+            self.track.clear();
+            return false;
+        }
+        self.track.extend(
+            TrackPoint {
+                t_s: fix.t_s,
+                e_m: e,
+                n_m: n,
+                sigma_m: sigma,
+                psi_rad: core.state.x[PSI],
+            },
+            TRACK_MAX_GAP_S,
+        );
+        let Some(h) = self.track.heading() else {
+            return false;
+        };
+        self.track.clear();
+        self.heading_from_track(core, &h, fix.t_s, rejected.is_some());
+        let Some(dist) = rejected else {
+            return false;
+        };
+        reset_position(&mut core.state, e, n, sigma * sigma);
+        self.log_reset(fix.t_s, ResetReason::PersistentDisagreement, dist);
+        self.disagree.clear();
+        self.disagree_track.clear();
+        self.acquire.clear();
+        self.last_fix_t_s = Some(fix.t_s);
+        self.speed_at_fix_mps = core.state.x[V].abs();
+        core.dist_since_fix_m = 0.0;
+        self.fuse_motion(core, fix);
+        true
+    }
+
+    /// Takes the heading from the direction of travel `h` of a track of fixes when the
+    /// heading is unknown or contradicts it (beyond 3 sigma of both). Returns whether it did.
+    /// Without a speed sensor the vehicle is taken to drive forward, unless a compass holds
+    /// the heading and the track runs opposite to it: then it reverses.
+    fn heading_from_track(
+        &mut self,
+        core: &mut Core,
+        h: &TrackHeading,
+        t_s: f64,
+        log: bool,
+    ) -> bool {
+        let st = &mut core.state;
+        let travel = if st.x[V] < 0.0 {
+            wrap_rad_pi(st.x[PSI] + PI)
+        } else {
+            st.x[PSI]
+        };
+        let diff = wrap_rad_pi(h.travel_rad - travel);
+        let sigma_psi = sqrt(st.p[(PSI, PSI)].max(0.0));
+        if self.heading_known && diff.abs() <= 3.0 * hypot(h.sigma_rad, sigma_psi) {
+            return false;
+        }
+        let speed_sensor = Self::recent(self.last_speed_t_s, t_s);
+        let compass =
+            self.heading_known && self.bias_known && Self::recent(self.last_heading_t_s, t_s);
+        if compass && !speed_sensor && diff.abs() > 0.75 * PI {
+            flip_speed(st);
+        } else {
+            if !speed_sensor && st.x[V] < 0.0 {
+                flip_speed(st);
+            }
+            let psi = if st.x[V] < 0.0 {
+                h.travel_rad + PI
+            } else {
+                h.travel_rad
+            };
+            let forward = st.x[V] >= 0.0;
+            set_heading(st, psi, sq(h.sigma_rad));
+            if !self.heading_known || diff.abs() > WRONG_HEADING_RAD {
+                // What the positions taught the filter through a heading that was unknown or
+                // wrong (speed, speed scale, gyro bias and scale) is suspect: back to the
+                // priors, the speed from the sensor (or the track).
+                let (v, v_sigma) = match self.last_speed_mps.filter(|_| speed_sensor) {
+                    Some(m) => (
+                        m,
+                        self.settings.speed_sigma_mps
+                            + m.abs() * self.settings.init_speed_scale_sigma,
+                    ),
+                    None => (
+                        if forward { h.speed_mps } else { -h.speed_mps },
+                        self.settings.gnss_speed_sigma_mps.max(0.2 * h.speed_mps),
+                    ),
+                };
+                restart_motion(st, v, v_sigma, &self.settings);
+            } else if !speed_sensor && st.x[V].abs() < 0.5 * h.speed_mps {
+                // Speed unknown (nothing measured it): the track's.
+                st.x[V] = if forward { h.speed_mps } else { -h.speed_mps };
+            }
+        }
+        self.heading_known = true;
+        self.course_conflicts = 0;
+        if log {
+            self.log_reset(t_s, ResetReason::HeadingFromTrack, 0.0);
+        }
+        true
     }
 
     /// Course and speed over ground from an accepted fix; heading and bias starts.
@@ -789,6 +968,28 @@ fn forget_heading(st: &mut State) {
     st.p[(PSI, PSI)] = sq(HEADING_LOST_SIGMA_RAD);
     st.x[W] = 0.0;
     st.p[(W, W)] = sq(INIT_YAW_RATE_SIGMA_RAD_S);
+}
+
+/// The motion states back to their priors after a heading that was wrong: speed `v` with
+/// sigma `v_sigma`, turn rate, speed scale, gyro bias and scale, with no correlations.
+fn restart_motion(st: &mut State, v: f64, v_sigma: f64, s: &FusionSettings) {
+    let d2r = PI / 180.0;
+    for r in [V, W, K, BG, SG] {
+        for i in 0..state::N {
+            st.p[(r, i)] = 0.0;
+            st.p[(i, r)] = 0.0;
+        }
+    }
+    st.x[V] = v;
+    st.p[(V, V)] = sq(v_sigma);
+    st.x[W] = 0.0;
+    st.p[(W, W)] = sq(INIT_YAW_RATE_SIGMA_RAD_S);
+    st.x[K] = 1.0;
+    st.p[(K, K)] = sq(s.init_speed_scale_sigma);
+    st.x[BG] = 0.0;
+    st.p[(BG, BG)] = sq(s.init_gyro_bias_sigma_dps * d2r);
+    st.x[SG] = 0.0;
+    st.p[(SG, SG)] = sq(s.init_gyro_scale_sigma);
 }
 
 /// Reverses the sign of the speed state (reverse gear detected from course).

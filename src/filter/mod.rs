@@ -7,6 +7,7 @@ pub mod baseline;
 pub mod chi2;
 pub mod estimate;
 pub mod fusion;
+pub mod heading_start;
 pub mod input;
 #[cfg(feature = "std")]
 pub mod methods;
