@@ -545,7 +545,7 @@ impl Fusion {
         let disp = hypot(e - prev.off_e_m, n - prev.off_n_m);
         // The displacement between the two fixes only when it is long for their sigmas (13 m
         // between 11 m fixes says nothing); else the heading starts unknown and comes from the
-        // track of the next fixes (`track_heading`), a course or a compass.
+        // track of the next fixes (`heading_from_unknown`), a course or a compass.
         let course = course.or_else(|| {
             (fix.t_s - prev.last_t_s <= 2.0)
                 .then(|| {
@@ -562,7 +562,9 @@ impl Fusion {
             let backwards = self.last_speed_mps.is_some_and(|m| m < 0.0);
             let psi = if backwards { wrap_rad_pi(c + PI) } else { c };
             set_heading(&mut st, psi, sq(sc.max(0.5 * d2r)));
-            if fix.speed_mps.is_none() {
+            if fix.speed_mps.is_none() && self.last_speed_mps.is_none() {
+                // Nothing measured the speed: the displacement's (a measured one is not
+                // overridden: its sigma would then gate the speed sensor for good).
                 let dt = (fix.t_s - prev.last_t_s).max(1e-3);
                 st.x[V] = if backwards { -disp / dt } else { disp / dt };
             }
