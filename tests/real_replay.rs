@@ -156,16 +156,16 @@ fn genivi_munich_converts_and_replays() {
     );
 
     let r = drift_30_60(&inputs(&records, &cfg));
-    // Honest budgets: the filter fails on this log (see the note: the heading starts from
-    // the displacement between two 11 m-quantised fixes and is never turned round), fusion
-    // ends about twice as far off as holding the last fix. These bounds guard the replay,
-    // not a quality; tighten them when the filter handles the log.
-    for l in [30.0, 60.0] {
+    // No compass, course dropped, 11 m fixes: the heading starts from the track of the fixes
+    // (filter::heading_start). Measured fusion 5.41 % (30 s, 2 windows) and 8.02 % (60 s, 1),
+    // hold 98 %; before the track heading 214 % and 205 % (driven the wrong way).
+    for (l, budget) in [(30.0, 12.0), (60.0, 15.0)] {
         let (hold, _) = d_over_s(&r, "hold", l);
         assert!((85.0..=105.0).contains(&hold), "hold {l} s: {hold}");
         let (fus, fus95) = d_over_s(&r, "fusion", l);
         assert!(fus.is_finite() && fus95.is_finite());
-        assert!(fus < 300.0, "fusion {l} s: {fus}");
+        assert!(fus < budget, "fusion {l} s: {fus} %");
+        assert!(fus < 0.2 * hold, "fusion {fus} % vs hold {hold} %");
     }
 }
 
