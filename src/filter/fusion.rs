@@ -182,7 +182,7 @@ pub struct Fusion {
     disagree: Chain,
     /// First and last fixes of `disagree`, for the heading from their displacement.
     disagree_track: Track,
-    /// Accepted fixes while the heading is unknown, for a heading from their displacement.
+    /// Fixes (fused or gated) while the heading is unknown, for a heading from their track.
     track: Track,
     events: [Option<ResetEvent>; EVENT_LOG],
     event_count: u64,
