@@ -61,6 +61,14 @@ fn warm_up() -> Vec<Phase> {
 /// Runs `phases` after the warm-up with a 60 s outage starting right after the warm-up; returns
 /// the score and the filter.
 fn outage_run(extra: &[Phase], s: Sensors, seed: u64) -> (Score, Fusion, Vec<(f64, f64)>) {
+    let (d, outages) = outage_drive(extra, s, seed);
+    let mut f = fusion();
+    let sc = run(&mut f, &d, &outages);
+    (sc, f, outages)
+}
+
+/// The drive of [`outage_run`] and its outage.
+fn outage_drive(extra: &[Phase], s: Sensors, seed: u64) -> (Drive, Vec<(f64, f64)>) {
     let mut phases = warm_up();
     let t0: f64 = phases.iter().map(|p| p.dur_s).sum();
     phases.extend_from_slice(extra);
@@ -71,10 +79,20 @@ fn outage_run(extra: &[Phase], s: Sensors, seed: u64) -> (Score, Fusion, Vec<(f6
         outages: outages.clone(),
         ..s
     };
-    let d = sense(&truth, &s, seed);
-    let mut f = fusion();
-    let sc = run(&mut f, &d, &outages);
-    (sc, f, outages)
+    (sense(&truth, &s, seed), outages)
+}
+
+/// Two right-angle turns, braking into and accelerating out of the first.
+fn two_turns() -> [Phase; 7] {
+    [
+        straight(10.0, 0.0),
+        straight(4.0, -1.5),
+        turn(90.0, 20.0),
+        straight(4.0, 1.5),
+        straight(15.0, 0.0),
+        turn(-90.0, 20.0),
+        straight(25.0, 0.0),
+    ]
 }
 
 fn check(label: &str, sc: &Score, budget_pct: f64) {
@@ -109,16 +127,7 @@ fn straight_road_tunnel() {
 
 #[test]
 fn turns_in_the_tunnel() {
-    let extra = [
-        straight(10.0, 0.0),
-        straight(4.0, -1.5),
-        turn(90.0, 20.0),
-        straight(4.0, 1.5),
-        straight(15.0, 0.0),
-        turn(-90.0, 20.0),
-        straight(25.0, 0.0),
-    ];
-    let (sc, _, _) = outage_run(&extra, car(), 2);
+    let (sc, _, _) = outage_run(&two_turns(), car(), 2);
     check("turns", &sc, 1.5);
 }
 
@@ -395,28 +404,12 @@ fn modes_through_an_outage() {
 /// as little as fusing every sample, and counts every sample.
 #[test]
 fn batched_100_hz_motion_matches_sample_by_sample() {
-    let extra = [
-        straight(10.0, 0.0),
-        straight(4.0, -1.5),
-        turn(90.0, 20.0),
-        straight(4.0, 1.5),
-        straight(15.0, 0.0),
-        turn(-90.0, 20.0),
-        straight(25.0, 0.0),
-    ];
-    let mut phases = warm_up();
-    let t0: f64 = phases.iter().map(|p| p.dur_s).sum();
-    phases.extend_from_slice(&extra);
-    phases.push(straight(30.0, 0.0));
-    let truth = integrate(&phases, 40.0);
-    let outages = vec![(t0 + 5.0, t0 + 65.0)];
     let s = Sensors {
-        outages: outages.clone(),
         speed_hz: 100.0,
         gyro_hz: 100.0,
         ..car()
     };
-    let d = sense(&truth, &s, 2);
+    let (d, outages) = outage_drive(&two_turns(), s, 2);
     let n_speed = d
         .inputs
         .iter()

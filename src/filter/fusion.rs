@@ -860,13 +860,7 @@ impl Fusion {
         }
         match verdict {
             Ok(()) => {
-                self.disagree.clear();
-                self.disagree_track.clear();
-                self.acquire.clear();
-                self.last_fix_t_s = Some(fix.t_s);
-                self.speed_at_fix_mps = core.state.x[V].abs();
-                core.dist_since_fix_m = 0.0;
-                self.fuse_motion(core, fix);
+                self.fix_taken(core, fix);
                 self.heading_from_unknown(core, fix, (e, n, sigma), None);
                 Ok(())
             }
@@ -908,14 +902,8 @@ impl Fusion {
                     }
                     reset_position(&mut core.state, e, n, sigma * sigma);
                     self.log_reset(fix.t_s, ResetReason::PersistentDisagreement, dist);
-                    self.disagree.clear();
-                    self.disagree_track.clear();
                     self.track.clear();
-                    self.acquire.clear();
-                    self.last_fix_t_s = Some(fix.t_s);
-                    self.speed_at_fix_mps = core.state.x[V].abs();
-                    core.dist_since_fix_m = 0.0;
-                    self.fuse_motion(core, fix);
+                    self.fix_taken(core, fix);
                     return Ok(());
                 }
                 Err(r)
@@ -959,6 +947,13 @@ impl Fusion {
         };
         reset_position(&mut core.state, e, n, sigma * sigma);
         self.log_reset(fix.t_s, ResetReason::PersistentDisagreement, dist);
+        self.fix_taken(core, fix);
+        true
+    }
+
+    /// A fix was taken (fused, or the position reset to it): the chains start afresh, the
+    /// outage clock restarts, and its course and speed are fused.
+    fn fix_taken(&mut self, core: &mut Core, fix: &GnssFix) {
         self.disagree.clear();
         self.disagree_track.clear();
         self.acquire.clear();
@@ -966,7 +961,6 @@ impl Fusion {
         self.speed_at_fix_mps = core.state.x[V].abs();
         core.dist_since_fix_m = 0.0;
         self.fuse_motion(core, fix);
-        true
     }
 
     /// Takes the heading from the direction of travel `h` of a track of fixes when the
