@@ -115,6 +115,22 @@ fn first_special(s: &[u8]) -> usize {
         .unwrap_or(s.len() - i)
 }
 
+/// At the start of a line: the index of the line end (CR or LF) when `input` holds the whole
+/// line, of at most `N` bytes, and the byte-by-byte rules would take every byte before it
+/// into the line (not a leading blank, binary byte, or, in a sentence, `$`/`!`). `None`
+/// sends the line through those rules instead.
+fn whole_line<const N: usize>(input: &[u8]) -> Option<usize> {
+    let (&first, rest) = input.split_first()?;
+    if SPECIAL[usize::from(first)] && !is_start(first) {
+        return None;
+    }
+    let end = 1 + first_special(rest);
+    match input.get(end) {
+        Some(b'\r' | b'\n') if end <= N => Some(end),
+        _ => None,
+    }
+}
+
 /// Whether `line` ends like a complete sentence: `*` and two more bytes.
 fn looks_complete(line: &[u8]) -> bool {
     line.len() >= 4 && line[line.len() - 3] == b'*'
@@ -141,10 +157,18 @@ impl<const N: usize> Framer<N> {
     /// Takes bytes from the front of `input` until one frame is complete. Returns how many
     /// bytes were consumed and the frame, if one completed. Call again with the rest of the
     /// input; when it returns `(n, None)` all `n == input.len()` bytes were consumed.
-    pub fn push(&mut self, input: &[u8]) -> (usize, Option<Frame<'_>>) {
+    ///
+    /// A line that lies whole in `input` is handed on as a slice of `input`, without being
+    /// copied into the buffer.
+    pub fn push<'a>(&'a mut self, input: &'a [u8]) -> (usize, Option<Frame<'a>>) {
         if self.clear_pending {
             self.len = 0;
             self.clear_pending = false;
+        }
+        if self.state == State::Line && self.len == 0 {
+            if let Some(end) = whole_line::<N>(input) {
+                return (end + 1, Some(Frame::Line(&input[..end])));
+            }
         }
         let mut i = 0;
         while i < input.len() {

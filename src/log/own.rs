@@ -130,10 +130,33 @@ pub mod limits {
     pub const SPEED_MPS: f64 = 150.0;
 }
 
-fn vec3(f: &[&str], max: f64) -> Result<[f64; 3], RejectReason> {
-    if f.len() != 3 {
-        return Err(RejectReason::Malformed);
+/// `s` split at its first comma, or `None` when it has none. A plain byte loop: the fields
+/// are a few bytes long, too short for `memchr` to pay.
+fn split_comma(s: &str) -> Option<(&str, &str)> {
+    let p = s.bytes().position(|b| b == b',')?;
+    Some((&s[..p], &s[p + 1..]))
+}
+
+/// The `N` comma-separated fields of `s` (as `s.split(',')` gives them), or
+/// [`RejectReason::Malformed`] when there are more or fewer. No allocation.
+fn fields<const N: usize>(s: &str) -> Result<[&str; N], RejectReason> {
+    let mut out = [""; N];
+    let mut rest = Some(s);
+    for o in &mut out {
+        let r = rest.ok_or(RejectReason::Malformed)?;
+        (*o, rest) = match split_comma(r) {
+            Some((field, tail)) => (field, Some(tail)),
+            None => (r, None),
+        };
     }
+    match rest {
+        None => Ok(out),
+        Some(_) => Err(RejectReason::Malformed),
+    }
+}
+
+fn vec3(rest: &str, max: f64) -> Result<[f64; 3], RejectReason> {
+    let f = fields::<3>(rest)?;
     let mut v = [0.0; 3];
     for (o, s) in v.iter_mut().zip(f) {
         *o = in_range(field_f64(s)?, -max, max)?;
@@ -148,24 +171,21 @@ fn vec3(f: &[&str], max: f64) -> Result<[f64; 3], RejectReason> {
 /// for an unknown record type, [`RejectReason::OutOfRange`] for non-finite or implausible
 /// values.
 pub fn parse_line(line: &str) -> Result<OwnLine<'_>, RejectReason> {
-    let (t, rest) = line.split_once(',').ok_or(RejectReason::Malformed)?;
+    let (t, rest) = split_comma(line).ok_or(RejectReason::Malformed)?;
     let t_s = field_f64(t)?;
     if t_s < 0.0 {
         return Err(RejectReason::OutOfRange);
     }
-    let (kind, rest) = rest.split_once(',').unwrap_or((rest, ""));
+    let (kind, rest) = split_comma(rest).unwrap_or((rest, ""));
     if kind == "NMEA" {
         return Ok(OwnLine::Nmea {
             t_s,
             sentence: rest,
         });
     }
-    let f: Vec<&str> = rest.split(',').collect();
     let rec = match kind {
         "FIX" => {
-            if f.len() != 7 {
-                return Err(RejectReason::Malformed);
-            }
+            let f = fields::<7>(rest)?;
             let utc = if f[0].is_empty() {
                 None
             } else {
@@ -193,29 +213,25 @@ pub fn parse_line(line: &str) -> Result<OwnLine<'_>, RejectReason> {
         }
         "MAG" => Record::Mag {
             t_s,
-            ut: vec3(&f, limits::MAG_UT)?,
+            ut: vec3(rest, limits::MAG_UT)?,
         },
         "ACC" => Record::Acc {
             t_s,
-            mps2: vec3(&f, limits::ACC_MPS2)?,
+            mps2: vec3(rest, limits::ACC_MPS2)?,
         },
         "GYR" => Record::Gyr {
             t_s,
-            rad_s: vec3(&f, limits::GYR_RAD_S)?,
+            rad_s: vec3(rest, limits::GYR_RAD_S)?,
         },
         "SPD" => {
-            if f.len() != 1 {
-                return Err(RejectReason::Malformed);
-            }
+            let [mps] = fields::<1>(rest)?;
             Record::Spd {
                 t_s,
-                mps: in_range(field_f64(f[0])?, -limits::SPEED_MPS, limits::SPEED_MPS)?,
+                mps: in_range(field_f64(mps)?, -limits::SPEED_MPS, limits::SPEED_MPS)?,
             }
         }
         "TRUTH" => {
-            if f.len() != 4 {
-                return Err(RejectReason::Malformed);
-            }
+            let f = fields::<4>(rest)?;
             Record::Truth(Truth {
                 t_s,
                 lat_deg: in_range(field_f64(f[0])?, -90.0, 90.0)?,
