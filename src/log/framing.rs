@@ -160,6 +160,7 @@ impl<const N: usize> Framer<N> {
     ///
     /// A line that lies whole in `input` is handed on as a slice of `input`, without being
     /// copied into the buffer.
+    #[inline]
     pub fn push<'a>(&'a mut self, input: &'a [u8]) -> (usize, Option<Frame<'a>>) {
         if self.clear_pending {
             self.len = 0;
@@ -170,6 +171,11 @@ impl<const N: usize> Framer<N> {
                 return (end + 1, Some(Frame::Line(&input[..end])));
             }
         }
+        self.push_bytes(input)
+    }
+
+    /// [`Framer::push`] by the rules, byte by byte except for runs of ordinary bytes.
+    fn push_bytes(&mut self, input: &[u8]) -> (usize, Option<Frame<'_>>) {
         let mut i = 0;
         while i < input.len() {
             if self.state == State::Line && self.len > 0 {

@@ -189,6 +189,7 @@ fn vec3(rest: &str, max: f64) -> Result<[f64; 3], RejectReason> {
 /// [`RejectReason::Malformed`] for syntax and field counts, [`RejectReason::Unsupported`]
 /// for an unknown record type, [`RejectReason::OutOfRange`] for non-finite or implausible
 /// values.
+#[inline]
 pub fn parse_line(line: &str) -> Result<OwnLine<'_>, RejectReason> {
     let (t, rest) = split_comma(line).ok_or(RejectReason::Malformed)?;
     let t_s = field_f64(t)?;

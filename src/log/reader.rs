@@ -239,6 +239,18 @@ pub fn header_date(line: &str) -> Option<NaiveDate> {
     NaiveDate::from_ymd_opt(y, m, d)
 }
 
+/// The line as text, `None` when it is not UTF-8. The framer lets only ASCII through except
+/// in CSV, and for short lines `is_ascii` (a word at a time) is much cheaper than
+/// `str::from_utf8` (byte by byte up to an aligned address and after the last whole block).
+fn text(bytes: &[u8]) -> Option<&str> {
+    if bytes.is_ascii() {
+        // SAFETY: every ASCII byte sequence is valid UTF-8.
+        Some(unsafe { std::str::from_utf8_unchecked(bytes) })
+    } else {
+        std::str::from_utf8(bytes).ok()
+    }
+}
+
 struct Core {
     format: Format,
     mount: Mount,
@@ -274,9 +286,9 @@ impl Core {
                 self.reject(RejectReason::Overlong, b"");
             }
             Frame::Line(bytes) => {
-                let r = match std::str::from_utf8(bytes) {
-                    Ok(text) => self.line(text),
-                    Err(_) => Err(RejectReason::Binary),
+                let r = match text(bytes) {
+                    Some(text) => self.line(text),
+                    None => Err(RejectReason::Binary),
                 };
                 match r {
                     Ok(()) => self.stats.accept(),
