@@ -133,6 +133,7 @@ pub mod limits {
 /// Index of the first comma in `b`. Eight bytes at a time: in `d = word ^ ",,,,,,,,"` a
 /// comma is a zero byte, and the lowest byte flagged by `(d - 0x01..) & !d & 0x80..` is the
 /// first zero byte (flags above it may be false).
+#[inline]
 fn comma_at(b: &[u8]) -> Option<usize> {
     const ONES: u64 = 0x0101_0101_0101_0101;
     const HIGH: u64 = 0x8080_8080_8080_8080;
@@ -151,6 +152,7 @@ fn comma_at(b: &[u8]) -> Option<usize> {
 }
 
 /// `s` split at its first comma, or `None` when it has none.
+#[inline]
 fn split_comma(s: &str) -> Option<(&str, &str)> {
     let p = comma_at(s.as_bytes())?;
     Some((&s[..p], &s[p + 1..]))

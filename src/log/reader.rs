@@ -272,6 +272,8 @@ impl Core {
         self.queue.push_back(Event::Rejected(r));
     }
 
+    /// Inlined, so that a line reaches [`Core::frame_line`] in registers.
+    #[inline]
     fn frame(&mut self, f: Frame<'_>) {
         match f {
             Frame::Rejected(e) => {
@@ -282,19 +284,22 @@ impl Core {
                 };
                 self.reject(reason, b"");
             }
-            Frame::Line(bytes) if bytes.len() > DEFAULT_MAX_LINE && self.format != Format::Csv => {
-                self.reject(RejectReason::Overlong, b"");
-            }
-            Frame::Line(bytes) => {
-                let r = match text(bytes) {
-                    Some(text) => self.line(text),
-                    None => Err(RejectReason::Binary),
-                };
-                match r {
-                    Ok(()) => self.stats.accept(),
-                    Err(reason) => self.reject(reason, bytes),
-                }
-            }
+            Frame::Line(bytes) => self.frame_line(bytes),
+        }
+    }
+
+    fn frame_line(&mut self, bytes: &[u8]) {
+        if bytes.len() > DEFAULT_MAX_LINE && self.format != Format::Csv {
+            self.reject(RejectReason::Overlong, b"");
+            return;
+        }
+        let r = match text(bytes) {
+            Some(text) => self.line(text),
+            None => Err(RejectReason::Binary),
+        };
+        match r {
+            Ok(()) => self.stats.accept(),
+            Err(reason) => self.reject(reason, bytes),
         }
     }
 
@@ -379,26 +384,15 @@ impl Core {
         Ok(())
     }
 
-    fn emit(&mut self, r: Record) {
-        let r = if self.mount.is_identity() {
-            r
-        } else {
-            match r {
-                Record::Mag { t_s, ut } => Record::Mag {
-                    t_s,
-                    ut: self.mount.apply(ut),
-                },
-                Record::Acc { t_s, mps2 } => Record::Acc {
-                    t_s,
-                    mps2: self.mount.apply(mps2),
-                },
-                Record::Gyr { t_s, rad_s } => Record::Gyr {
-                    t_s,
-                    rad_s: self.mount.apply(rad_s),
-                },
-                other => other,
+    fn emit(&mut self, mut r: Record) {
+        if !self.mount.is_identity() {
+            match &mut r {
+                Record::Mag { ut: v, .. }
+                | Record::Acc { mps2: v, .. }
+                | Record::Gyr { rad_s: v, .. } => *v = self.mount.apply(*v),
+                _ => {}
             }
-        };
+        }
         self.queue.push_back(Event::Record(r));
     }
 
