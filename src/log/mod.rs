@@ -3,13 +3,14 @@
 //!
 //! Layers, each in its own file: [`framing`] (bytes to lines, `core` only, bounded memory),
 //! [`sentence`] (NMEA validation), [`epoch`] and [`time`] (sentences to [`GnssFix`]es on one
-//! clock), [`own`], [`gnsslogger`] and [`csv`] (the other formats), [`mount`] (sensor to
+//! clock), [`own`], [`gnsslogger`] and [`csv`] (the other formats; [`fields`] splits own-log lines), [`mount`] (sensor to
 //! vehicle frame), [`stats`] (accounting) and [`reader`] (the streaming [`Reader`]).
 //!
 //! [`GnssFix`]: crate::gnss::GnssFix
 
 pub mod csv;
 pub mod epoch;
+pub mod fields;
 pub mod framing;
 pub mod gnsslogger;
 pub mod mount;

@@ -2,6 +2,7 @@
 //! `#` starts a comment line. This file holds the writer; reading goes through the same
 //! accounting as every other format; [`parse_line`] parses one line.
 
+use super::fields::{self, split_comma};
 use super::record::{Record, Truth};
 use super::stats::RejectReason;
 use crate::gnss::GnssFix;
@@ -90,10 +91,12 @@ pub enum OwnLine<'a> {
     Record(Record),
 }
 
+#[inline]
 fn field_f64(s: &str) -> Result<f64, RejectReason> {
     opt_f64(s)?.ok_or(RejectReason::Malformed)
 }
 
+#[inline]
 fn opt_f64(s: &str) -> Result<Option<f64>, RejectReason> {
     if s.is_empty() {
         return Ok(None);
@@ -130,52 +133,12 @@ pub mod limits {
     pub const SPEED_MPS: f64 = 150.0;
 }
 
-/// Index of the first comma in `b`. Eight bytes at a time: in `d = word ^ ",,,,,,,,"` a
-/// comma is a zero byte, and the lowest byte flagged by `(d - 0x01..) & !d & 0x80..` is the
-/// first zero byte (flags above it may be false).
-#[inline]
-fn comma_at(b: &[u8]) -> Option<usize> {
-    const ONES: u64 = 0x0101_0101_0101_0101;
-    const HIGH: u64 = 0x8080_8080_8080_8080;
-    let mut i = 0;
-    while let Some(w) = b.get(i..i + 8) {
-        let mut a = [0u8; 8];
-        a.copy_from_slice(w);
-        let d = u64::from_le_bytes(a) ^ (ONES * u64::from(b','));
-        let hit = d.wrapping_sub(ONES) & !d & HIGH;
-        if hit != 0 {
-            return Some(i + (hit.trailing_zeros() / 8) as usize);
-        }
-        i += 8;
-    }
-    b[i..].iter().position(|&c| c == b',').map(|p| i + p)
-}
-
-/// `s` split at its first comma, or `None` when it has none.
-#[inline]
-fn split_comma(s: &str) -> Option<(&str, &str)> {
-    let p = comma_at(s.as_bytes())?;
-    Some((&s[..p], &s[p + 1..]))
-}
-
-/// The `N` comma-separated fields of `s` (as `s.split(',')` gives them), or
-/// [`RejectReason::Malformed`] when there are more or fewer. No allocation.
+/// The `N` comma-separated fields of `s`, [`RejectReason::Malformed`] for another count.
 fn fields<const N: usize>(s: &str) -> Result<[&str; N], RejectReason> {
-    let mut out = [""; N];
-    let mut rest = Some(s);
-    for o in &mut out {
-        let r = rest.ok_or(RejectReason::Malformed)?;
-        (*o, rest) = match split_comma(r) {
-            Some((field, tail)) => (field, Some(tail)),
-            None => (r, None),
-        };
-    }
-    match rest {
-        None => Ok(out),
-        Some(_) => Err(RejectReason::Malformed),
-    }
+    fields::fields(s).ok_or(RejectReason::Malformed)
 }
 
+#[inline]
 fn vec3(rest: &str, max: f64) -> Result<[f64; 3], RejectReason> {
     let f = fields::<3>(rest)?;
     let mut v = [0.0; 3];
@@ -272,39 +235,4 @@ pub fn parse_line(line: &str) -> Result<OwnLine<'_>, RejectReason> {
         _ => return Err(RejectReason::Malformed),
     };
     Ok(OwnLine::Record(rec))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use proptest::prelude::*;
-
-    proptest! {
-        #[test]
-        fn comma_at_finds_the_first_comma(
-            bytes in proptest::collection::vec(
-                prop_oneof![8 => b'0'..=b'9', 2 => Just(b','), 1 => any::<u8>()], 0..40),
-        ) {
-            prop_assert_eq!(comma_at(&bytes), bytes.iter().position(|&b| b == b','));
-        }
-
-        #[test]
-        fn fields_are_those_of_split(s in "[0-9.,-]{0,30}") {
-            let want: Vec<&str> = s.split(',').collect();
-            let got = match want.len() {
-                1 => fields::<1>(&s).map(|f| f.to_vec()),
-                3 => fields::<3>(&s).map(|f| f.to_vec()),
-                4 => fields::<4>(&s).map(|f| f.to_vec()),
-                7 => fields::<7>(&s).map(|f| f.to_vec()),
-                _ => {
-                    prop_assert!(fields::<3>(&s).is_err());
-                    return Ok(());
-                }
-            };
-            prop_assert_eq!(got, Ok(want.clone()));
-            if want.len() != 3 {
-                prop_assert!(fields::<3>(&s).is_err());
-            }
-        }
-    }
 }
