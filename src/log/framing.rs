@@ -90,8 +90,9 @@ const fn special_table() -> [bool; 256] {
 static SPECIAL: [bool; 256] = special_table();
 
 /// Index of the first special byte of `s` (see [`special_table`]), or `s.len()`. Eight
-/// bytes at a time: a word without any byte < 0x22, equal to `$` (0x24), ≥ 0x7f is skipped
-/// whole (the word tests may report a word that has none; the byte scan then decides).
+/// bytes at a time: the word tests flag bytes < 0x22, equal to `$` (0x24) and ≥ 0x7f. A
+/// borrow or carry can flag a byte above a flagged one, never below, so the lowest flag is
+/// the first special byte.
 fn first_special(s: &[u8]) -> usize {
     const ONES: u64 = 0x0101_0101_0101_0101;
     const HIGH: u64 = 0x8080_8080_8080_8080;
@@ -104,8 +105,9 @@ fn first_special(s: &[u8]) -> usize {
         let d = x ^ (ONES * 0x24);
         let dollar = d.wrapping_sub(ONES) & !d & HIGH;
         let above = (x.wrapping_add(ONES) | x) & HIGH;
-        if below | dollar | above != 0 {
-            break;
+        let flags = below | dollar | above;
+        if flags != 0 {
+            return i + (flags.trailing_zeros() / 8) as usize;
         }
         i += 8;
     }
