@@ -9,6 +9,7 @@
 //! [`GnssFix`]: crate::gnss::GnssFix
 
 pub mod csv;
+pub mod decimal;
 pub mod epoch;
 pub mod fields;
 pub mod framing;

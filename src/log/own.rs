@@ -2,6 +2,7 @@
 //! `#` starts a comment line. This file holds the writer; reading goes through the same
 //! accounting as every other format; [`parse_line`] parses one line.
 
+use super::decimal;
 use super::fields::{self, split_comma};
 use super::record::{Record, Truth};
 use super::stats::RejectReason;
@@ -100,6 +101,9 @@ fn field_f64(s: &str) -> Result<f64, RejectReason> {
 fn opt_f64(s: &str) -> Result<Option<f64>, RejectReason> {
     if s.is_empty() {
         return Ok(None);
+    }
+    if let Some(v) = decimal::exact(s) {
+        return Ok(Some(v));
     }
     // Rust's float syntax, as the writer produces it; `inf` and `NaN` are not values.
     match s.parse::<f64>() {
