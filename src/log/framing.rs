@@ -90,8 +90,9 @@ const fn special_table() -> [bool; 256] {
 static SPECIAL: [bool; 256] = special_table();
 
 /// Index of the first special byte of `s` (see [`special_table`]), or `s.len()`. Eight
-/// bytes at a time: a word without any byte < 0x22, equal to `$` (0x24), ≥ 0x7f is skipped
-/// whole (the word tests may report a word that has none; the byte scan then decides).
+/// bytes at a time: the word tests flag bytes < 0x22, equal to `$` (0x24) and ≥ 0x7f. A
+/// borrow or carry can flag a byte above a flagged one, never below, so the lowest flag is
+/// the first special byte.
 fn first_special(s: &[u8]) -> usize {
     const ONES: u64 = 0x0101_0101_0101_0101;
     const HIGH: u64 = 0x8080_8080_8080_8080;
@@ -104,8 +105,9 @@ fn first_special(s: &[u8]) -> usize {
         let d = x ^ (ONES * 0x24);
         let dollar = d.wrapping_sub(ONES) & !d & HIGH;
         let above = (x.wrapping_add(ONES) | x) & HIGH;
-        if below | dollar | above != 0 {
-            break;
+        let flags = below | dollar | above;
+        if flags != 0 {
+            return i + (flags.trailing_zeros() / 8) as usize;
         }
         i += 8;
     }
@@ -113,6 +115,22 @@ fn first_special(s: &[u8]) -> usize {
         .iter()
         .position(|&b| SPECIAL[usize::from(b)])
         .unwrap_or(s.len() - i)
+}
+
+/// At the start of a line: the index of the line end (CR or LF) when `input` holds the whole
+/// line, of at most `N` bytes, and the byte-by-byte rules would take every byte before it
+/// into the line (not a leading blank, binary byte, or, in a sentence, `$`/`!`). `None`
+/// sends the line through those rules instead.
+fn whole_line<const N: usize>(input: &[u8]) -> Option<usize> {
+    let (&first, rest) = input.split_first()?;
+    if SPECIAL[usize::from(first)] && !is_start(first) {
+        return None;
+    }
+    let end = 1 + first_special(rest);
+    match input.get(end) {
+        Some(b'\r' | b'\n') if end <= N => Some(end),
+        _ => None,
+    }
 }
 
 /// Whether `line` ends like a complete sentence: `*` and two more bytes.
@@ -141,11 +159,25 @@ impl<const N: usize> Framer<N> {
     /// Takes bytes from the front of `input` until one frame is complete. Returns how many
     /// bytes were consumed and the frame, if one completed. Call again with the rest of the
     /// input; when it returns `(n, None)` all `n == input.len()` bytes were consumed.
-    pub fn push(&mut self, input: &[u8]) -> (usize, Option<Frame<'_>>) {
+    ///
+    /// A line that lies whole in `input` is handed on as a slice of `input`, without being
+    /// copied into the buffer.
+    #[inline]
+    pub fn push<'a>(&'a mut self, input: &'a [u8]) -> (usize, Option<Frame<'a>>) {
         if self.clear_pending {
             self.len = 0;
             self.clear_pending = false;
         }
+        if self.state == State::Line && self.len == 0 {
+            if let Some(end) = whole_line::<N>(input) {
+                return (end + 1, Some(Frame::Line(&input[..end])));
+            }
+        }
+        self.push_bytes(input)
+    }
+
+    /// [`Framer::push`] by the rules, byte by byte except for runs of ordinary bytes.
+    fn push_bytes(&mut self, input: &[u8]) -> (usize, Option<Frame<'_>>) {
         let mut i = 0;
         while i < input.len() {
             if self.state == State::Line && self.len > 0 {
