@@ -463,12 +463,11 @@ impl Fusion {
             self.last_zero_rate_t_s,
             self.last_gyro_fused_t_s,
         );
-        let mut batch_fused = self.flush_batch(&mut core);
+        let mut batch_fused = self.flush_batch(&mut core, &saved);
         if batch_fused == Some(false) {
             // Rejected for good (counted): not to be restored.
             waiting.0.clear();
         }
-        let flushed = core;
         self.predict_to(&mut core, t);
         if core.state.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD) {
             // Dead reckoning without a heading sensor has lost the heading: a linearisation
@@ -507,24 +506,26 @@ impl Fusion {
                 o
             }
             Err(r) => {
-                if batch_fused == Some(true) && !state::is_healthy_fast(&flushed.state) {
-                    // The batch itself broke the state: its samples are rejected.
+                // The state as it was, the samples still waiting; unless the batch itself
+                // breaks the state (a rare path: fused again to find out), or the input was
+                // the batch's own last sample: then the samples are rejected.
+                let batch_breaks = batch_fused == Some(true) && {
+                    let mut check = saved;
+                    self.fuse_batch(&mut check, &waiting.0).is_err()
+                        || !state::is_healthy_fast(&check.state)
+                };
+                if batch_fused == Some(true) && (motion || batch_breaks) {
                     self.reject_batch(&waiting.0);
                     waiting.0.clear();
                     batch_fused = Some(false);
                 }
-                if motion && batch_fused == Some(true) {
-                    // The samples were fused; only the prediction to this one failed.
-                    self.core = Some(flushed);
-                } else {
-                    self.core = Some(saved);
-                    (
-                        self.batch,
-                        self.accel,
-                        self.last_zero_rate_t_s,
-                        self.last_gyro_fused_t_s,
-                    ) = waiting;
-                }
+                self.core = Some(saved);
+                (
+                    self.batch,
+                    self.accel,
+                    self.last_zero_rate_t_s,
+                    self.last_gyro_fused_t_s,
+                ) = waiting;
                 Outcome::Rejected(r)
             }
         };
@@ -547,9 +548,9 @@ impl Fusion {
         self.batch.yaw.add(t_s, rad_s);
     }
 
-    /// Fuses the means of `batch` into `core` at [`MotionBatch::fuse_at_s`] (its first
-    /// sample), before the prediction across the interval the samples cover (maths only: the
-    /// caller does the bookkeeping).
+    /// Fuses the means of `batch` into `core` at [`MotionBatch::fuse_at_s`] (the state's
+    /// time for several samples, its own for one), before the prediction across the interval
+    /// the samples cover (maths only: the caller does the bookkeeping).
     fn fuse_batch(&self, core: &mut Core, batch: &MotionBatch) -> Result<(), Rejection> {
         self.predict_to(core, batch.fuse_at_s(core.state.t_s));
         if let Some(mps) = batch.speed.mean() {
@@ -576,22 +577,21 @@ impl Fusion {
         Ok(())
     }
 
-    /// Fuses the waiting samples into `core` and empties the batch, all or nothing: when an
-    /// update fails (not finite, a variance not positive), `core` is left as it was and the
-    /// samples count as rejected. `None` when nothing waited, else whether the batch was
-    /// fused. The Cholesky test follows in [`Self::step`].
-    fn flush_batch(&mut self, core: &mut Core) -> Option<bool> {
+    /// Fuses the waiting samples into `core` (in place) and empties the batch, all or
+    /// nothing: when an update fails (not finite, a variance not positive), `core` goes back
+    /// to `before` and the samples count as rejected. `None` when nothing waited, else whether
+    /// the batch was fused. The Cholesky test follows in [`Self::step`].
+    fn flush_batch(&mut self, core: &mut Core, before: &Core) -> Option<bool> {
         if self.batch.is_empty() {
             return None;
         }
         let batch = self.batch;
         self.batch.clear();
-        let mut next = *core;
-        if self.fuse_batch(&mut next, &batch).is_err() {
+        if self.fuse_batch(core, &batch).is_err() {
+            *core = *before;
             self.reject_batch(&batch);
             return Some(false);
         }
-        *core = next;
         if batch.speed.n > 0 {
             let t = batch.speed.last_t_s;
             self.accel.observe(t, core.state.x[V]);

@@ -57,19 +57,16 @@ impl MotionBatch {
         self.speed.n == 0 && self.yaw.n == 0
     }
 
-    /// When to fuse the batch, s: at its first sample (never before the state's time). The
-    /// mean of samples taken over `[first, last]` stands for the motion over that span, and
-    /// the prediction integrates it from there; the interval before the first sample keeps
-    /// the previous batch's motion. A batch of one sample is fused at its own time and held
-    /// until the next, as a filter fusing every sample would.
+    /// When to fuse the batch, s. A batch of several samples covers the interval since the
+    /// state's time densely: it is fused there and the prediction carries its mean across.
+    /// A single sample (a stream fused sample by sample) is fused at its own time and held
+    /// until the next, as a filter fusing every sample would. Never before the state's time.
     pub fn fuse_at_s(&self, state_t_s: f64) -> f64 {
-        let first = match (self.speed.n, self.yaw.n) {
-            (0, 0) => return state_t_s,
-            (0, _) => self.yaw.first_t_s,
-            (_, 0) => self.speed.first_t_s,
-            _ => self.speed.first_t_s.min(self.yaw.first_t_s),
-        };
-        first.max(state_t_s)
+        match (self.speed.n, self.yaw.n) {
+            (1, 0) => self.speed.first_t_s.max(state_t_s),
+            (0, 1) => self.yaw.first_t_s.max(state_t_s),
+            _ => state_t_s,
+        }
     }
 
     /// Empties the batch.
@@ -94,8 +91,11 @@ mod tests {
         assert_eq!((b.speed.n, b.speed.last_t_s), (2, 0.02));
         assert_eq!(b.yaw.mean(), Some(-0.1));
         assert_eq!((b.speed.first_t_s, b.yaw.first_t_s), (0.01, 0.015));
-        assert_eq!(b.fuse_at_s(0.0), 0.01);
-        assert_eq!(b.fuse_at_s(0.012), 0.012);
+        assert_eq!(b.fuse_at_s(0.0), 0.0);
+        let mut one = MotionBatch::default();
+        one.yaw.add(1.0, 0.2);
+        assert_eq!(one.fuse_at_s(0.5), 1.0);
+        assert_eq!(one.fuse_at_s(1.2), 1.2);
         b.clear();
         assert!(b.is_empty());
     }

@@ -6,18 +6,31 @@ use crate::math::{exp, sqrt};
 /// and its derivative in `r`. With `tan θ = √(l2/l1) tan u` the polar integral becomes
 /// `P(r) = (1/2π) ∫₀^{2π} (1 − exp(−r² / (2 q(u)))) du`, `q(u) = l1 cos²u + l2 sin²u`:
 /// a bounded, smooth periodic integrand, taken by the midpoint rule on a quarter period.
-fn mass_within(r: f64, l1: f64, l2: f64) -> (f64, f64) {
-    const NODES: usize = 48;
+///
+/// The midpoint rule converges geometrically on such an integrand, the faster the rounder the
+/// ellipse: `nodes` from [`nodes_for`] keeps the error below 1e-9 of the radius.
+fn mass_within(r: f64, l1: f64, l2: f64, nodes: usize) -> (f64, f64) {
     let (mut acc, mut slope) = (0.0, 0.0);
-    for i in 0..NODES {
-        let u = (i as f64 + 0.5) * core::f64::consts::FRAC_PI_2 / NODES as f64;
+    for i in 0..nodes {
+        let u = (i as f64 + 0.5) * core::f64::consts::FRAC_PI_2 / nodes as f64;
         let (s, c) = crate::math::sin_cos(u);
         let q = l1 * c * c + l2 * s * s;
         let e = exp(-0.5 * r * r / q);
         acc += 1.0 - e;
         slope += r / q * e;
     }
-    (acc / NODES as f64, slope / NODES as f64)
+    (acc / nodes as f64, slope / nodes as f64)
+}
+
+/// Midpoint nodes on the quarter period for principal variances with ratio `l2/l1 ∈ (0, 1]`.
+fn nodes_for(ratio: f64) -> usize {
+    if ratio >= 0.25 {
+        12
+    } else if ratio >= 0.02 {
+        24
+    } else {
+        48
+    }
 }
 
 /// 95 % horizontal radius, m, of the position covariance `[[ee, en], [en, nn]]` (m²).
@@ -35,8 +48,9 @@ pub fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
     // step would leave it); it converges in a handful of steps.
     let (mut lo, mut hi) = (1.959_963_985 * sqrt(l1), 2.447_746_831 * sqrt(l1));
     let mut r = hi;
+    let nodes = nodes_for(l2 / l1);
     for _ in 0..40 {
-        let (mass, slope) = mass_within(r, l1, l2);
+        let (mass, slope) = mass_within(r, l1, l2, nodes);
         let f = mass - 0.95;
         if f < 0.0 {
             lo = r;
@@ -49,7 +63,7 @@ pub fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
         } else {
             0.5 * (lo + hi)
         };
-        if (next - r).abs() <= 1e-12 * r {
+        if (next - r).abs() <= 1e-10 * r {
             return next;
         }
         r = next;
@@ -76,5 +90,31 @@ mod tests {
         let en = (5.0 - 1.0) * c * s;
         assert!((radius95_m(ee, en, nn) - a).abs() < 1e-6);
         assert!(radius95_m(f64::NAN, 0.0, 1.0).is_infinite());
+    }
+
+    #[test]
+    fn fewer_nodes_for_round_ellipses_agree_with_many() {
+        // The radius with the node count in use against 400 nodes, over aspect ratios.
+        for k in 0..=60 {
+            let ratio = 10f64.powf(-(k as f64) / 10.0); // 1 … 1e-6
+            let (l1, l2) = (4.0, 4.0 * ratio);
+            let reference = {
+                let (mut lo, mut hi) = (1.959_963_985 * 2.0, 2.447_746_831 * 2.0);
+                for _ in 0..100 {
+                    let mid = 0.5 * (lo + hi);
+                    if mass_within(mid, l1, l2, 400).0 < 0.95 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                0.5 * (lo + hi)
+            };
+            let r = radius95_m(l1, 0.0, l2);
+            assert!(
+                (r - reference).abs() < 1e-8 * reference,
+                "ratio {ratio}: {r} vs {reference}"
+            );
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! Kalman gain and the Joseph-form covariance update. Policy (which gate, what to do on a
 //! rejection) is the caller's.
 
-use super::state::{A, Matrix, N, PSI, State, Vector, all_finite, symmetrise};
+use super::state::{A, Matrix, N, PSI, State, Vector, all_finite};
 use crate::angle::wrap_rad_pi;
 use nalgebra::{SMatrix, SVector};
 
@@ -33,10 +33,8 @@ pub struct Linearised<const M: usize> {
 /// NIS of a linearised measurement against `p`, or `None` when `S` is not positive definite.
 pub fn nis<const M: usize>(p: &Matrix, m: &Linearised<M>) -> Option<f64> {
     let h = Sparse::new(&m.h);
-    let s = h.mul(&h.mul_t(p)) + m.r;
-    let chol = s.cholesky()?;
-    let sy = chol.solve(&m.y);
-    let v = m.y.dot(&sy);
+    let s_inv = spd_inverse(&(h.mul(&h.mul_t(p)) + m.r))?;
+    let v = m.y.dot(&(s_inv * m.y));
     v.is_finite().then_some(v)
 }
 
@@ -77,35 +75,42 @@ pub fn apply_gated_with<const M: usize>(
     let nis = if r_gate == &m.r {
         None
     } else {
-        let Some(cg) = (hph + r_gate).cholesky() else {
+        let Some(gi) = spd_inverse(&(hph + r_gate)) else {
             return Err(UpdateError::Numerical);
         };
-        Some(m.y.dot(&cg.solve(&m.y)))
+        Some(m.y.dot(&(gi * m.y)))
     };
-    let s = hph + m.r; // M×M
-    let Some(chol) = s.cholesky() else {
+    let Some(s_inv) = spd_inverse(&(hph + m.r)) else {
         return Err(UpdateError::Numerical);
     };
-    let nis = nis.unwrap_or_else(|| m.y.dot(&chol.solve(&m.y)));
+    let nis = nis.unwrap_or_else(|| m.y.dot(&(s_inv * m.y)));
     if !nis.is_finite() {
         return Err(UpdateError::Numerical);
     }
     if nis > gate {
         return Err(UpdateError::Gate { nis });
     }
-    // K = P Hᵀ S⁻¹, i.e. Kᵀ = S⁻¹ H P = S⁻¹ Uᵀ.
-    let k: SMatrix<f64, N, M> = chol.solve(&u.transpose()).transpose();
+    // K = P Hᵀ S⁻¹ = U S⁻¹.
+    let k: SMatrix<f64, N, M> = u * s_inv;
     let mut x: Vector = state.x + k * m.y;
     x[PSI] = wrap_rad_pi(x[PSI]);
     x[A] = wrap_rad_pi(x[A]);
-    // Joseph form (I − K H) P (I − K H)ᵀ + K R Kᵀ, in two rank-M passes:
-    // A = (I − K H) P = P − K Uᵀ, then A (I − K H)ᵀ + K R Kᵀ = A + (K R − A Hᵀ) Kᵀ.
-    let mut a: Matrix = *p;
-    add_outer(&mut a, &(-k), &u);
-    let c: SMatrix<f64, N, M> = k * m.r - h.mul_t(&a);
-    let mut p_new = a;
-    add_outer(&mut p_new, &c, &k);
-    symmetrise(&mut p_new);
+    // Joseph form (I − K H) P (I − K H)ᵀ + K R Kᵀ, expanded with U = P Hᵀ and S = H U + R:
+    // P − K Uᵀ − U Kᵀ + K S Kᵀ = P − K Uᵀ + C Kᵀ with C = K S − U (an identity for any gain
+    // K), evaluated on the lower triangle in one pass and mirrored, so exactly symmetric.
+    let c: SMatrix<f64, N, M> = k * (hph + m.r) - u;
+    let mut p_new: Matrix = *p;
+    for j in 0..N {
+        for i in j..N {
+            let mut d = 0.0;
+            for mm in 0..M {
+                d += c[(i, mm)] * k[(j, mm)] - k[(i, mm)] * u[(j, mm)];
+            }
+            let v = p_new[(i, j)] + d;
+            p_new[(i, j)] = v;
+            p_new[(j, i)] = v;
+        }
+    }
     // Cheap health check here (finite, positive variances); the full Cholesky test of
     // positive definiteness runs once per input in the navigator (`State::is_healthy`).
     if !all_finite(&x) || !all_finite(&p_new) || (0..N).any(|i| p_new[(i, i)] <= 0.0) {
@@ -116,20 +121,34 @@ pub fn apply_gated_with<const M: usize>(
     Ok(nis)
 }
 
-/// `P ← P + L Rᵀ` for `N×M` factors (a rank-`M` update), column by column.
+/// The inverse of a symmetric `M×M` innovation covariance, `None` unless it is positive
+/// definite: closed forms for the scalar and 2-D measurements (every one the filter makes),
+/// a Cholesky factorisation beyond.
 #[inline]
-fn add_outer<const M: usize>(p: &mut Matrix, l: &SMatrix<f64, N, M>, r: &SMatrix<f64, N, M>) {
-    for j in 0..N {
-        for mm in 0..M {
-            let rj = r[(j, mm)];
-            if rj == 0.0 {
-                continue;
+fn spd_inverse<const M: usize>(s: &SMatrix<f64, M, M>) -> Option<SMatrix<f64, M, M>> {
+    let mut inv = SMatrix::<f64, M, M>::zeros();
+    match M {
+        1 => {
+            let v = s[(0, 0)];
+            if !(v > 0.0 && v.is_finite()) {
+                return None;
             }
-            for i in 0..N {
-                p[(i, j)] += l[(i, mm)] * rj;
-            }
+            inv[(0, 0)] = 1.0 / v;
         }
+        2 => {
+            let (a, b, c) = (s[(0, 0)], 0.5 * (s[(0, 1)] + s[(1, 0)]), s[(1, 1)]);
+            let det = a * c - b * b;
+            if !(a > 0.0 && det > 0.0 && det.is_finite()) {
+                return None;
+            }
+            inv[(0, 0)] = c / det;
+            inv[(1, 1)] = a / det;
+            inv[(0, 1)] = -b / det;
+            inv[(1, 0)] = -b / det;
+        }
+        _ => return s.cholesky().map(|c| c.inverse()),
     }
+    Some(inv)
 }
 
 /// A measurement Jacobian by its nonzero entries: at most `N` per row.
