@@ -634,16 +634,26 @@ impl Fusion {
         let _ = apply(&mut core.state, &m, self.gates.one);
     }
 
-    fn push_heading(&mut self, core: &mut Core, obs: &HeadingObs) -> Result<Outcome, Rejection> {
-        let z = obs.heading_deg.to_radians();
+    /// A compass reading is kept for the bias start, and decided on before any state is
+    /// touched when it cannot be fused: `Ignored` while the heading bias is unknown,
+    /// `Rejected` when its flags rule it out. `None` when it is to be fused.
+    fn screen_heading(&mut self, obs: &HeadingObs, t_s: f64) -> Option<Outcome> {
         self.last_compass = Some(CompassSample {
-            t_s: obs.t_s,
-            heading_rad: z,
+            t_s,
+            heading_rad: obs.heading_deg.to_radians(),
         });
         if !self.bias_known {
             // Waiting for course/compass pairs to start the bias.
-            return Ok(Outcome::Ignored);
+            return Some(Outcome::Ignored);
         }
+        policy::heading_sigma_deg(obs, &self.settings)
+            .err()
+            .map(Outcome::Rejected)
+    }
+
+    /// Fuses a compass reading that passed [`Self::screen_heading`].
+    fn push_heading(&mut self, core: &mut Core, obs: &HeadingObs) -> Result<Outcome, Rejection> {
+        let z = obs.heading_deg.to_radians();
         let sigma = policy::heading_sigma_deg(obs, &self.settings)?.to_radians();
         let a_h = self.horizontal_accel_mps2(core);
         let sigma = hypot(
@@ -1294,6 +1304,11 @@ impl Navigator for Fusion {
 
         if self.core.is_none() {
             return self.push_uninitialised(input, t, source);
+        }
+        if let Input::Heading(h) = input {
+            if let Some(outcome) = self.screen_heading(h, t) {
+                return self.count(source, outcome);
+            }
         }
         if let Some(outcome) = self.take_motion(input, t, source) {
             return outcome;
