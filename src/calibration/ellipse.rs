@@ -8,7 +8,7 @@
 //! with `k = 1 + u₀ᵀQu₀`. The soft-iron block is the symmetric square root of `Q/k`.
 
 use super::error::CalibrationError;
-use super::normalise::{Normaliser, is_finite3};
+use super::normalise::{Normaliser, solve_normal};
 use super::unit_fit::{UnitFit, sym2_sqrt};
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
@@ -24,21 +24,12 @@ pub fn fit_ellipse(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
     let nz = Normaliser::new(samples, 2, MIN_SAMPLES)?;
     let mut ata = SMatrix::<f64, 5, 5>::zeros();
     let mut atb = SVector::<f64, 5>::zeros();
-    for p in samples.iter().filter(|p| is_finite3(p)) {
-        let [u, v, _] = nz.apply(p, 2);
+    for [u, v, _] in nz.points(samples, 2) {
         let phi = SVector::<f64, 5>::from([u * u, u * v, v * v, u, v]);
         ata += phi * phi.transpose();
         atb += phi;
     }
-    let eig = ata.symmetric_eigenvalues();
-    let condition = eig.min() / eig.max();
-    if condition.is_nan() || condition <= 1e-12 {
-        return Err(CalibrationError::Collinear { condition });
-    }
-    let chol = ata
-        .cholesky()
-        .ok_or(CalibrationError::Collinear { condition })?;
-    let x = chol.solve(&atb);
+    let x = solve_normal(&ata, &atb)?;
     let q = Matrix2::new(x[0], x[1] / 2.0, x[1] / 2.0, x[2]);
     let l = Vector2::new(x[3], x[4]);
     let two_q_inv = (q * 2.0)

@@ -7,7 +7,7 @@
 
 use super::error::CalibrationError;
 use super::lm::levenberg_marquardt;
-use super::normalise::{MIN_PLANARITY_3D, Normaliser, is_finite3};
+use super::normalise::{Normaliser, solve_normal};
 use super::unit_fit::{UnitFit, cbrt_pos, sym3_sqrt, to_rows};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -35,19 +35,8 @@ fn sym_from(p: &[f64]) -> Matrix3<f64> {
 /// span 3-D: level driving only, or a line), [`CalibrationError::NotPositiveDefinite`],
 /// [`CalibrationError::NotConverged`].
 pub fn fit_ellipsoid(samples: &[[f64; 3]], model: SoftIron) -> Result<UnitFit, CalibrationError> {
-    let nz = Normaliser::new(samples, 3, MIN_SAMPLES)?;
-    let planarity = nz.planarity(samples);
-    if planarity < MIN_PLANARITY_3D {
-        return Err(CalibrationError::Collinear {
-            condition: planarity,
-        });
-    }
-    let pts = || {
-        samples
-            .iter()
-            .filter(|p| is_finite3(p))
-            .map(|p| nz.apply(p, 3))
-    };
+    let nz = Normaliser::new_3d(samples, MIN_SAMPLES)?;
+    let pts = || nz.points(samples, 3);
 
     // Algebraic fit: 9 unknowns (full) or 6 (diagonal), solved in a 9×9 system with unused
     // rows pinned to zero for the diagonal model.
@@ -79,15 +68,7 @@ pub fn fit_ellipsoid(samples: &[[f64; 3]], model: SoftIron) -> Result<UnitFit, C
             atb[k] = 0.0;
         }
     }
-    let eig = ata.symmetric_eigenvalues();
-    let condition = eig.min() / eig.max();
-    if condition.is_nan() || condition <= 1e-12 {
-        return Err(CalibrationError::Collinear { condition });
-    }
-    let q = ata
-        .cholesky()
-        .ok_or(CalibrationError::Collinear { condition })?
-        .solve(&atb);
+    let q = solve_normal(&ata, &atb)?;
     let m = sym_from(&[q[0], q[1], q[2], q[3], q[4], q[5]]);
     let g = Vector3::new(q[6], q[7], q[8]);
     let m_inv = m

@@ -71,6 +71,35 @@ impl Normaliser {
         if mx > 0.0 { (mn / mx).max(0.0) } else { 0.0 }
     }
 
+    /// As [`Normaliser::new`] in 3-D, and the samples must span 3-D (`planarity` at least
+    /// [`MIN_PLANARITY_3D`]), as a sphere or ellipsoid fit needs.
+    ///
+    /// # Errors
+    /// As [`Normaliser::new`]; [`CalibrationError::Collinear`] with the planarity as the
+    /// condition when the samples lie near a plane.
+    pub fn new_3d(samples: &[[f64; 3]], need: usize) -> Result<Self, CalibrationError> {
+        let nz = Self::new(samples, 3, need)?;
+        let planarity = nz.planarity(samples);
+        if planarity < MIN_PLANARITY_3D {
+            return Err(CalibrationError::Collinear {
+                condition: planarity,
+            });
+        }
+        Ok(nz)
+    }
+
+    /// The finite samples, normalised in `dims` dimensions.
+    pub fn points<'a>(
+        &'a self,
+        samples: &'a [[f64; 3]],
+        dims: usize,
+    ) -> impl Iterator<Item = [f64; 3]> + 'a {
+        samples
+            .iter()
+            .filter(|p| is_finite3(p))
+            .map(move |p| self.apply(p, dims))
+    }
+
     /// The normalised sample (components beyond `dims` are 0).
     #[inline]
     pub fn apply(&self, p: &[f64; 3], dims: usize) -> [f64; 3] {
@@ -80,4 +109,36 @@ impl Normaliser {
         }
         u
     }
+}
+
+/// Solves the normal equations `AᵀA x = Aᵀb` of an algebraic fit.
+///
+/// # Errors
+/// [`CalibrationError::Collinear`] with the eigenvalue ratio of `AᵀA` as the condition when
+/// it is at most 1e-12 (or `AᵀA` is not positive definite): the samples do not determine the
+/// fit.
+pub fn solve_normal<const D: usize>(
+    ata: &nalgebra::SMatrix<f64, D, D>,
+    atb: &nalgebra::SVector<f64, D>,
+) -> Result<nalgebra::SVector<f64, D>, CalibrationError>
+where
+    nalgebra::Const<D>: nalgebra::DimSub<nalgebra::U1>,
+    nalgebra::DefaultAllocator:
+        nalgebra::allocator::Allocator<nalgebra::DimDiff<nalgebra::Const<D>, nalgebra::U1>>,
+{
+    let eig = ata.symmetric_eigenvalues();
+    let condition = eig.min() / eig.max();
+    if condition.is_nan() || condition <= 1e-12 {
+        return Err(CalibrationError::Collinear { condition });
+    }
+    cholesky_solve(ata, atb).ok_or(CalibrationError::Collinear { condition })
+}
+
+/// `AᵀA x = Aᵀb` by Cholesky, `None` when `AᵀA` is not positive definite. (Apart from
+/// [`solve_normal`] so that the eigenvalue bounds there do not confuse the solve's types.)
+fn cholesky_solve<const D: usize>(
+    ata: &nalgebra::SMatrix<f64, D, D>,
+    atb: &nalgebra::SVector<f64, D>,
+) -> Option<nalgebra::SVector<f64, D>> {
+    ata.cholesky().map(|c| c.solve(atb))
 }

@@ -3,7 +3,7 @@
 
 use super::error::CalibrationError;
 use super::lm::levenberg_marquardt;
-use super::normalise::{MIN_PLANARITY_3D, Normaliser, is_finite3};
+use super::normalise::{Normaliser, solve_normal};
 use super::unit_fit::UnitFit;
 use crate::math::sqrt;
 use nalgebra::{SMatrix, SVector};
@@ -18,19 +18,8 @@ pub const MIN_SAMPLES: usize = 8;
 /// collinear points), [`CalibrationError::NotPositiveDefinite`] (imaginary radius),
 /// [`CalibrationError::NotConverged`].
 pub fn fit_sphere(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
-    let nz = Normaliser::new(samples, 3, MIN_SAMPLES)?;
-    let planarity = nz.planarity(samples);
-    if planarity < MIN_PLANARITY_3D {
-        return Err(CalibrationError::Collinear {
-            condition: planarity,
-        });
-    }
-    let pts = || {
-        samples
-            .iter()
-            .filter(|p| is_finite3(p))
-            .map(|p| nz.apply(p, 3))
-    };
+    let nz = Normaliser::new_3d(samples, MIN_SAMPLES)?;
+    let pts = || nz.points(samples, 3);
     let mut ata = SMatrix::<f64, 4, 4>::zeros();
     let mut atb = SVector::<f64, 4>::zeros();
     for u in pts() {
@@ -38,15 +27,7 @@ pub fn fit_sphere(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
         ata += phi * phi.transpose();
         atb += phi * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     }
-    let eig = ata.symmetric_eigenvalues();
-    let condition = eig.min() / eig.max();
-    if condition.is_nan() || condition <= 1e-12 {
-        return Err(CalibrationError::Collinear { condition });
-    }
-    let x = ata
-        .cholesky()
-        .ok_or(CalibrationError::Collinear { condition })?
-        .solve(&atb);
+    let x = solve_normal(&ata, &atb)?;
     let r2 = x[3] + x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
     if r2.is_nan() || r2 <= 0.0 {
         return Err(CalibrationError::NotPositiveDefinite { min_eigenvalue: r2 });
