@@ -34,6 +34,22 @@ pub struct MagneticHeading(f64);
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
 pub struct TrueHeading(f64);
 
+/// `deg` wrapped into `[0, 360)`; the shared rule of both heading types.
+fn wrapped(deg: f64) -> Result<f64, CompassError> {
+    if deg.is_finite() {
+        Ok(wrap_fast(deg))
+    } else {
+        Err(CompassError::NonFiniteInput {
+            what: "heading_deg",
+        })
+    }
+}
+
+/// As [`wrapped`], with 0° for non-finite input.
+fn wrapped_or_zero(deg: f64) -> f64 {
+    wrapped(deg).unwrap_or(0.0)
+}
+
 impl MagneticHeading {
     /// From degrees, wrapped into `[0, 360)`.
     ///
@@ -43,11 +59,7 @@ impl MagneticHeading {
     /// Non-finite input gives 0° (so that NaN never escapes); use
     /// [`MagneticHeading::try_from_deg`] to reject it instead.
     pub fn from_deg(deg: f64) -> Self {
-        if deg.is_finite() {
-            Self(wrap_fast(deg))
-        } else {
-            Self(0.0)
-        }
+        Self(wrapped_or_zero(deg))
     }
 
     /// From degrees, wrapped into `[0, 360)`.
@@ -55,13 +67,7 @@ impl MagneticHeading {
     /// # Errors
     /// [`CompassError::NonFiniteInput`] for NaN or infinity.
     pub fn try_from_deg(deg: f64) -> Result<Self, CompassError> {
-        if deg.is_finite() {
-            Ok(Self(wrap_fast(deg)))
-        } else {
-            Err(CompassError::NonFiniteInput {
-                what: "heading_deg",
-            })
-        }
+        wrapped(deg).map(Self)
     }
 
     /// Degrees clockwise from magnetic north, `[0, 360)`.
@@ -82,11 +88,7 @@ impl TrueHeading {
     /// # Units
     /// Degrees clockwise from true north.
     pub fn from_deg(deg: f64) -> Self {
-        if deg.is_finite() {
-            Self(wrap_fast(deg))
-        } else {
-            Self(0.0)
-        }
+        Self(wrapped_or_zero(deg))
     }
 
     /// From degrees, wrapped into `[0, 360)`.
@@ -94,13 +96,7 @@ impl TrueHeading {
     /// # Errors
     /// [`CompassError::NonFiniteInput`] for NaN or infinity.
     pub fn try_from_deg(deg: f64) -> Result<Self, CompassError> {
-        if deg.is_finite() {
-            Ok(Self(wrap_fast(deg)))
-        } else {
-            Err(CompassError::NonFiniteInput {
-                what: "heading_deg",
-            })
-        }
+        wrapped(deg).map(Self)
     }
 
     /// Degrees clockwise from true north, `[0, 360)`.
