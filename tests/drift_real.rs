@@ -1,17 +1,14 @@
 //! The drift benchmark on a real log with injected outages (opt-in: needs `../shared/data`,
 //! folder from `DR_DATA`). Scored against the withheld fixes, as the log has no truth.
 
-use std::path::PathBuf;
-
-use deadreckon::drift::{self, DriftConfig, Method, ReferenceKind, report};
+use deadreckon::drift::report;
 use deadreckon::filter::methods::METHODS;
-use deadreckon::filter::{FusionSettings, Input};
 use deadreckon::log::{ReadOptions, Record, read_all};
-use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::pipeline::PipelineConfig;
 
-fn data() -> PathBuf {
-    PathBuf::from(std::env::var("DR_DATA").unwrap_or_else(|_| "../shared/data".into()))
-}
+#[path = "common/real.rs"]
+mod real;
+use real::{data, drift_30_60, inputs};
 
 #[test]
 #[ignore]
@@ -24,29 +21,9 @@ fn pixel6a_drive_with_injected_outages() {
         records.extend(r);
     }
     records.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
-    let mut pipe = Pipeline::new(PipelineConfig::default()).unwrap();
-    let inputs: Vec<Input> = records
-        .iter()
-        .filter_map(|r| match pipe.push(r) {
-            Some(Item::Input(i)) => Some(i),
-            _ => None,
-        })
-        .collect();
-    let methods: Vec<Method> = METHODS
-        .iter()
-        .map(|&m| Method::named(m, FusionSettings::default()).expect("a known method"))
-        .collect();
-    let cfg = DriftConfig {
-        outages_s: vec![30.0, 60.0],
-        ..DriftConfig::default()
-    };
-    let r = drift::run(&inputs, &[], &methods, &cfg, &mut |_, _| {}).unwrap();
-    assert_eq!(r.reference, ReferenceKind::WithheldFixes);
+    let r = drift_30_60(&inputs(&records, &PipelineConfig::default()));
     // 8 516 s of driving holds dozens of windows per length.
     assert!(r.windows.iter().all(|(_, w)| w.len() >= 20));
-    let mut table = Vec::new();
-    report::write_table(&mut table, &r).unwrap();
-    eprintln!("{}", String::from_utf8_lossy(&table));
     for l in [30.0, 60.0] {
         let hold = report::summary_of(&r, "hold", l).unwrap();
         let cv = report::summary_of(&r, "cv", l).unwrap();
@@ -64,25 +41,10 @@ fn pixel6a_drive_with_injected_outages() {
 fn cloudpose_phone_with_injected_outages() {
     let file = std::fs::File::open(data().join("real/cloudpose/dataset1_phone.csv")).unwrap();
     let (records, _) = read_all(std::io::BufReader::new(file), &ReadOptions::default()).unwrap();
-    let mut pipe = Pipeline::new(PipelineConfig::default()).unwrap();
-    let mut inputs: Vec<Input> = records
-        .iter()
-        .filter_map(|r| match pipe.push(r) {
-            Some(Item::Input(i)) => Some(i),
-            _ => None,
-        })
-        .collect();
+    let mut inputs = inputs(&records, &PipelineConfig::default());
     // Its fixes come about a second behind the row times: put the streams in time order.
     inputs.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
-    let methods: Vec<Method> = METHODS
-        .iter()
-        .map(|&m| Method::named(m, FusionSettings::default()).expect("a known method"))
-        .collect();
-    let cfg = DriftConfig {
-        outages_s: vec![30.0, 60.0],
-        ..DriftConfig::default()
-    };
-    let r = drift::run(&inputs, &[], &methods, &cfg, &mut |_, _| {}).unwrap();
+    let r = drift_30_60(&inputs);
     // 342 s of driving: one window of each length after the 180 s lead-in.
     assert!(r.windows.iter().all(|(_, w)| w.len() == 1));
     for l in [30.0, 60.0] {

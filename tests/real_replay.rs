@@ -10,11 +10,10 @@
 
 use std::path::PathBuf;
 
-use deadreckon::drift::{self, DriftConfig, DriftResult, Method, ReferenceKind, report};
-use deadreckon::filter::methods::METHODS;
-use deadreckon::filter::{Estimate, Fusion, FusionSettings, Input};
+use deadreckon::drift::{DriftResult, report};
+use deadreckon::filter::{Estimate, Fusion, FusionSettings};
 use deadreckon::log::{Mount, ReadOptions, Reader, Record, read_all};
-use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::pipeline::{Pipeline, PipelineConfig};
 use deadreckon::replay::Replay;
 
 #[allow(dead_code)]
@@ -25,9 +24,9 @@ mod genivi;
 #[path = "../examples/cloudpose_to_log.rs"]
 mod cloudpose;
 
-fn data() -> PathBuf {
-    PathBuf::from(std::env::var("DR_DATA").unwrap_or_else(|_| "../shared/data".into()))
-}
+#[path = "common/real.rs"]
+mod real;
+use real::{data, drift_30_60, inputs};
 
 fn real(p: &str) -> PathBuf {
     data().join("real").join(p)
@@ -75,34 +74,6 @@ fn check_estimates(est: &[Estimate], span_s: f64, what: &str) {
         );
         assert!(e.radius95_m > 0.0);
     }
-}
-
-fn inputs(records: &[Record], cfg: &PipelineConfig) -> Vec<Input> {
-    let mut pipe = Pipeline::new(cfg.clone()).unwrap();
-    records
-        .iter()
-        .filter_map(|r| match pipe.push(r) {
-            Some(Item::Input(i)) => Some(i),
-            _ => None,
-        })
-        .collect()
-}
-
-fn drift_30_60(inputs: &[Input]) -> DriftResult {
-    let methods: Vec<Method> = METHODS
-        .iter()
-        .map(|&m| Method::named(m, FusionSettings::default()).expect("a known method"))
-        .collect();
-    let cfg = DriftConfig {
-        outages_s: vec![30.0, 60.0],
-        ..DriftConfig::default()
-    };
-    let r = drift::run(inputs, &[], &methods, &cfg, &mut |_, _| {}).unwrap();
-    assert_eq!(r.reference, ReferenceKind::WithheldFixes);
-    let mut table = Vec::new();
-    report::write_table(&mut table, &r).unwrap();
-    eprintln!("{}", String::from_utf8_lossy(&table));
-    r
 }
 
 /// (median d/S %, p95 d/S %) of a method at an outage length.
