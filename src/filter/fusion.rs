@@ -378,42 +378,50 @@ impl Fusion {
     /// counted. Returns its outcome, or `None` when the batch now spans the motion window and
     /// must be fused ([`Self::step`]); `None` too for any other input.
     fn take_motion(&mut self, input: &Input, t_s: f64, source: Source) -> Option<Outcome> {
-        let state_t_s = self.core.as_ref()?.state.t_s;
-        // The interval since this stream's previous sample.
-        let interval_s = match input {
-            Input::Speed { .. } => self.last_speed_t_s,
-            Input::YawRate { .. } => self.last_gyro_t_s,
-            Input::Heading(_) | Input::Fix(_) => return None,
-        }
-        .map_or(f64::INFINITY, |prev| t_s - prev);
-        match input {
+        let st = &self.core.as_ref()?.state;
+        let state_t_s = st.t_s;
+        let since = |previous: Option<f64>| previous.map_or(f64::INFINITY, |p| t_s - p);
+        match *input {
             Input::Speed { mps, .. } => {
-                let nis = self
-                    .core
-                    .as_ref()
-                    .and_then(|c| self.speed_sample_nis(&c.state, t_s, *mps));
+                let interval_s = since(self.last_speed_t_s);
+                let nis = self.speed_sample_nis(st, t_s, mps);
                 self.last_speed_t_s = Some(t_s);
-                self.last_speed_mps = Some(*mps);
-                self.stop.observe(t_s, *mps, self.settings.stop_speed_mps);
+                self.last_speed_mps = Some(mps);
+                self.stop.observe(t_s, mps, self.settings.stop_speed_mps);
                 match nis {
-                    Some(v) if v <= self.gates.one => self.batch.speed.add(t_s, *mps),
+                    Some(v) if v <= self.gates.one => self.batch.speed.add(t_s, mps),
                     Some(v) => {
-                        return Some(
-                            self.count(source, Outcome::Rejected(Rejection::Gate { nis: v })),
-                        );
+                        let rejected = Outcome::Rejected(Rejection::Gate { nis: v });
+                        return Some(self.count(source, rejected));
                     }
                     None => {
                         return Some(self.count(source, Outcome::Rejected(Rejection::Numerical)));
                     }
                 }
+                self.motion_taken(source, t_s, state_t_s, interval_s)
             }
-            Input::YawRate { rad_s, .. } => self.take_yaw(t_s, *rad_s),
-            Input::Heading(_) | Input::Fix(_) => return None,
+            Input::YawRate { rad_s, .. } => {
+                let interval_s = since(self.last_gyro_t_s);
+                self.take_yaw(t_s, rad_s);
+                self.motion_taken(source, t_s, state_t_s, interval_s)
+            }
+            Input::Heading(_) | Input::Fix(_) => None,
         }
-        // Counted now: a batch that later fails moves its samples to rejected.
+    }
+
+    /// A motion sample joined the batch `interval_s` after its stream's previous one: it is
+    /// counted now (a batch that later fails moves its samples to rejected), and it waits
+    /// unless the batch spans the motion window. A stream with fewer than about three
+    /// samples per window gains little from a mean and loses their timing within it: such
+    /// samples are fused one by one.
+    fn motion_taken(
+        &mut self,
+        source: Source,
+        t_s: f64,
+        state_t_s: f64,
+        interval_s: f64,
+    ) -> Option<Outcome> {
         self.count(source, Outcome::Accepted);
-        // A stream with fewer than about three samples per window gains little from a mean
-        // and loses their timing within it: such samples are fused one by one.
         let window_s = self.settings.motion_window_s;
         let waits = t_s - state_t_s < window_s && interval_s < 0.4 * window_s;
         waits.then_some(Outcome::Accepted)
