@@ -515,13 +515,15 @@ impl Fusion {
             }
             Err(r) => {
                 // The state as it was, the samples still waiting; unless the batch itself
-                // breaks the state (a rare path: fused again to find out), or the input was
-                // the batch's own last sample: then the samples are rejected.
-                let batch_breaks = batch_fused == Some(true) && {
-                    let mut check = saved;
-                    self.fuse_batch(&mut check, &waiting.0).is_err()
-                        || !state::is_healthy_fast(&check.state)
-                };
+                // breaks the state (only a numerical failure can say so: then the batch is
+                // fused again to find out), or the input was the batch's own last sample:
+                // then the samples are rejected. A gated fix or heading costs no second fuse.
+                let batch_breaks =
+                    batch_fused == Some(true) && matches!(r, Rejection::Numerical) && {
+                        let mut check = saved;
+                        self.fuse_batch(&mut check, &waiting.0).is_err()
+                            || !state::is_healthy_fast(&check.state)
+                    };
                 if batch_fused == Some(true) && (motion || batch_breaks) {
                     self.reject_batch(&waiting.0);
                     waiting.0.clear();
