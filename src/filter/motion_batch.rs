@@ -7,8 +7,8 @@
 //! ([`FusionSettings::motion_window_s`](super::FusionSettings::motion_window_s)) and fuses
 //! their mean at the state's own time, *before* predicting across the interval they cover:
 //! the prediction then integrates the mean speed and turn rate over exactly that interval,
-//! with no lag. Each sample is still gated on its own when it arrives (a glitch does not
-//! hide in a mean) and counted accepted or rejected there.
+//! with no lag. Each speed sample is still gated on its own when it arrives (a glitch does
+//! not hide in a mean), and every sample is counted accepted or rejected there.
 
 /// The running mean of one stream's samples since the last update.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
