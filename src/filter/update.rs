@@ -80,7 +80,8 @@ pub fn apply_gated_with<const M: usize>(
         };
         Some(m.y.dot(&(gi * m.y)))
     };
-    let Some(s_inv) = spd_inverse(&(hph + m.r)) else {
+    let s = hph + m.r; // M×M
+    let Some(s_inv) = spd_inverse(&s) else {
         return Err(UpdateError::Numerical);
     };
     let nis = nis.unwrap_or_else(|| m.y.dot(&(s_inv * m.y)));
@@ -98,7 +99,7 @@ pub fn apply_gated_with<const M: usize>(
     // Joseph form (I − K H) P (I − K H)ᵀ + K R Kᵀ, expanded with U = P Hᵀ and S = H U + R:
     // P − K Uᵀ − U Kᵀ + K S Kᵀ = P − K Uᵀ + C Kᵀ with C = K S − U (an identity for any gain
     // K), evaluated on the lower triangle in one pass and mirrored, so exactly symmetric.
-    let c: SMatrix<f64, N, M> = k * (hph + m.r) - u;
+    let c: SMatrix<f64, N, M> = k * s - u;
     let mut p_new: Matrix = *p;
     for j in 0..N {
         for i in j..N {
