@@ -36,14 +36,6 @@ fn fix_outcomes(r: &Run, a: f64, b: f64) -> Vec<Outcome> {
     r.outcomes(a, b, is_fix)
 }
 
-fn max_err(r: &Run, truth: &[drive::Truth], a: f64, b: f64) -> f64 {
-    r.estimates
-        .iter()
-        .filter(|e| e.t_s >= a && e.t_s < b)
-        .map(|e| error_m(e, truth))
-        .fold(0.0, f64::max)
-}
-
 /// D1: multipath jumps of 30–80 m for 1–5 epochs in GNSS mode. Each jumped fix fails the χ²
 /// gate (`Rejection::Gate`, with its NIS) — or, once no fix has been accepted for
 /// `gnss_timeout_s`, is held off by the reacquisition chain (`Holdoff`) — the good fixes around them are fused, the estimate

@@ -29,15 +29,6 @@ fn max_heading_err(r: &Run, truth: &[drive::Truth], a: f64, b: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Largest position error of the estimates with `a <= t < b`, m.
-fn max_err(r: &Run, truth: &[drive::Truth], a: f64, b: f64) -> f64 {
-    r.estimates
-        .iter()
-        .filter(|e| e.t_s >= a && e.t_s < b)
-        .map(|e| error_m(e, truth))
-        .fold(0.0, f64::max)
-}
-
 #[test]
 fn clean_drive_baseline() {
     let truth = track(&[straight(30.0, 0.0)], 20.0);

@@ -335,6 +335,15 @@ pub fn error_m(e: &Estimate, truth: &[Truth]) -> f64 {
     (x - tr.e_m).hypot(y - tr.n_m)
 }
 
+/// Largest position error of the run's estimates with `a <= t < b`, m.
+pub fn max_err(r: &Run, truth: &[Truth], a: f64, b: f64) -> f64 {
+    r.estimates
+        .iter()
+        .filter(|e| e.t_s >= a && e.t_s < b)
+        .map(|e| error_m(e, truth))
+        .fold(0.0, f64::max)
+}
+
 /// Heading error of an estimate against the truth, degrees in (−180, 180].
 pub fn heading_error_deg(e: &Estimate, truth: &[Truth]) -> f64 {
     let tr = truth_at(truth, e.t_s);
