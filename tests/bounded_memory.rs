@@ -30,7 +30,7 @@ impl Read for Flood {
 }
 
 fn cs(body: &str) -> String {
-    let x = body.bytes().fold(0u8, |a, b| a ^ b);
+    let x = deadreckon::log::sentence::checksum(body);
     format!("${body}*{x:02X}\r\n")
 }
 

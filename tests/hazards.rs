@@ -5,7 +5,7 @@ use deadreckon::gnss::FixKind;
 use deadreckon::log::{Format, Mount, ReadOptions, Record, RejectReason, read_all};
 
 fn cs(body: &str) -> String {
-    let x = body.bytes().fold(0u8, |a, b| a ^ b);
+    let x = deadreckon::log::sentence::checksum(body);
     format!("${body}*{x:02X}\n")
 }
 

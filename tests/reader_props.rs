@@ -44,7 +44,7 @@ fn events(r: impl Read, opts: &ReadOptions) -> (Vec<Event>, deadreckon::log::Sta
 }
 
 fn cs(body: &str) -> String {
-    let x = body.bytes().fold(0u8, |a, b| a ^ b);
+    let x = deadreckon::log::sentence::checksum(body);
     format!("${body}*{x:02X}")
 }
 

@@ -16,7 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn nmea(body: &str) -> String {
-    let cs = body.bytes().fold(0u8, |a, b| a ^ b);
+    let cs = deadreckon::log::sentence::checksum(body);
     format!("${body}*{cs:02X}")
 }
 

@@ -608,7 +608,7 @@ mod tests {
 
     fn gga(hms: &str, lat_min: f64) -> Sentence {
         let body = format!("GPGGA,{hms},48{lat_min:07.4},N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,");
-        let x = body.bytes().fold(0u8, |a, b| a ^ b);
+        let x = crate::log::sentence::checksum(&body);
         parse_sentence(&format!("${body}*{x:02X}")).unwrap()
     }
 

@@ -60,7 +60,7 @@ pub fn write_record<W: Write>(w: &mut W, r: &Record) -> io::Result<()> {
             } else {
                 format!("HCHDM,{heading_deg:.1},M")
             };
-            let cs = body.bytes().fold(0u8, |a, b| a ^ b);
+            let cs = super::sentence::checksum(&body);
             write_nmea(w, *t_s, &format!("${body}*{cs:02X}"))
         }
         Record::Truth(Truth {

@@ -531,7 +531,7 @@ fn nmea_accepts(line: &str, time_field: Option<&str>) -> bool {
         return false;
     };
     let body = line[1..star].replacen("235960", "235959", 1);
-    let cs = body.bytes().fold(0u8, |a, c| a ^ c);
+    let cs = checksum(&body);
     let fixed = format!("{}{body}*{cs:02X}", &line[..1]);
     nmea::parse_str(&fixed).is_ok()
 }
@@ -820,6 +820,12 @@ fn parse_heading(kind: &str, f: &Fields<'_>) -> R<Sentence> {
     Ok(Sentence::Heading(data))
 }
 
+/// The NMEA checksum of a sentence body (the bytes between `$` and `*`): their XOR.
+#[inline]
+pub fn checksum(body: &str) -> u8 {
+    body.bytes().fold(0u8, |a, c| a ^ c)
+}
+
 /// As [`parse_sentence`], with the policy for sentences without a `*hh` checksum: when
 /// `accept_no_checksum` is true they are checked as if they had the right one (some old
 /// receivers send none; gpsd accepts them). Off by default in the reader (hazard A3).
@@ -828,7 +834,7 @@ fn parse_heading(kind: &str, f: &Fields<'_>) -> R<Sentence> {
 /// As [`parse_sentence`].
 pub fn parse_sentence_with(line: &str, accept_no_checksum: bool) -> R<Sentence> {
     if accept_no_checksum && line.starts_with('$') && !line.contains('*') && line.is_ascii() {
-        let cs = line.bytes().skip(1).fold(0u8, |a, c| a ^ c);
+        let cs = checksum(&line[1..]);
         return parse_sentence(&format!("{line}*{cs:02X}"));
     }
     parse_sentence(line)
@@ -924,10 +930,7 @@ mod tests {
 
     #[test]
     fn sentences_nmea_gets_wrong() {
-        let cs = |b: &str| {
-            let x = b.bytes().fold(0u8, |a, c| a ^ c);
-            format!("${b}*{x:02X}")
-        };
+        let cs = |b: &str| format!("${b}*{:02X}", checksum(b));
         // VTG with km/h only.
         match parse_sentence(&cs("GPVTG,054.7,T,034.4,M,,N,036.0,K,A")).unwrap() {
             Sentence::Vtg(v) => assert!((v.speed_mps.unwrap() - 10.0).abs() < 1e-12),

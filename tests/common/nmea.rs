@@ -15,7 +15,7 @@ use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
 pub const SPEED_MPS: f64 = 15.0;
 
 pub fn nmea(body: &str) -> String {
-    let cs = body.bytes().fold(0u8, |a, b| a ^ b);
+    let cs = deadreckon::log::sentence::checksum(body);
     format!("${body}*{cs:02X}\r\n")
 }
 
