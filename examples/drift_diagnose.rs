@@ -6,9 +6,7 @@
 
 use deadreckon::compass::CompassConfig;
 use deadreckon::drift::{self, DriftConfig, Method};
-use deadreckon::filter::baseline::{ConstantVelocity, Hold, PaperDr};
-use deadreckon::filter::{Fusion, FusionSettings, Navigator};
-use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -22,35 +20,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         sim.gnss.error_corr_s = c.parse()?;
     }
     let d = simulate(Scenario::Mixed, &sim, seed)?;
-    let mut pipe = Pipeline::new(PipelineConfig {
-        compass: CompassConfig {
-            iron: d.exact_iron_correction(),
-            ..CompassConfig::default()
-        },
-        ..PipelineConfig::default()
-    })?;
-    let (mut inputs, mut truths) = (Vec::new(), Vec::new());
-    for r in &d.records {
-        match pipe.push(r) {
-            Some(Item::Input(i)) => inputs.push(i),
-            Some(Item::Truth(t)) => truths.push(t),
-            None => {}
-        }
-    }
-    let fusion = Fusion::new(FusionSettings::default())?;
-    let methods = vec![
-        Method::new("fusion", move || {
-            Box::new(fusion.clone()) as Box<dyn Navigator>
-        }),
-        Method::new("paper", || Box::new(PaperDr::new())),
-        Method::new("cv", || Box::new(ConstantVelocity::new())),
-        Method::new("hold", || Box::new(Hold::new())),
-    ];
     let cfg = DriftConfig {
         outages_s: vec![60.0],
+        pipeline: PipelineConfig {
+            compass: CompassConfig {
+                iron: d.exact_iron_correction(),
+                ..CompassConfig::default()
+            },
+            ..PipelineConfig::default()
+        },
         ..DriftConfig::default()
     };
-    let r = drift::run(&inputs, &truths, &methods, &cfg, &mut |_, _| {})?;
+    let r = drift::run(&d.records, &Method::ALL, &cfg, &mut |_, _| {})?;
     println!(
         "seed {seed}, GNSS error correlation {} s: radius95 coverage and median error/radius95 by time into 60 s outages",
         sim.gnss.error_corr_s

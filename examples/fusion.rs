@@ -4,12 +4,13 @@
 //!
 //! Run: `cargo run --release --example fusion`
 
+use deadreckon::DeadReckoner;
 use deadreckon::compass::CompassConfig;
 use deadreckon::filter::{Fusion, FusionSettings, Mode};
 use deadreckon::geodesy::horizontal_distance_m;
-use deadreckon::log::Record;
-use deadreckon::pipeline::{Pipeline, PipelineConfig};
+use deadreckon::pipeline::{Grid, PipelineConfig};
 use deadreckon::replay::Replay;
+use deadreckon::sample::Record;
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -25,33 +26,44 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         100.0 * cfg.gyro.scale_error
     );
     // The vehicle's compass is calibrated (the simulator knows its iron exactly).
-    let pipeline = Pipeline::new(PipelineConfig {
+    let pipeline = PipelineConfig {
         compass: CompassConfig {
             iron: drive.exact_iron_correction(),
             ..CompassConfig::default()
         },
         ..PipelineConfig::default()
-    })?;
+    };
     let fusion = Fusion::new(FusionSettings::default())?;
-    let mut replay = Replay::new(pipeline, Box::new(fusion), 1.0);
+    let dr = DeadReckoner::with_schedule(pipeline, fusion, Grid::new(1.0)?)?;
+    let truths: Vec<_> = drive
+        .records
+        .iter()
+        .filter_map(|r| match r {
+            Record::Truth(t) => Some(*t),
+            _ => None,
+        })
+        .collect();
 
-    let mut truth = None;
+    let records = drive
+        .records
+        .iter()
+        .cloned()
+        .map(Ok::<_, std::convert::Infallible>);
+    let mut replay = Replay::new(records, dr);
     let (mut worst_m, mut dr_epochs, mut covered) = (0.0f64, 0u32, 0u32);
-    for r in &drive.records {
-        if let Record::Truth(t) = r {
-            truth = Some(*t);
+    for s in replay.by_ref() {
+        let e = s?.estimate;
+        // The truth record at the estimate's time (both on 0.1 s multiples).
+        let i = truths.partition_point(|t| t.t_s < e.t_s - 1e-6);
+        if let (Some(t), Mode::Dr | Mode::Degraded) = (truths.get(i), e.mode) {
+            let err = horizontal_distance_m(t.lat_deg, t.lon_deg, e.lat_deg, e.lon_deg);
+            worst_m = worst_m.max(err);
+            dr_epochs += 1;
+            covered += u32::from(err <= e.radius95_m);
         }
-        replay.push(r, &mut |e| {
-            if let (Some(t), Mode::Dr | Mode::Degraded) = (truth, e.mode) {
-                let err = horizontal_distance_m(t.lat_deg, t.lon_deg, e.lat_deg, e.lon_deg);
-                worst_m = worst_m.max(err);
-                dr_epochs += 1;
-                covered += u32::from(err <= e.radius95_m);
-            }
-        });
     }
     let learned = replay
-        .navigator()
+        .dead_reckoner()
         .learned()
         .ok_or("filter never initialised")?;
     println!(

@@ -1,15 +1,16 @@
-//! Replays a log through the pipeline and the fusion filter and prints what the filter
-//! learned (`Fusion::learned()`), the outcome of every input by source and reason, and how
-//! many estimates a 1 s grid gave, by mode:
+//! Replays a log through a `DeadReckoner` (pipeline and fusion filter) and prints what the
+//! filter learned (`Fusion::learned()`), the outcome of every record by kind and reason, and
+//! how many estimates a 1 s grid gave, by mode:
 //!
 //! `cargo run --release --example learned -- FILE|DIR [--mount SPEC] [--yaw-source z|gravity]
 //! [--format F]`
 //!
 //! A directory is read file by file and merged by time, as `deadreckon replay DIR` does.
 
-use deadreckon::filter::{Estimate, Fusion, FusionSettings, Input, Mode, Navigator, Outcome};
-use deadreckon::log::{Format, Mount, ReadOptions, Record, read_all};
-use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::DeadReckoner;
+use deadreckon::filter::{Estimate, Fusion, FusionSettings, Outcome};
+use deadreckon::log::{Format, Merge, Mount, ReadOptions, Record, read_all};
+use deadreckon::pipeline::{Grid, PipelineConfig, Sample};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -19,35 +20,32 @@ fn fail(msg: String) -> ! {
 }
 
 fn read(path: &Path, o: &ReadOptions) -> Vec<Record> {
-    let files: Vec<std::path::PathBuf> = if path.is_dir() {
-        let mut v: Vec<_> = std::fs::read_dir(path)
-            .unwrap_or_else(|e| fail(format!("{}: {e}", path.display())))
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_file())
-            .collect();
-        v.sort();
-        v
-    } else {
-        vec![path.to_path_buf()]
-    };
-    let mut all = Vec::new();
-    for p in files {
-        let f = std::fs::File::open(&p).unwrap_or_else(|e| fail(format!("{}: {e}", p.display())));
-        let (recs, st) = read_all(std::io::BufReader::new(f), o)
-            .unwrap_or_else(|e| fail(format!("{}: {e}", p.display())));
-        eprintln!("{}: {}", p.display(), st.summary_line());
-        all.extend(recs);
+    if path.is_dir() {
+        let mut m =
+            Merge::open_dir(path, o).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+        let recs: Vec<Record> = m
+            .by_ref()
+            .collect::<Result<_, _>>()
+            .unwrap_or_else(|e| fail(e.to_string()));
+        eprintln!("{}: {}", path.display(), m.stats().summary_line());
+        return recs;
     }
-    all.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
-    all
+    let f = std::fs::File::open(path).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+    let (recs, st) = read_all(std::io::BufReader::new(f), o)
+        .unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+    eprintln!("{}: {}", path.display(), st.summary_line());
+    recs
 }
 
-fn kind(i: &Input) -> &'static str {
-    match i {
-        Input::Fix(_) => "gnss",
-        Input::Heading(_) => "heading",
-        Input::Speed { .. } => "speed",
-        Input::YawRate { .. } => "yaw_rate",
+fn kind(r: &Record) -> &'static str {
+    match r {
+        Record::Fix(_) => "gnss",
+        Record::Mag { .. } => "mag",
+        Record::Heading { .. } => "heading",
+        Record::Spd { .. } => "speed",
+        Record::Gyr { .. } => "yaw_rate",
+        Record::Acc { .. } => "accel",
+        Record::Truth(_) => "truth",
     }
 }
 
@@ -104,57 +102,37 @@ fn main() {
         fail("usage: learned FILE|DIR [--mount SPEC] [--yaw-source z|gravity] [--format F]".into())
     };
     let records = read(Path::new(&path), &o);
-    let mut pipe = Pipeline::new(cfg).unwrap_or_else(|e| fail(format!("compass settings: {e}")));
-    let mut fusion = Fusion::new(settings).unwrap_or_else(|e| fail(e.to_string()));
+    let fusion = Fusion::new(settings).unwrap_or_else(|e| fail(e.to_string()));
+    let grid = Grid::new(1.0).unwrap_or_else(|e| fail(e.to_string()));
+    let mut dr =
+        DeadReckoner::with_schedule(cfg, fusion, grid).unwrap_or_else(|e| fail(e.to_string()));
     let mut tally: BTreeMap<(&'static str, String), u64> = BTreeMap::new();
     let mut modes: BTreeMap<&'static str, u64> = BTreeMap::new();
-    let mut next_t: Option<f64> = None;
     let mut last: Option<Estimate> = None;
     let mut learned_at: Vec<(f64, deadreckon::filter::Learned)> = Vec::new();
-    let mut grid =
-        |fusion: &Fusion, upto: f64, next_t: &mut Option<f64>, last: &mut Option<Estimate>| {
-            if let Some(t) = next_t.as_mut() {
-                while *t <= upto {
-                    if let Some(e) = fusion.estimate(*t) {
-                        let m = match e.mode {
-                            Mode::Init => "init",
-                            Mode::Gnss => "gnss",
-                            Mode::Dr => "dr",
-                            Mode::Degraded => "degraded",
-                        };
-                        *modes.entry(m).or_default() += 1;
-                        *last = Some(e);
-                    }
-                    *t += 1.0;
-                }
-            }
-        };
+    let mut grid = |s: &Sample| {
+        *modes.entry(s.estimate.mode.as_str()).or_default() += 1;
+        last = Some(s.estimate);
+    };
     let t_first = records.first().map(Record::t_s).unwrap_or(0.0);
     let mut next_report = t_first + 60.0;
     for r in &records {
-        grid(&fusion, r.t_s(), &mut next_t, &mut last);
-        let Some(Item::Input(i)) = pipe.push(r) else {
-            continue;
-        };
-        let out = fusion.push(&i);
-        *tally.entry((kind(&i), outcome(&out))).or_default() += 1;
-        if next_t.is_none() && fusion.estimate(i.t_s()).is_some() {
-            next_t = Some(i.t_s().ceil());
-        }
-        if i.t_s() >= next_report {
-            if let Some(l) = fusion.learned() {
-                learned_at.push((i.t_s() - t_first, l));
+        let out = dr.push_sampled(r, &mut grid);
+        *tally.entry((kind(r), outcome(&out))).or_default() += 1;
+        if r.t_s() >= next_report {
+            if let Some(l) = dr.learned() {
+                learned_at.push((r.t_s() - t_first, l));
             }
             next_report += 60.0;
         }
     }
-    if let Some(t) = records.last().map(Record::t_s) {
-        grid(&fusion, t, &mut next_t, &mut last);
-    }
+    dr.finish(&mut grid);
+    let fusion = dr.navigator();
     println!("# {path}");
-    println!("pipeline: {:?}", pipe.stats());
+    println!("pipeline: {:?}", dr.pipeline().stats());
+    println!("order: {:?}", dr.stats().order);
     for ((k, o), n) in &tally {
-        println!("input {k:9} {o:28} {n}");
+        println!("record {k:9} {o:28} {n}");
     }
     println!("estimates on a 1 s grid by mode: {modes:?}");
     if let Some(e) = last {

@@ -9,15 +9,15 @@ pub mod filter;
 pub mod geodesy;
 pub mod gnss;
 pub mod math;
+pub mod pipeline;
+pub mod sample;
+
+pub use pipeline::DeadReckoner;
 
 #[cfg(feature = "std")]
 pub mod drift;
 #[cfg(feature = "std")]
-pub mod health;
-#[cfg(feature = "std")]
 pub mod log;
-#[cfg(feature = "std")]
-pub mod pipeline;
 #[cfg(feature = "std")]
 pub mod replay;
 #[cfg(feature = "std")]

@@ -1,98 +1,100 @@
-//! Replaying a log through a navigator: records in, estimates on a fixed time grid out.
+//! Replaying a log: records in, estimates on a time grid out: an iterator adapter over
+//! [`DeadReckoner`], nothing more.
 //!
-//! This is the streaming core behind `deadreckon replay` and the drift benchmark: the
-//! [`Pipeline`] turns records into inputs, the navigator takes them one at a time, and an
-//! estimate is taken every `every_s` seconds of log time — during outages too — from the
-//! state as it stood before the next input. Nothing looks ahead.
+//! An estimate is taken every `every_s` seconds of log time, during outages too, from the
+//! state once every record up to that time has been fused (the reorder window included), and
+//! nothing later. Past the navigator's dead-reckoning horizon no estimate is given, so a gap
+//! of any length costs nothing.
 
-use crate::filter::{Estimate, Navigator, Outcome};
-use crate::log::{Record, Truth};
-use crate::pipeline::{Item, Pipeline};
+use crate::filter::Navigator;
+use crate::pipeline::{DeadReckoner, Grid, Sample};
+use crate::sample::Record;
+use std::collections::VecDeque;
 
-/// What [`Replay::push`] produced for one record.
-#[derive(Debug, Default)]
-pub struct Step {
-    /// The navigator's outcome for the record's input, if it became one.
-    pub outcome: Option<Outcome>,
-    /// The truth record, if it was one.
-    pub truth: Option<Truth>,
+/// Estimates on a grid from a stream of records.
+///
+/// ```
+/// use deadreckon::filter::{AnyNavigator, FusionSettings, Method};
+/// use deadreckon::pipeline::{DeadReckoner, Grid, PipelineConfig};
+/// use deadreckon::replay::Replay;
+/// use deadreckon::gnss::GnssFix;
+/// use deadreckon::sample::Record;
+///
+/// let nav: AnyNavigator = Method::Fusion.navigator(&FusionSettings::default())?;
+/// let grid = Grid::new(1.0)?;
+/// let dr = DeadReckoner::with_schedule(PipelineConfig::default(), nav, grid)?;
+/// let records = (0..20).map(|i| {
+///     let t = f64::from(i);
+///     Ok::<_, std::convert::Infallible>(Record::Fix(GnssFix::new(t, 48.137 + 9e-5 * t, 11.575)))
+/// });
+/// let samples: Vec<_> = Replay::new(records, dr).collect::<Result<_, _>>()?;
+/// assert!(samples.len() >= 17);
+/// assert!(samples.windows(2).all(|w| w[1].estimate.t_s - w[0].estimate.t_s == 1.0));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Replay<I, N> {
+    records: I,
+    dr: DeadReckoner<N, Grid>,
+    ready: VecDeque<Sample>,
+    done: bool,
 }
 
-/// A navigator fed by a pipeline, sampled on a time grid.
-pub struct Replay<N: Navigator + ?Sized> {
-    pipeline: Pipeline,
-    every_s: f64,
-    next_t_s: Option<f64>,
-    last_t_s: f64,
-    nav: Box<N>,
-}
-
-impl<N: Navigator + ?Sized> Replay<N> {
-    /// A replay emitting an estimate every `every_s` seconds (grid aligned to multiples of
-    /// `every_s` on the log's clock). `every_s` must be positive and finite.
-    pub fn new(pipeline: Pipeline, nav: Box<N>, every_s: f64) -> Self {
+impl<I, N> Replay<I, N> {
+    /// A replay of `records` through `dr`.
+    pub fn new(records: I, dr: DeadReckoner<N, Grid>) -> Self {
         Self {
-            pipeline,
-            every_s: if every_s.is_finite() && every_s > 0.0 {
-                every_s
-            } else {
-                1.0
-            },
-            next_t_s: None,
-            last_t_s: f64::NEG_INFINITY,
-            nav,
+            records,
+            dr,
+            ready: VecDeque::new(),
+            done: false,
         }
     }
 
-    /// The pipeline (its counters and its UTC clock).
-    pub fn pipeline(&self) -> &Pipeline {
-        &self.pipeline
+    /// The dead reckoner (its counters, what it learned, its navigator).
+    pub fn dead_reckoner(&self) -> &DeadReckoner<N, Grid> {
+        &self.dr
     }
 
-    /// The navigator.
-    pub fn navigator(&self) -> &N {
-        &self.nav
+    /// The record source (a reader's counters).
+    pub fn records(&self) -> &I {
+        &self.records
     }
 
-    fn emit_until(&mut self, t_s: f64, out: &mut impl FnMut(&Estimate)) {
-        if let Some(mut t) = self.next_t_s {
-            while t <= t_s {
-                if let Some(e) = self.nav.estimate(t) {
-                    out(&e);
-                }
-                t += self.every_s;
+    /// The source and the dead reckoner.
+    pub fn into_parts(self) -> (I, DeadReckoner<N, Grid>) {
+        (self.records, self.dr)
+    }
+}
+
+impl<I, N, E> Iterator for Replay<I, N>
+where
+    I: Iterator<Item = Result<Record, E>>,
+    N: Navigator + Clone,
+{
+    type Item = Result<Sample, E>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if let Some(s) = self.ready.pop_front() {
+                return Some(Ok(s));
             }
-            self.next_t_s = Some(t);
-        }
-    }
-
-    /// Takes one record: first emits the grid estimates due before it, then feeds it.
-    pub fn push(&mut self, r: &Record, out: &mut impl FnMut(&Estimate)) -> Step {
-        let t = r.t_s();
-        if t.is_finite() && t > self.last_t_s {
-            self.emit_until(t, out);
-            self.last_t_s = t;
-        }
-        let mut step = Step::default();
-        match self.pipeline.push(r) {
-            Some(Item::Input(i)) => {
-                step.outcome = Some(self.nav.push(&i));
-                if self.next_t_s.is_none() && self.nav.estimate(i.t_s()).is_some() {
-                    let t0 = i.t_s();
-                    self.next_t_s = Some((t0 / self.every_s).ceil() * self.every_s);
+            if self.done {
+                return None;
+            }
+            let ready = &mut self.ready;
+            match self.records.next() {
+                Some(Ok(r)) => {
+                    self.dr.push_sampled(&r, &mut |s| ready.push_back(*s));
+                }
+                Some(Err(e)) => {
+                    self.done = true;
+                    return Some(Err(e));
+                }
+                None => {
+                    self.done = true;
+                    self.dr.finish(&mut |s| ready.push_back(*s));
                 }
             }
-            Some(Item::Truth(tr)) => step.truth = Some(tr),
-            None => {}
-        }
-        step
-    }
-
-    /// Emits the grid estimates up to the last record's time.
-    pub fn finish(&mut self, out: &mut impl FnMut(&Estimate)) {
-        let t = self.last_t_s;
-        if t.is_finite() {
-            self.emit_until(t, out);
         }
     }
 }

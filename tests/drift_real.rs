@@ -8,7 +8,7 @@ use deadreckon::pipeline::PipelineConfig;
 
 #[path = "common/real.rs"]
 mod real;
-use real::{data, drift_30_60, inputs};
+use real::{data, drift_30_60};
 
 #[test]
 #[ignore]
@@ -21,7 +21,7 @@ fn pixel6a_drive_with_injected_outages() {
         records.extend(r);
     }
     records.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
-    let r = drift_30_60(&inputs(&records, &PipelineConfig::default()));
+    let r = drift_30_60(&records, &PipelineConfig::default());
     // 8 516 s of driving holds dozens of windows per length.
     assert!(r.windows.iter().all(|(_, w)| w.len() >= 20));
     for l in [30.0, 60.0] {
@@ -41,10 +41,9 @@ fn pixel6a_drive_with_injected_outages() {
 fn cloudpose_phone_with_injected_outages() {
     let file = std::fs::File::open(data().join("real/cloudpose/dataset1_phone.csv")).unwrap();
     let (records, _) = read_all(std::io::BufReader::new(file), &ReadOptions::default()).unwrap();
-    let mut inputs = inputs(&records, &PipelineConfig::default());
-    // Its fixes come about a second behind the row times: put the streams in time order.
-    inputs.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
-    let r = drift_30_60(&inputs);
+    // Its fixes come about a second behind the row times: the reorder window fuses them at
+    // their own time.
+    let r = drift_30_60(&records, &PipelineConfig::default());
     // 342 s of driving: one window of each length after the 180 s lead-in.
     assert!(r.windows.iter().all(|(_, w)| w.len() == 1));
     for l in [30.0, 60.0] {

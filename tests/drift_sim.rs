@@ -3,58 +3,36 @@
 
 use deadreckon::compass::CompassConfig;
 use deadreckon::drift::{self, DriftConfig, Method, report};
-use deadreckon::filter::baseline::{ConstantVelocity, Hold, PaperDr};
-use deadreckon::filter::{Fusion, FusionSettings, Input, Navigator};
-use deadreckon::log::Truth;
-use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::log::Record;
+use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 
-fn inputs(seed: u64) -> (Vec<Input>, Vec<Truth>) {
+/// A 15-minute city drive and the benchmark's settings for it (its compass calibrated).
+fn drive(seed: u64, outages_s: Vec<f64>) -> (Vec<Record>, DriftConfig) {
     let cfg = SimConfig {
         duration_s: 900.0,
         ..SimConfig::default()
     };
     let d = simulate(Scenario::City, &cfg, seed).unwrap();
-    let mut pipe = Pipeline::new(PipelineConfig {
-        compass: CompassConfig {
-            iron: d.exact_iron_correction(),
-            ..CompassConfig::default()
+    let cfg = DriftConfig {
+        outages_s,
+        pipeline: PipelineConfig {
+            compass: CompassConfig {
+                iron: d.exact_iron_correction(),
+                ..CompassConfig::default()
+            },
+            ..PipelineConfig::default()
         },
-        ..PipelineConfig::default()
-    })
-    .unwrap();
-    let (mut inputs, mut truths) = (Vec::new(), Vec::new());
-    for r in &d.records {
-        match pipe.push(r) {
-            Some(Item::Input(i)) => inputs.push(i),
-            Some(Item::Truth(t)) => truths.push(t),
-            None => {}
-        }
-    }
-    (inputs, truths)
-}
-
-fn methods() -> Vec<Method> {
-    let fusion = Fusion::new(FusionSettings::default()).unwrap();
-    vec![
-        Method::new("fusion", move || {
-            Box::new(fusion.clone()) as Box<dyn Navigator>
-        }),
-        Method::new("paper", || Box::new(PaperDr::new())),
-        Method::new("cv", || Box::new(ConstantVelocity::new())),
-        Method::new("hold", || Box::new(Hold::new())),
-    ]
+        ..DriftConfig::default()
+    };
+    (d.records, cfg)
 }
 
 #[test]
 fn city_drive_ranks_the_methods_and_reports_every_key() {
-    let (inputs, truths) = inputs(3);
-    assert!(inputs.iter().any(|i| matches!(i, Input::Heading(_))));
-    let cfg = DriftConfig {
-        outages_s: vec![30.0, 60.0],
-        ..DriftConfig::default()
-    };
-    let r = drift::run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+    let (records, cfg) = drive(3, vec![30.0, 60.0]);
+    assert!(records.iter().any(|r| matches!(r, Record::Mag { .. })));
+    let r = drift::run(&records, &Method::ALL, &cfg, &mut |_, _| {}).unwrap();
     assert!(r.outage_count() >= 6, "{}", r.outage_count());
     for l in [30.0, 60.0] {
         let s = |m: &str| report::summary_of(&r, m, l).unwrap().clone();
@@ -92,12 +70,8 @@ fn city_drive_ranks_the_methods_and_reports_every_key() {
 
 #[test]
 fn the_benchmark_is_deterministic_for_a_seed() {
-    let (inputs, truths) = inputs(5);
-    let cfg = DriftConfig {
-        outages_s: vec![30.0],
-        ..DriftConfig::default()
-    };
-    let a = drift::run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
-    let b = drift::run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+    let (records, cfg) = drive(5, vec![30.0]);
+    let a = drift::run(&records, &Method::ALL, &cfg, &mut |_, _| {}).unwrap();
+    let b = drift::run(&records, &Method::ALL, &cfg, &mut |_, _| {}).unwrap();
     assert_eq!(report::to_json(&a), report::to_json(&b));
 }

@@ -9,9 +9,9 @@ mod drive;
 mod records;
 
 use deadreckon::filter::{Mode, Navigator, Outcome, Rejection, ResetReason};
-use deadreckon::health::HealthConfig;
 use deadreckon::log::Record;
 use deadreckon::pipeline::PipelineConfig;
+use deadreckon::pipeline::health::HealthConfig;
 use records::*;
 
 /// Moves every fix with `a <= t < b` by (east, north) metres.
@@ -259,13 +259,15 @@ fn c4_large_forward_gap() {
         .into_iter()
         .filter(|r| !(70.05..190.0).contains(&r.t_s()))
         .collect();
-    let mut p = deadreckon::pipeline::Pipeline::new(PipelineConfig::default()).unwrap();
-    let mut f = deadreckon::filter::Fusion::new(settings()).unwrap();
+    let mut dr = deadreckon::DeadReckoner::new(
+        PipelineConfig::default(),
+        deadreckon::filter::Fusion::new(settings()).unwrap(),
+    )
+    .unwrap();
     for rec in recs.iter().filter(|r| r.t_s() < 100.0) {
-        if let Some(deadreckon::pipeline::Item::Input(i)) = p.push(rec) {
-            f.push(&i);
-        }
+        dr.push(rec);
     }
+    let f = dr.navigator();
     let mut modes = Vec::new();
     let mut prev_r95 = 0.0;
     for k in 0..=120 {
@@ -335,13 +337,15 @@ fn f3_zero_and_huge_time_steps() {
 fn f3_hour_gap_prediction_is_degraded_and_finite() {
     let truth = track(&[straight(20.0, 0.0)], 20.0);
     let recs = records(&truth, &Rates::default(), 30);
-    let mut p = deadreckon::pipeline::Pipeline::new(PipelineConfig::default()).unwrap();
-    let mut f = deadreckon::filter::Fusion::new(settings()).unwrap();
+    let mut dr = deadreckon::DeadReckoner::new(
+        PipelineConfig::default(),
+        deadreckon::filter::Fusion::new(settings()).unwrap(),
+    )
+    .unwrap();
     for rec in &recs {
-        if let Some(deadreckon::pipeline::Item::Input(i)) = p.push(rec) {
-            f.push(&i);
-        }
+        dr.push(rec);
     }
+    let f = dr.navigator();
     let e = f.estimate(80.0 + 3600.0).unwrap();
     assert_eq!(e.mode, Mode::Degraded);
     assert!(e.radius95_m.is_finite() && e.radius95_m > 1000.0, "{e:?}");

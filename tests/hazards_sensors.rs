@@ -9,9 +9,9 @@ mod drive;
 #[path = "common/records.rs"]
 mod records;
 
-use deadreckon::filter::{Input, Mode, Outcome, Rejection};
-use deadreckon::health::Status;
+use deadreckon::filter::{Input, Mode, Navigator, Outcome, Rejection};
 use deadreckon::log::Record;
+use deadreckon::pipeline::health::Status;
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
 use records::*;
 
@@ -432,7 +432,7 @@ fn health_counters_are_typed_and_balance() {
     }
     let mut out = 0u64;
     for r in &recs {
-        if let Some(Item::Input(_)) = p.push(r) {
+        if let Ok(Item::Input(_)) = p.push(r) {
             out += 1;
         }
     }

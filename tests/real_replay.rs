@@ -10,10 +10,11 @@
 
 use std::path::PathBuf;
 
+use deadreckon::DeadReckoner;
 use deadreckon::drift::{DriftResult, report};
-use deadreckon::filter::{Estimate, Fusion, FusionSettings};
+use deadreckon::filter::{Estimate, Fusion, FusionSettings, Navigator};
 use deadreckon::log::{Mount, ReadOptions, Reader, Record, read_all};
-use deadreckon::pipeline::{Pipeline, PipelineConfig};
+use deadreckon::pipeline::{Grid, PipelineConfig};
 use deadreckon::replay::Replay;
 
 #[allow(dead_code)]
@@ -26,7 +27,7 @@ mod cloudpose;
 
 #[path = "common/real.rs"]
 mod real;
-use real::{data, drift_30_60, inputs};
+use real::{data, drift_30_60};
 
 fn real(p: &str) -> PathBuf {
     data().join("real").join(p)
@@ -35,15 +36,11 @@ fn real(p: &str) -> PathBuf {
 /// Replays records through a fresh pipeline and fusion filter; the estimates on a 1 s grid
 /// and the filter at the end.
 fn replay(records: &[Record], cfg: &PipelineConfig) -> (Vec<Estimate>, Fusion) {
-    let pipe = Pipeline::new(cfg.clone()).unwrap();
     let fusion = Fusion::new(FusionSettings::default()).unwrap();
-    let mut r = Replay::new(pipe, Box::new(fusion), 1.0);
-    let mut out = Vec::new();
-    for rec in records {
-        r.push(rec, &mut |e| out.push(*e));
-    }
-    r.finish(&mut |e| out.push(*e));
-    (out, r.navigator().clone())
+    let dr = DeadReckoner::with_schedule(cfg.clone(), fusion, Grid::new(1.0).unwrap()).unwrap();
+    let mut r = Replay::new(records.iter().cloned().map(Ok::<_, ()>), dr);
+    let out = r.by_ref().map(|s| s.unwrap().estimate).collect();
+    (out, r.dead_reckoner().navigator().clone())
 }
 
 fn check_estimates(est: &[Estimate], span_s: f64, what: &str) {
@@ -126,7 +123,7 @@ fn genivi_munich_converts_and_replays() {
         l.speed_scale
     );
 
-    let r = drift_30_60(&inputs(&records, &cfg));
+    let r = drift_30_60(&records, &cfg);
     // No compass, course dropped, 11 m fixes: the heading starts from the track of the fixes
     // (filter::heading_start). Measured fusion 5.41 % (30 s, 2 windows) and 8.02 % (60 s, 1),
     // hold 98 %; before the track heading 214 % and 205 % (driven the wrong way).
@@ -177,7 +174,7 @@ fn cloudpose_merged_can_speed_and_phone_compass() {
         l.speed_scale
     );
 
-    let r = drift_30_60(&inputs(&records, &cfg));
+    let r = drift_30_60(&records, &cfg);
     // 342 s hold one window of each length. Measured fusion 7.34 % (30 s), 6.67 % (60 s).
     for (l, budget) in [(30.0, 12.0), (60.0, 10.0)] {
         let (fus, _) = d_over_s(&r, "fusion", l);
@@ -232,7 +229,7 @@ fn pixel6a_with_the_mount_found_from_the_data() {
         l.gyro_scale_error
     );
 
-    let r = drift_30_60(&inputs(&records, &cfg));
+    let r = drift_30_60(&records, &cfg);
     // Measured (71 and 56 windows): fusion median 6.64 % / p95 127.6 % at 30 s,
     // 8.94 % / 75.0 % at 60 s; cv 15.9 % and 20.4 %. The p95 comes from a few windows after
     // large position resets of the filter.

@@ -7,10 +7,11 @@
 //! accounting holds (`lines = accepted + Σ rejected`), and the filter's state stays finite
 //! with a symmetric positive definite covariance after every input.
 
+use deadreckon::DeadReckoner;
 use deadreckon::filter::state::is_spd;
-use deadreckon::filter::{Fusion, FusionSettings, Navigator};
+use deadreckon::filter::{Fusion, FusionSettings, Outcome, Rejection};
 use deadreckon::log::{ReadOptions, Reader, Record, own};
-use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -143,20 +144,19 @@ fn mutate(base: &[u8], rng: &mut ChaCha8Rng) -> Vec<u8> {
 
 fn run_one(bytes: &[u8]) {
     let mut reader = Reader::new(bytes, &ReadOptions::default());
-    let mut pipeline = Pipeline::new(PipelineConfig::default()).expect("pipeline");
-    let mut fusion = Fusion::new(FusionSettings::default()).expect("fusion");
+    let fusion = Fusion::new(FusionSettings::default()).expect("fusion");
+    let mut dr = DeadReckoner::new(PipelineConfig::default(), fusion).expect("pipeline");
     let mut last_t = f64::NEG_INFINITY;
     while let Ok(Some(r)) = reader.next_record() {
-        if let Some(Item::Input(i)) = pipeline.push(&r) {
-            fusion.push(&i);
-            if let Some(st) = fusion.state() {
+        if !matches!(dr.push(&r), Outcome::Rejected(Rejection::Dropped(_))) {
+            if let Some(st) = dr.navigator().state() {
                 assert!(st.x.iter().all(|v| v.is_finite()), "state not finite");
                 assert!(is_spd(&st.p), "P not SPD");
             }
-            let t = i.t_s();
+            let t = r.t_s();
             if t.is_finite() && t > last_t {
                 last_t = t;
-                if let Some(e) = fusion.estimate(t) {
+                if let Some(e) = dr.estimate(t) {
                     for v in [
                         e.lat_deg,
                         e.lon_deg,

@@ -3,7 +3,7 @@
 
 use super::CliError;
 use super::heading::{emit, parse_date, parse_finite};
-use super::input::{Source, read_dir_records};
+use super::input::{Source, read_records};
 use chrono::NaiveDate;
 use clap::Args;
 use deadreckon::calibration::deviation::{DeviationFit, DeviationGate};
@@ -115,7 +115,7 @@ fn read_options(a: &CalibrateArgs) -> Result<ReadOptions, CliError> {
 fn read_input(a: &CalibrateArgs) -> Result<CalData, CliError> {
     let o = read_options(a)?;
     let records = match Source::open(&a.input)? {
-        Source::Dir(files) => read_dir_records(&files, &o)?.0,
+        Source::Dir(_) => read_records(&a.input, &o)?.0,
         Source::Stdin => {
             deadreckon::log::read_all(io::stdin().lock(), &o)
                 .map_err(|e| CliError::Io(format!("stdin: {e}")))?

@@ -13,14 +13,14 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
-use super::input::{InputArgs, Source, read_dir_records};
+use super::input::{InputArgs, read_records};
 use deadreckon::calibration::{FitSettings, Method as FitMethod, fit, fit_auto};
 use deadreckon::compass::{CompassConfig, IronCorrection, wmm_field};
 use deadreckon::drift::{self, DriftConfig, Method, plot, report};
+use deadreckon::filter::FusionSettings;
 use deadreckon::filter::methods::METHODS;
-use deadreckon::filter::{FusionSettings, Input};
-use deadreckon::log::{Record, Truth, read_all};
-use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::log::Record;
+use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::{SimDrive, simulate};
 
 /// The simulated drive's calibration is fitted on its first this many seconds.
@@ -121,10 +121,14 @@ pub struct DriftArgs {
     /// (0.15 s), 0 for a log FILE (receiver epoch times).
     #[arg(long, value_name = "S")]
     pub gnss_latency_s: Option<f64>,
+    /// How far behind the newest record a record may arrive and still be fused at its own
+    /// time, s; older ones are counted `late`.
+    #[arg(long, value_name = "S", default_value_t = 1.5)]
+    pub reorder_window_s: f64,
 }
 
-/// One drive's inputs and truth.
-type Drive = (Vec<Input>, Vec<Truth>);
+/// One drive's records and the pipeline settings for it (its compass calibration).
+type Drive = (Vec<Record>, PipelineConfig);
 
 fn parse_outages(s: &str) -> Result<Vec<f64>, CliError> {
     let mut out = Vec::new();
@@ -147,7 +151,7 @@ fn parse_outages(s: &str) -> Result<Vec<f64>, CliError> {
     Ok(out)
 }
 
-fn parse_methods(s: Option<&str>, settings: FusionSettings) -> Result<Vec<Method>, CliError> {
+fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
     let names: Vec<String> = match s {
         Some(s) => s
             .split(',')
@@ -158,17 +162,14 @@ fn parse_methods(s: Option<&str>, settings: FusionSettings) -> Result<Vec<Method
     };
     let mut out: Vec<Method> = Vec::new();
     for n in &names {
-        if out.iter().any(|m| &m.name == n) {
-            continue;
-        }
-        match Method::named(n, settings) {
-            Some(m) => out.push(m),
-            None => {
-                return Err(CliError::Usage(format!(
-                    "--methods: unknown method {n:?} (available: {})",
-                    METHODS.join(",")
-                )));
-            }
+        let m = Method::from_name(n).ok_or_else(|| {
+            CliError::Usage(format!(
+                "--methods: unknown method {n:?} (available: {})",
+                METHODS.join(",")
+            ))
+        })?;
+        if !out.contains(&m) {
+            out.push(m);
         }
     }
     if out.is_empty() {
@@ -177,52 +178,20 @@ fn parse_methods(s: Option<&str>, settings: FusionSettings) -> Result<Vec<Method
     Ok(out)
 }
 
-/// Records → inputs and truths through the real pipeline, each in time order.
-fn through_pipeline(
-    records: &[Record],
-    cfg: PipelineConfig,
-) -> Result<(Vec<Input>, Vec<Truth>), CliError> {
-    let mut pipe =
-        Pipeline::new(cfg).map_err(|e| CliError::Usage(format!("compass settings: {e}")))?;
-    let mut inputs = Vec::with_capacity(records.len());
-    let mut truths = Vec::new();
-    for r in records {
-        match pipe.push(r) {
-            Some(Item::Input(i)) => inputs.push(i),
-            Some(Item::Truth(t)) => truths.push(t),
-            None => {}
-        }
-    }
-    // Each stream arrives in order, but streams can interleave out of order (a phone CSV
-    // whose fix time lags its row time by a second): the benchmark puts the inputs in time
-    // order, stably, as a reorder buffer would, so that it measures navigation and not
-    // stale-input rejections.
-    inputs.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
-    truths.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-    Ok((inputs, truths))
-}
-
 /// The drives to benchmark on, and a line saying what they are.
 fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
     if let Some(file) = &a.file {
         let o = a.read.read_options()?;
-        let (records, stats) = match Source::open(file)? {
-            Source::Dir(files) => read_dir_records(&files, &o)?,
-            Source::File(f, _) => read_all(io::BufReader::with_capacity(1 << 16, f), &o)
-                .map_err(|e| CliError::Io(format!("{file}: {e}")))?,
-            Source::Stdin => {
-                read_all(io::stdin().lock(), &o).map_err(|e| CliError::Io(format!("stdin: {e}")))?
-            }
-        };
+        let (records, stats) = read_records(file, &o)?;
         eprintln!("{}", stats.summary_line());
-        let cfg = super::replay::pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
-        let (inputs, truths) = through_pipeline(&records, cfg)?;
+        let mut cfg = super::replay::pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
+        cfg.reorder_window_s = a.reorder_window_s;
         if a.drives != 1 {
             return Err(CliError::Usage(
                 "--drives applies to simulated drives only".into(),
             ));
         }
-        return Ok((vec![(inputs, truths)], format!("log {file}")));
+        return Ok((vec![(records, cfg)], format!("log {file}")));
     }
     if a.cal.is_some() || a.read.mount.is_some() {
         return Err(CliError::Usage(
@@ -253,10 +222,11 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
                 check_field_magnitude: in_ut,
                 ..CompassConfig::default()
             },
+            reorder_window_s: a.reorder_window_s,
             ..PipelineConfig::default()
         };
         super::replay::apply_yaw_source(&mut pcfg, a.yaw_source.as_deref());
-        drives.push(through_pipeline(&d.records, pcfg)?);
+        drives.push((d.records, pcfg));
     }
     let what = if a.drives == 1 {
         format!(
@@ -297,14 +267,8 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
     settings
         .validate()
         .map_err(|e| CliError::Usage(format!("--gnss-latency-s {latency_s}: {e}")))?;
-    let methods = parse_methods(a.methods.as_deref(), settings)?;
+    let methods = parse_methods(a.methods.as_deref())?;
     let (drives, what) = load(a)?;
-    let cfg = DriftConfig {
-        outages_s,
-        every_s: a.every,
-        seed: a.seed,
-        ..DriftConfig::default()
-    };
     let bar = io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(1);
         if let Ok(s) = ProgressStyle::with_template("{bar:40} {percent:>3}% {msg}") {
@@ -321,9 +285,17 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
     };
     let n = drives.len() as u64;
     let mut results = Vec::with_capacity(drives.len());
-    for (k, (inputs, truths)) in drives.iter().enumerate() {
+    let mut cfg = DriftConfig {
+        outages_s,
+        every_s: a.every,
+        seed: a.seed,
+        fusion: settings,
+        ..DriftConfig::default()
+    };
+    for (k, (records, pipeline)) in drives.into_iter().enumerate() {
         let k = k as u64;
-        let r = drift::run(inputs, truths, &methods, &cfg, &mut |d, t| {
+        cfg.pipeline = pipeline;
+        let r = drift::run(&records, &methods, &cfg, &mut |d, t| {
             progress(k * t + d, n * t)
         })
         .map_err(|e| CliError::Usage(e.to_string()))?;
@@ -380,17 +352,9 @@ mod tests {
 
     #[test]
     fn methods_parse() {
-        let m = parse_methods(Some("paper,hold"), FusionSettings::default()).unwrap();
-        assert_eq!(
-            m.iter().map(|m| m.name.as_str()).collect::<Vec<_>>(),
-            ["paper", "hold"]
-        );
-        assert!(parse_methods(Some("magic"), FusionSettings::default()).is_err());
-        assert_eq!(
-            parse_methods(None, FusionSettings::default())
-                .unwrap()
-                .len(),
-            METHODS.len()
-        );
+        let m = parse_methods(Some("paper,hold")).unwrap();
+        assert_eq!(m, [Method::Paper, Method::Hold]);
+        assert!(parse_methods(Some("magic")).is_err());
+        assert_eq!(parse_methods(None).unwrap().len(), METHODS.len());
     }
 }

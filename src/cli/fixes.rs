@@ -196,8 +196,7 @@ pub fn run(a: FixesArgs) -> Result<(), CliError> {
         stream(io::stdin().lock(), &o, &mut out, a.json, true)?
     } else if Path::new(&a.input).is_dir() {
         // Several files (one per sensor): read each, merge the epochs by time.
-        let (recs, stats) =
-            super::input::read_dir_records(&super::input::dir_files(Path::new(&a.input))?, &o)?;
+        let (recs, stats) = super::input::read_records(&a.input, &o)?;
         let all: Vec<GnssFix> = recs
             .into_iter()
             .filter_map(|r| match r {

@@ -3,7 +3,7 @@
 
 use super::CliError;
 use clap::Args;
-use deadreckon::log::{CsvMapping, Format, Mount, ReadOptions, Record, Stats};
+use deadreckon::log::{CsvMapping, Format, Mount, ReadOptions, Record, Stats, read_all};
 use std::fs::File;
 use std::io;
 use std::path::{Path, PathBuf};
@@ -107,8 +107,8 @@ pub enum Source {
     Stdin,
     /// One file, with its size in bytes.
     File(File, u64),
-    /// Every file of a directory, read whole and merged by time.
-    Dir(Vec<PathBuf>),
+    /// A directory: its files merged by time ([`deadreckon::log::Merge`]).
+    Dir(PathBuf),
 }
 
 impl Source {
@@ -119,7 +119,7 @@ impl Source {
         }
         let p = Path::new(input);
         if p.is_dir() {
-            return Ok(Source::Dir(dir_files(p)?));
+            return Ok(Source::Dir(p.to_path_buf()));
         }
         let f = File::open(p).map_err(|e| CliError::Io(format!("{input}: {e}")))?;
         let len = f.metadata().map(|m| m.len()).unwrap_or(0);
@@ -127,43 +127,27 @@ impl Source {
     }
 }
 
-/// The files of a directory, sorted by name.
-pub fn dir_files(p: &Path) -> Result<Vec<PathBuf>, CliError> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(p)
-        .map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file())
-        .collect();
-    v.sort();
-    Ok(v)
-}
-
-/// Reads every file of a directory and merges the records by time (stable, so records of
-/// one time keep their file order). A `.csv` file is read as CSV when the format is `auto`;
-/// a file of another kind (Sensor Logger's barometer.csv) is skipped with a note on stderr.
-pub fn read_dir_records(
-    files: &[PathBuf],
-    o: &ReadOptions,
-) -> Result<(Vec<Record>, Stats), CliError> {
-    let mut all = Vec::new();
-    let mut stats = Stats::default();
-    for p in files {
-        let f = File::open(p).map_err(|e| CliError::Io(format!("{}: {e}", p.display())))?;
-        let mut fo = o.clone();
-        if fo.format == Format::Auto && p.extension().is_some_and(|e| e == "csv") {
-            fo.format = Format::Csv;
-        }
-        let (recs, s) = match deadreckon::log::read_all(io::BufReader::new(f), &fo) {
-            Ok(x) => x,
-            Err(deadreckon::log::ReadError::Format(m)) => {
-                eprintln!("deadreckon: {}: skipped: {m}", p.display());
-                continue;
+/// Reads a whole log (file, `-` or directory) into memory, for the commands that need every
+/// record at once (the drift benchmark, calibration). Files of a directory are merged by
+/// time.
+pub fn read_records(input: &str, o: &ReadOptions) -> Result<(Vec<Record>, Stats), CliError> {
+    match Source::open(input)? {
+        Source::Dir(dir) => {
+            let mut merged = deadreckon::log::Merge::open_dir(&dir, o)
+                .map_err(|e| CliError::Io(format!("{input}: {e}")))?;
+            for (p, why) in merged.skipped() {
+                eprintln!("deadreckon: {}: skipped: {why}", p.display());
             }
-            Err(e) => return Err(CliError::Io(format!("{}: {e}", p.display()))),
-        };
-        stats.merge(&s);
-        all.extend(recs);
+            let recs = merged
+                .by_ref()
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| CliError::Io(e.to_string()))?;
+            Ok((recs, merged.stats()))
+        }
+        Source::File(f, _) => read_all(io::BufReader::with_capacity(1 << 16, f), o)
+            .map_err(|e| CliError::Io(format!("{input}: {e}"))),
+        Source::Stdin => {
+            read_all(io::stdin().lock(), o).map_err(|e| CliError::Io(format!("stdin: {e}")))
+        }
     }
-    all.sort_by(|x, y| x.t_s().total_cmp(&y.t_s()));
-    Ok((all, stats))
 }

@@ -3,13 +3,14 @@
 //! `--every` seconds, during outages too, as CSV on stdout.
 
 use super::CliError;
-use super::input::{InputArgs, Source, read_dir_records};
+use super::input::{InputArgs, Source};
 use super::track::{self, Point};
 use clap::Args;
-use deadreckon::filter::methods::navigator;
-use deadreckon::filter::{Counters, Estimate, FusionSettings, Navigator};
-use deadreckon::log::{Reader, Stats};
-use deadreckon::pipeline::{Pipeline, PipelineConfig};
+use deadreckon::filter::{Counters, FusionSettings, Method};
+use deadreckon::log::{Merge, Reader};
+use deadreckon::pipeline::{
+    DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, PipelineConfig, Sample,
+};
 use deadreckon::replay::Replay;
 use std::io::{self, BufWriter, IsTerminal, Read, Write};
 
@@ -41,6 +42,10 @@ pub struct ReplayArgs {
     /// pipeline's default.
     #[arg(long, value_parser = ["z", "gravity"])]
     pub yaw_source: Option<String>,
+    /// How far behind the newest record a record may arrive and still be fused at its own
+    /// time, s; older ones are counted `late`.
+    #[arg(long, value_name = "S", default_value_t = 1.5)]
+    pub reorder_window_s: f64,
 }
 
 /// Reads `Read` and counts the bytes, for the progress bar.
@@ -133,116 +138,91 @@ pub fn pipeline_config(
 
 /// Runs `replay`.
 pub fn run(a: ReplayArgs) -> Result<(), CliError> {
-    if !(a.every.is_finite() && a.every > 0.0) {
-        return Err(CliError::Usage(format!(
-            "--every {}: want a positive number of seconds",
-            a.every
-        )));
-    }
+    let grid = Grid::new(a.every).map_err(|e| CliError::Usage(format!("--every: {e}")))?;
     let kind = a.out.as_deref().map(out_kind).transpose()?;
     let o = a.read.read_options()?;
-    let cfg = pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
-    let pipeline =
-        Pipeline::new(cfg).map_err(|e| CliError::Usage(format!("compass settings: {e}")))?;
+    let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
+    cfg.reorder_window_s = a.reorder_window_s;
     let settings = FusionSettings {
         gnss_latency_s: a.gnss_latency_s,
         ..FusionSettings::default()
     };
-    settings
-        .validate()
-        .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
-    let nav: Box<dyn Navigator> = navigator(&a.method, &settings)
+    let method = Method::from_name(&a.method)
         .ok_or_else(|| CliError::Usage(format!("--method {}: unknown", a.method)))?;
-    let mut replay = Replay::new(pipeline, nav, a.every);
+    let nav = method
+        .navigator(&settings)
+        .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
+    let dr = DeadReckoner::with_schedule(cfg, nav, grid).map_err(dr_error)?;
 
     let stdout = io::stdout();
     let mut out = BufWriter::new(stdout.lock());
     writeln!(out, "{}", track::HEADER).map_err(|e| CliError::Io(format!("writing output: {e}")))?;
     let mut points: Vec<Point> = Vec::new();
     let keep = kind.is_some();
-    let mut last: Option<Estimate> = None;
-    let mut write_err: Option<io::Error> = None;
-
-    let stats: Stats = {
-        let mut emit = |e: &Estimate, r: &Replay<dyn Navigator>| {
-            let p = Point {
-                time: r
-                    .pipeline()
-                    .utc_at(e.t_s)
-                    .map(|u| u.to_rfc3339_opts(chrono::SecondsFormat::Millis, true)),
-                est: *e,
-            };
-            if write_err.is_none() {
-                if let Err(err) = writeln!(out, "{}", track::csv_row(&p)) {
-                    write_err = Some(err);
-                }
-            }
-            last = Some(*e);
-            if keep {
-                points.push(p);
-            }
+    let mut write = |s: &Sample| -> Result<(), CliError> {
+        let p = Point {
+            time: s
+                .utc
+                .map(|u| u.to_rfc3339_opts(chrono::SecondsFormat::Millis, true)),
+            est: s.estimate,
         };
-        // Estimates are collected per record and written after it, so that the UTC clock
-        // used for their time is the pipeline's as of that record.
-        let mut pending: Vec<Estimate> = Vec::new();
-        let mut feed = |rec: &deadreckon::log::Record, replay: &mut Replay<dyn Navigator>| {
-            replay.push(rec, &mut |e| pending.push(*e));
-            for e in pending.drain(..) {
-                emit(&e, replay);
-            }
-        };
-        let stats = match Source::open(&a.input)? {
-            Source::Dir(files) => {
-                let (recs, stats) = read_dir_records(&files, &o)?;
-                for r in &recs {
-                    feed(r, &mut replay);
-                }
-                stats
-            }
-            src => {
-                let (reader, bar): (Box<dyn Read>, _) = match src {
-                    Source::File(f, len) => {
-                        let bar = progress(len);
-                        (
-                            Box::new(Counting {
-                                inner: io::BufReader::with_capacity(1 << 16, f),
-                                bar: bar.clone(),
-                            }),
-                            bar,
-                        )
-                    }
-                    _ => (Box::new(io::stdin().lock()), None),
-                };
-                let mut reader = Reader::new(reader, &o);
-                loop {
-                    match reader.next_record() {
-                        Ok(Some(r)) => feed(&r, &mut replay),
-                        Ok(None) => break,
-                        Err(e) => {
-                            if let Some(b) = &bar {
-                                b.finish_and_clear();
-                            }
-                            eprintln!("{}", reader.stats().summary_line());
-                            return Err(CliError::Io(e.to_string()));
-                        }
-                    }
-                }
-                if let Some(b) = &bar {
-                    b.finish_and_clear();
-                }
-                reader.into_stats()
-            }
-        };
-        let mut tail: Vec<Estimate> = Vec::new();
-        replay.finish(&mut |e| tail.push(*e));
-        for e in &tail {
-            emit(e, &replay);
+        writeln!(out, "{}", track::csv_row(&p))
+            .map_err(|e| CliError::Io(format!("writing output: {e}")))?;
+        if keep {
+            points.push(p);
         }
-        stats
+        Ok(())
     };
-    if let Some(e) = write_err {
-        return Err(CliError::Io(format!("writing output: {e}")));
-    }
+
+    let (stats, dr) = match Source::open(&a.input)? {
+        Source::Dir(dir) => {
+            let merged = Merge::open_dir(&dir, &o).map_err(|e| CliError::Io(e.to_string()))?;
+            for (p, why) in merged.skipped() {
+                eprintln!("deadreckon: {}: skipped: {why}", p.display());
+            }
+            let mut replay = Replay::new(merged, dr);
+            for s in replay.by_ref() {
+                write(&s.map_err(|e| CliError::Io(e.to_string()))?)?;
+            }
+            let (merged, dr) = replay.into_parts();
+            (merged.stats(), dr)
+        }
+        src => {
+            let (reader, bar): (Box<dyn Read>, _) = match src {
+                Source::File(f, len) => {
+                    let bar = progress(len);
+                    (
+                        Box::new(Counting {
+                            inner: io::BufReader::with_capacity(1 << 16, f),
+                            bar: bar.clone(),
+                        }),
+                        bar,
+                    )
+                }
+                _ => (Box::new(io::stdin().lock()), None),
+            };
+            let mut replay = Replay::new(Reader::new(reader, &o), dr);
+            let mut failed = None;
+            for s in replay.by_ref() {
+                match s {
+                    Ok(s) => write(&s)?,
+                    Err(e) => {
+                        failed = Some(e);
+                        break;
+                    }
+                }
+            }
+            if let Some(b) = &bar {
+                b.finish_and_clear();
+            }
+            if let Some(e) = failed {
+                eprintln!("{}", replay.records().stats().summary_line());
+                return Err(CliError::Io(e.to_string()));
+            }
+            let (reader, dr) = replay.into_parts();
+            (reader.into_stats(), dr)
+        }
+    };
     out.flush()
         .map_err(|e| CliError::Io(format!("writing output: {e}")))?;
 
@@ -266,18 +246,31 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     for r in stats.examples.iter().take(5) {
         eprintln!("line {}: {}: {}", r.line, r.reason, r.excerpt);
     }
-    let counters = last.map(|e| e.counters).unwrap_or_default();
-    let p = replay.pipeline().stats();
-    eprintln!(
-        "{}{} invalid_sensor={} stuck={} saturated={} stale_fix={} speed_disagrees_gnss={} heading_disturbed={}",
-        stats.summary_line(),
-        counters_summary(&counters),
+    eprintln!("{}{}", stats.summary_line(), summary_tail(&dr.stats()));
+    Ok(())
+}
+
+/// A dead reckoner's construction error as a usage error.
+pub fn dr_error(e: DeadReckonerError) -> CliError {
+    match e {
+        DeadReckonerError::ReorderWindow(_) => CliError::Usage(format!("--reorder-window-s: {e}")),
+        DeadReckonerError::Compass(_) => CliError::Usage(e.to_string()),
+    }
+}
+
+/// The dead reckoner's counters after the reader's on the summary line.
+pub fn summary_tail(s: &DeadReckonerStats) -> String {
+    let p = &s.pipeline;
+    format!(
+        "{} invalid_sensor={} stuck={} saturated={} stale_fix={} speed_disagrees_gnss={} heading_disturbed={} late={} reordered={}",
+        counters_summary(&s.navigator),
         p.invalid_sensor,
         p.stuck,
         p.saturated,
         p.stale_fix,
         p.speed_disagrees_gnss,
-        p.disturbed
-    );
-    Ok(())
+        p.disturbed,
+        s.order.late,
+        s.order.reordered
+    )
 }

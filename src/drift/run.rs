@@ -1,54 +1,24 @@
-//! Runs every method on the same inputs with the fixes inside outage windows withheld,
+//! Runs every method on the same records with the fixes inside outage windows withheld,
 //! samples each estimate through the outages, and scores it against the reference: the
-//! log's TRUTH records where it has them, else the withheld fixes.
+//! log's TRUTH records where it has them, else the withheld fixes. Every run goes through
+//! [`DeadReckoner`], as `replay` does, so the two give the same estimates for the same
+//! records.
 
 use super::metrics::{ERR_AT_S, Epoch, OutageScore, Summary, summarize};
 use super::outage::{Motion, OutageConfig, Window, plan};
 use crate::angle::diff_deg;
-use crate::filter::baseline::Hold;
-use crate::filter::methods::{METHODS, navigator};
-use crate::filter::{FusionSettings, Input, Navigator};
+pub use crate::filter::Method;
+use crate::filter::{AnyNavigator, FusionSettings};
 use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;
-use crate::log::Truth;
+use crate::pipeline::{DeadReckoner, Never, PipelineConfig, Sample, Schedule, Times};
+use crate::sample::{Record, Truth};
 
 /// Shortest log gap scored as a natural outage, s.
 pub const NATURAL_MIN_S: f64 = 10.0;
 
-/// Makes a fresh navigator for each run.
-pub type NavFactory = Box<dyn Fn() -> Box<dyn Navigator>>;
-
-/// A method under test: its name (as in `--methods`) and how to make it.
-pub struct Method {
-    /// Name, e.g. `fusion`, `paper`, `cv`, `hold`.
-    pub name: String,
-    /// Factory.
-    pub make: NavFactory,
-}
-
-impl Method {
-    /// A method from a name and a factory closure.
-    pub fn new(name: &str, make: impl Fn() -> Box<dyn Navigator> + 'static) -> Self {
-        Self {
-            name: name.to_string(),
-            make: Box::new(make),
-        }
-    }
-
-    /// A method by its name in [`METHODS`] (`fusion` built with `settings`); `None` for an
-    /// unknown name or settings the filter refuses (checked once, here).
-    pub fn named(name: &str, settings: FusionSettings) -> Option<Self> {
-        let name: &'static str = METHODS.iter().copied().find(|m| *m == name)?;
-        navigator(name, &settings)?;
-        Some(Self::new(name, move || {
-            // Validated above; the fallback is never taken.
-            navigator(name, &settings).unwrap_or_else(|| Box::new(Hold::new()))
-        }))
-    }
-}
-
 /// How the benchmark runs.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct DriftConfig {
     /// Outage lengths, s.
     pub outages_s: Vec<f64>,
@@ -58,6 +28,10 @@ pub struct DriftConfig {
     pub seed: u64,
     /// Window placement rules.
     pub outage: OutageConfig,
+    /// The record-to-input conversion (compass calibration, reorder window, ...).
+    pub pipeline: PipelineConfig,
+    /// The fusion filter's settings (the baselines take their defaults).
+    pub fusion: FusionSettings,
 }
 
 impl Default for DriftConfig {
@@ -67,6 +41,8 @@ impl Default for DriftConfig {
             every_s: 1.0,
             seed: 1,
             outage: OutageConfig::default(),
+            pipeline: PipelineConfig::default(),
+            fusion: FusionSettings::default(),
         }
     }
 }
@@ -133,6 +109,8 @@ pub enum DriftError {
     InvalidConfig(&'static str, f64),
     /// No method to run.
     NoMethods,
+    /// The pipeline or the fusion filter refused its settings.
+    Settings(String),
 }
 
 impl core::fmt::Display for DriftError {
@@ -141,6 +119,7 @@ impl core::fmt::Display for DriftError {
             DriftError::NoFixes => write!(f, "no GNSS fixes in the input: nothing to withhold"),
             DriftError::InvalidConfig(n, v) => write!(f, "drift setting {n} out of range: {v}"),
             DriftError::NoMethods => write!(f, "no methods to run"),
+            DriftError::Settings(m) => write!(f, "{m}"),
         }
     }
 }
@@ -282,17 +261,18 @@ fn horizontal_error_m(frame: &LocalFrame, lat: f64, lon: f64) -> f64 {
     e.hypot(n)
 }
 
-/// Runs every method in `methods` on `inputs` (time-ordered), once per outage length, with
-/// the fixes inside that length's windows withheld, and scores the estimates against
-/// `truths` (time-ordered; empty for a real log: then against the withheld fixes).
-/// `progress(done, total)` is called now and then with counts of inputs processed.
+/// Runs every method in `methods` on `records` (in arrival order, as a log gives them),
+/// once per outage length, with the fixes inside that length's windows withheld, and scores
+/// the estimates against the records' truth (for a real log without truth: against the
+/// withheld fixes). `progress(done, total)` is called now and then with counts of records
+/// pushed.
 ///
 /// # Errors
 /// [`DriftError::NoFixes`] without fixes, [`DriftError::NoMethods`] without methods,
-/// [`DriftError::InvalidConfig`] for a non-positive interval or outage length.
+/// [`DriftError::InvalidConfig`] for a non-positive interval or outage length,
+/// [`DriftError::Settings`] for settings the pipeline or the filter refuse.
 pub fn run(
-    inputs: &[Input],
-    truths: &[Truth],
+    records: &[Record],
     methods: &[Method],
     cfg: &DriftConfig,
     progress: &mut dyn FnMut(u64, u64),
@@ -306,13 +286,26 @@ pub fn run(
     if methods.is_empty() {
         return Err(DriftError::NoMethods);
     }
-    let fixes: Vec<&GnssFix> = inputs
+    for m in methods {
+        dead_reckoner(*m, cfg, Never)?;
+    }
+    let mut truths: Vec<Truth> = records
         .iter()
-        .filter_map(|i| match i {
-            Input::Fix(f) if f.kind.is_gnss_position() => Some(f),
+        .filter_map(|r| match r {
+            Record::Truth(t) => Some(*t),
             _ => None,
         })
         .collect();
+    truths.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    let truths = &truths[..];
+    let mut fixes: Vec<&GnssFix> = records
+        .iter()
+        .filter_map(|r| match r {
+            Record::Fix(f) if f.kind.is_gnss_position() && f.t_s.is_finite() => Some(f),
+            _ => None,
+        })
+        .collect();
+    fixes.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     if fixes.is_empty() {
         return Err(DriftError::NoFixes);
     }
@@ -354,14 +347,14 @@ pub fn run(
         .iter()
         .map(|&l| (l, plan(l, &fix_times, &motion, &cfg.outage, cfg.seed)))
         .collect();
-    let total = (inputs.len() * methods.len() * windows.len()) as u64;
+    let total = (records.len() * methods.len() * windows.len()) as u64;
     let mut done = 0u64;
     let tol = err_at_tolerance(cfg.every_s);
 
     let mut results: Vec<MethodResult> = methods
         .iter()
         .map(|m| MethodResult {
-            name: m.name.clone(),
+            name: m.as_str().to_string(),
             lengths: Vec::new(),
         })
         .collect();
@@ -374,11 +367,10 @@ pub fn run(
             })
             .collect();
         for (m, res) in methods.iter().zip(results.iter_mut()) {
-            let mut nav = (m.make)();
-            let scores = score_method(inputs, &reference, &plans, nav.as_mut(), true, &mut |k| {
+            let scores = score_method(records, &reference, &plans, *m, cfg, true, &mut |k| {
                 progress(done + k, total)
-            });
-            done += inputs.len() as u64;
+            })?;
+            done += records.len() as u64;
             progress(done, total);
             let summary = summarize(*length_s, &scores, tol);
             res.lengths.push(LengthResult {
@@ -410,12 +402,11 @@ pub fn run(
                 })
                 .collect();
             for m in methods {
-                let mut nav = (m.make)();
                 let scores =
-                    score_method(inputs, &reference, &plans, nav.as_mut(), false, &mut |_| {});
+                    score_method(records, &reference, &plans, *m, cfg, false, &mut |_| {})?;
                 let summary = summarize(longest, &scores, tol);
                 natural.push(MethodResult {
-                    name: m.name.clone(),
+                    name: m.as_str().to_string(),
                     lengths: vec![LengthResult {
                         length_s: longest,
                         outages: scores,
@@ -486,16 +477,30 @@ pub fn pool(results: Vec<DriftResult>, cfg: &DriftConfig) -> Option<DriftResult>
     Some(acc)
 }
 
-/// Runs one navigator over `inputs`, withholding the fixes inside `plans`' windows when
+/// A dead reckoner for `method` with the benchmark's settings, sampling at `schedule`.
+fn dead_reckoner<S: Schedule>(
+    method: Method,
+    cfg: &DriftConfig,
+    schedule: S,
+) -> Result<DeadReckoner<AnyNavigator, S>, DriftError> {
+    let nav = method
+        .navigator(&cfg.fusion)
+        .map_err(|e| DriftError::Settings(format!("fusion settings: {e}")))?;
+    DeadReckoner::with_schedule(cfg.pipeline.clone(), nav, schedule)
+        .map_err(|e| DriftError::Settings(e.to_string()))
+}
+
+/// Runs one method over `records`, withholding the fixes inside `plans`' windows when
 /// `withhold`, and scores its estimates at each window's sample times.
 fn score_method(
-    inputs: &[Input],
+    records: &[Record],
     reference: &Reference<'_>,
     plans: &[(Window, Vec<f64>, f64)],
-    nav: &mut dyn Navigator,
+    method: Method,
+    cfg: &DriftConfig,
     withhold: bool,
     progress: &mut dyn FnMut(u64),
-) -> Vec<OutageScore> {
+) -> Result<Vec<OutageScore>, DriftError> {
     let mut scores: Vec<OutageScore> = plans
         .iter()
         .map(|(w, _, d)| OutageScore {
@@ -504,128 +509,123 @@ fn score_method(
             epochs: Vec::new(),
         })
         .collect();
-    let mut wi = 0usize; // current window
-    let mut si = 0usize; // next sample in it
-    // Takes every sample due strictly before `t_next`.
-    let mut sample_until = |t_next: f64, nav: &dyn Navigator, wi: &mut usize, si: &mut usize| {
-        while *wi < plans.len() {
-            let (w, ts, _) = &plans[*wi];
-            if *si >= ts.len() {
-                *wi += 1;
-                *si = 0;
-                continue;
-            }
-            let t = ts[*si];
-            if t >= t_next {
-                break;
-            }
-            *si += 1;
-            let (Some(est), Some(r)) = (nav.estimate(t), reference.at(t)) else {
-                continue;
-            };
-            let frame = LocalFrame::new(Geodetic {
-                lat_deg: r.lat_deg,
-                lon_deg: r.lon_deg,
-                height_m: 0.0,
-            });
-            let err = horizontal_error_m(&frame, est.lat_deg, est.lon_deg);
-            if !err.is_finite() {
-                continue;
-            }
-            scores[*wi].epochs.push(Epoch {
-                t_into_s: t - w.start_s,
-                err_m: err,
-                radius95_m: est.radius95_m,
-                heading_err_deg: r.heading_deg.map(|h| diff_deg(est.heading_deg, h)),
-                lat_deg: est.lat_deg,
-                lon_deg: est.lon_deg,
-            });
+    // Every sample time with its window (windows never overlap).
+    let mut at: Vec<(f64, usize)> = plans
+        .iter()
+        .enumerate()
+        .flat_map(|(i, (_, ts, _))| ts.iter().map(move |t| (*t, i)))
+        .collect();
+    at.sort_by(|a, b| a.0.total_cmp(&b.0));
+    at.dedup_by(|a, b| a.0 == b.0);
+    let times: Vec<f64> = at.iter().map(|(t, _)| *t).collect();
+    let schedule = Times::new(&times).ok_or(DriftError::InvalidConfig("sample time", f64::NAN))?;
+    let mut dr = dead_reckoner(method, cfg, schedule)?;
+    let mut score = |s: &Sample| {
+        let t = s.estimate.t_s;
+        let Some(&(_, wi)) = at.get(at.partition_point(|(x, _)| *x < t)) else {
+            return;
+        };
+        let Some(r) = reference.at(t) else {
+            return;
+        };
+        let est = &s.estimate;
+        let frame = LocalFrame::new(Geodetic {
+            lat_deg: r.lat_deg,
+            lon_deg: r.lon_deg,
+            height_m: 0.0,
+        });
+        let err = horizontal_error_m(&frame, est.lat_deg, est.lon_deg);
+        if !err.is_finite() {
+            return;
         }
+        scores[wi].epochs.push(Epoch {
+            t_into_s: t - plans[wi].0.start_s,
+            err_m: err,
+            radius95_m: est.radius95_m,
+            heading_err_deg: r.heading_deg.map(|h| diff_deg(est.heading_deg, h)),
+            lat_deg: est.lat_deg,
+            lon_deg: est.lon_deg,
+        });
     };
-    for (k, input) in inputs.iter().enumerate() {
-        // Samples at a time equal to an input's are taken after it (an input at the end of
-        // a window is never a fix: fixes there are withheld).
-        sample_until(input.t_s(), nav, &mut wi, &mut si);
+    for (k, r) in records.iter().enumerate() {
         if withhold {
-            if let Input::Fix(f) = input {
+            if let Record::Fix(f) = r {
                 if plans.iter().any(|(w, _, _)| w.contains(f.t_s)) {
                     continue;
                 }
             }
         }
-        nav.push(input);
+        dr.push_sampled(r, &mut score);
         if k % 20_000 == 0 {
             progress(k as u64);
         }
     }
-    sample_until(f64::INFINITY, nav, &mut wi, &mut si);
-    scores
+    dr.finish(&mut score);
+    Ok(scores)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compass::CompassFlags;
-    use crate::filter::HeadingObs;
-    use crate::filter::baseline::{ConstantVelocity, Hold, PaperDr};
 
     const LAT: f64 = 48.0;
     const LON: f64 = 11.0;
 
     /// A straight drive north at 15 m/s for 1200 s; compass reads `compass_err_deg` off.
-    fn straight(compass_err_deg: f64) -> (Vec<Input>, Vec<Truth>) {
+    fn straight(compass_err_deg: f64) -> Vec<Record> {
         let frame = LocalFrame::new(Geodetic {
             lat_deg: LAT,
             lon_deg: LON,
             height_m: 0.0,
         });
-        let mut inputs = Vec::new();
-        let mut truths = Vec::new();
+        let mut records = Vec::new();
         for k in 0..=12_000 {
             let t = k as f64 * 0.1;
             let (lat, lon) = frame.en_to_lat_lon(0.0, 15.0 * t);
-            truths.push(Truth {
+            records.push(Record::Truth(Truth {
                 t_s: t,
                 lat_deg: lat,
                 lon_deg: lon,
                 heading_deg: Some(0.0),
                 speed_mps: Some(15.0),
-            });
+            }));
             if k % 10 == 0 {
                 let mut f = GnssFix::new(t, lat, lon);
                 f.sigma_m = Some(2.0);
                 f.speed_mps = Some(15.0);
                 f.course_deg = Some(0.0);
-                inputs.push(Input::Fix(f));
+                records.push(Record::Fix(f));
             }
-            inputs.push(Input::Speed { t_s: t, mps: 15.0 });
-            inputs.push(Input::Heading(HeadingObs {
+            records.push(Record::Spd { t_s: t, mps: 15.0 });
+            records.push(Record::Heading {
                 t_s: t,
                 heading_deg: crate::angle::wrap_deg_360(compass_err_deg),
                 is_true: true,
-                sigma_deg: 1.0,
-                flags: CompassFlags::default(),
-            }));
+            });
         }
-        (inputs, truths)
+        records
+    }
+
+    fn no_truth(records: &[Record]) -> Vec<Record> {
+        records
+            .iter()
+            .filter(|r| !matches!(r, Record::Truth(_)))
+            .cloned()
+            .collect()
     }
 
     fn methods() -> Vec<Method> {
-        vec![
-            Method::new("paper", || Box::new(PaperDr::new())),
-            Method::new("cv", || Box::new(ConstantVelocity::new())),
-            Method::new("hold", || Box::new(Hold::new())),
-        ]
+        vec![Method::Paper, Method::Cv, Method::Hold]
     }
 
     #[test]
     fn known_answers_on_a_straight_road() {
-        let (inputs, truths) = straight(2.0);
+        let records = straight(2.0);
         let cfg = DriftConfig {
             outages_s: vec![60.0],
             ..DriftConfig::default()
         };
-        let r = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let r = run(&records, &methods(), &cfg, &mut |_, _| {}).unwrap();
         assert_eq!(r.reference, ReferenceKind::Truth);
         let n = r.windows[0].1.len();
         assert!(n >= 5, "{n}");
@@ -660,14 +660,14 @@ mod tests {
 
     #[test]
     fn the_logs_own_gaps_are_scored_against_truth() {
-        let (mut inputs, truths) = straight(2.0);
+        let mut records = straight(2.0);
         // A 40 s tunnel: no fixes from 600 s to 640 s.
-        inputs.retain(|i| !matches!(i, Input::Fix(f) if f.t_s > 600.5 && f.t_s < 639.5));
+        records.retain(|i| !matches!(i, Record::Fix(f) if f.t_s > 600.5 && f.t_s < 639.5));
         let cfg = DriftConfig {
             outages_s: vec![30.0],
             ..DriftConfig::default()
         };
-        let r = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let r = run(&records, &methods(), &cfg, &mut |_, _| {}).unwrap();
         // Injected windows keep clear of it.
         for w in &r.windows[0].1 {
             assert!(w.end_s + 5.0 < 600.0 || w.start_s - 60.0 > 640.0, "{w:?}");
@@ -680,18 +680,18 @@ mod tests {
         let d = p.summary.d_over_s_median_pct.unwrap();
         assert!((d - 200.0 * 1f64.to_radians().sin()).abs() < 0.05, "{d}");
         // Without truth nothing natural is scored.
-        let r = run(&inputs, &[], &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let r = run(&no_truth(&records), &methods(), &cfg, &mut |_, _| {}).unwrap();
         assert!(r.natural.is_empty());
     }
 
     #[test]
     fn scores_against_withheld_fixes_without_truth() {
-        let (inputs, _) = straight(2.0);
+        let records = no_truth(&straight(2.0));
         let cfg = DriftConfig {
             outages_s: vec![30.0],
             ..DriftConfig::default()
         };
-        let r = run(&inputs, &[], &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let r = run(&records, &methods(), &cfg, &mut |_, _| {}).unwrap();
         assert_eq!(r.reference, ReferenceKind::WithheldFixes);
         let p = &r.methods[0].lengths[0].summary;
         let d = p.d_over_s_median_pct.unwrap();
@@ -700,12 +700,12 @@ mod tests {
 
     #[test]
     fn pooling_concatenates_outages_and_resummarises() {
-        let (inputs, truths) = straight(2.0);
+        let records = straight(2.0);
         let cfg = DriftConfig {
             outages_s: vec![60.0],
             ..DriftConfig::default()
         };
-        let a = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let a = run(&records, &methods(), &cfg, &mut |_, _| {}).unwrap();
         let n = a.windows[0].1.len();
         let p = pool(vec![a.clone(), a.clone()], &cfg).unwrap();
         assert_eq!(p.outage_count(), 2 * n);
@@ -719,13 +719,13 @@ mod tests {
 
     #[test]
     fn deterministic_and_errors_are_typed() {
-        let (inputs, truths) = straight(1.0);
+        let records = straight(1.0);
         let cfg = DriftConfig::default();
-        let a = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
-        let b = run(&inputs, &truths, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let a = run(&records, &methods(), &cfg, &mut |_, _| {}).unwrap();
+        let b = run(&records, &methods(), &cfg, &mut |_, _| {}).unwrap();
         assert_eq!(a, b);
         assert_eq!(
-            run(&[], &[], &methods(), &cfg, &mut |_, _| {}).unwrap_err(),
+            run(&[], &methods(), &cfg, &mut |_, _| {}).unwrap_err(),
             DriftError::NoFixes
         );
         let bad = DriftConfig {
@@ -733,11 +733,11 @@ mod tests {
             ..DriftConfig::default()
         };
         assert!(matches!(
-            run(&inputs, &truths, &methods(), &bad, &mut |_, _| {}),
+            run(&records, &methods(), &bad, &mut |_, _| {}),
             Err(DriftError::InvalidConfig(..))
         ));
         assert_eq!(
-            run(&inputs, &truths, &[], &cfg, &mut |_, _| {}).unwrap_err(),
+            run(&records, &[], &cfg, &mut |_, _| {}).unwrap_err(),
             DriftError::NoMethods
         );
     }

@@ -295,6 +295,10 @@ impl Navigator for Hold {
         "hold"
     }
 
+    fn counters(&self) -> Counters {
+        self.base.counters
+    }
+
     fn push(&mut self, input: &Input) -> Outcome {
         self.base.take_fix_or_speed(input)
     }
@@ -353,6 +357,10 @@ impl Default for ConstantVelocity {
 impl Navigator for ConstantVelocity {
     fn name(&self) -> &'static str {
         "cv"
+    }
+
+    fn counters(&self) -> Counters {
+        self.base.counters
     }
 
     fn push(&mut self, input: &Input) -> Outcome {
@@ -459,6 +467,10 @@ impl Default for PaperDr {
 impl Navigator for PaperDr {
     fn name(&self) -> &'static str {
         "paper"
+    }
+
+    fn counters(&self) -> Counters {
+        self.base.counters
     }
 
     fn push(&mut self, input: &Input) -> Outcome {

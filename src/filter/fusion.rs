@@ -272,11 +272,6 @@ impl Fusion {
         self.frame.as_ref()
     }
 
-    /// Counters of accepted and rejected inputs per source.
-    pub fn counters(&self) -> Counters {
-        self.counters
-    }
-
     /// The last resets, oldest first, and how many there have been in all.
     pub fn resets(&self) -> (impl Iterator<Item = ResetEvent> + '_, u64) {
         let n = self.event_count;
@@ -1278,6 +1273,14 @@ fn finite_input(input: &Input) -> bool {
 impl Navigator for Fusion {
     fn name(&self) -> &'static str {
         "fusion"
+    }
+
+    fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    fn learned(&self) -> Option<Learned> {
+        Fusion::learned(self)
     }
 
     fn push(&mut self, input: &Input) -> Outcome {

@@ -9,7 +9,6 @@ pub mod estimate;
 pub mod fusion;
 pub mod heading_start;
 pub mod input;
-#[cfg(feature = "std")]
 pub mod methods;
 pub mod mode;
 pub mod motion_batch;
@@ -30,6 +29,7 @@ mod tests;
 pub use estimate::{Counters, Estimate, Mode, SourceCounters};
 pub use fusion::{Fusion, Learned, ResetEvent, ResetReason};
 pub use input::{HeadingObs, Input};
+pub use methods::{AnyNavigator, Method};
 pub use settings::{DisturbedHeading, FusionSettings, SettingsError};
 
 /// What became of one input.
@@ -55,6 +55,11 @@ pub enum Rejection {
     Invalid,
     /// Time at or before the filter's time (older than it can use).
     Stale,
+    /// Older than the reorder window of a [`DeadReckoner`](crate::DeadReckoner): it can no
+    /// longer be fused at its own time.
+    Late,
+    /// Dropped before the navigator by the record-to-input conversion (counted there).
+    Dropped(crate::pipeline::Dropped),
     /// Not a GNSS position (receiver dead reckoning, no fix).
     NotGnss,
     /// Implausible motion implied between fixes.
@@ -80,4 +85,11 @@ pub trait Navigator {
     /// The estimate predicted to `t_s` (≥ the last input's time) without changing the state;
     /// `None` before initialisation.
     fn estimate(&self, t_s: f64) -> Option<Estimate>;
+    /// Counters of accepted and rejected inputs per source.
+    fn counters(&self) -> Counters;
+    /// What the navigator has learned about its sensors; `None` for navigators that learn
+    /// nothing, and before initialisation.
+    fn learned(&self) -> Option<Learned> {
+        None
+    }
 }

@@ -32,9 +32,9 @@
 //! ...; iOS accelerations are in g with the sign of gravity, so the preset scales them by
 //! −9.80665 to get specific force).
 
-use super::record::Record;
 use super::stats::RejectReason;
 use crate::gnss::GnssFix;
+use crate::sample::Record;
 use chrono::{DateTime, FixedOffset, NaiveDateTime};
 use std::fmt;
 use std::str::FromStr;

@@ -16,9 +16,9 @@
 //! Other records (`Raw`, `Agc`, `Status`, `OrientationDeg`, `Nav`, ...) are `unsupported`.
 //! Times are Unix seconds, the same clock as NMEA.
 
-use super::record::Record;
 use super::stats::RejectReason;
 use crate::gnss::GnssFix;
+use crate::sample::Record;
 use chrono::{DateTime, NaiveDate};
 use std::collections::HashMap;
 

@@ -4,9 +4,9 @@
 
 use super::decimal;
 use super::fields::{self, split_comma};
-use super::record::{Record, Truth};
 use super::stats::RejectReason;
 use crate::gnss::GnssFix;
+use crate::sample::{Record, Truth};
 use std::io::{self, Write};
 
 fn opt(v: Option<f64>) -> String {

@@ -5,11 +5,12 @@
 
 #![allow(dead_code)]
 
-use crate::records::is_spd;
-use deadreckon::filter::{Fusion, FusionSettings, Navigator, Outcome};
+use crate::records::{Recording, is_spd};
+use deadreckon::DeadReckoner;
+use deadreckon::filter::{Fusion, FusionSettings, Outcome};
 use deadreckon::gnss::GnssFix;
 use deadreckon::log::{Event, ReadOptions, Reader, Record, Stats};
-use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::pipeline::{Pipeline, PipelineConfig};
 
 /// Speed of the generated vehicle, m/s (north).
 pub const SPEED_MPS: f64 = 15.0;
@@ -64,8 +65,9 @@ pub struct TimeRun {
 /// Reads `text` and replays it; the filter's time never goes backwards.
 pub fn replay(text: &str, opts: &ReadOptions) -> TimeRun {
     let mut reader = Reader::new(text.as_bytes(), opts);
-    let mut pipeline = Pipeline::new(PipelineConfig::default()).unwrap();
-    let mut fusion = Fusion::new(FusionSettings::default()).unwrap();
+    let nav = Recording::new(Fusion::new(FusionSettings::default()).unwrap());
+    let log = nav.log.clone();
+    let mut dr = DeadReckoner::new(PipelineConfig::default(), nav).unwrap();
     let (mut fixes, mut outcomes) = (Vec::new(), Vec::new());
     let mut t_filter = f64::NEG_INFINITY;
     while let Some(ev) = reader.next_event().unwrap() {
@@ -73,9 +75,11 @@ pub fn replay(text: &str, opts: &ReadOptions) -> TimeRun {
         if let Record::Fix(f) = &r {
             fixes.push(f.clone());
         }
-        if let Some(Item::Input(i)) = pipeline.push(&r) {
-            outcomes.push(fusion.push(&i));
-            if let Some(st) = fusion.state() {
+        let before = log.borrow().len();
+        let outcome = dr.push(&r);
+        if log.borrow().len() > before {
+            outcomes.push(outcome);
+            if let Some(st) = dr.navigator().inner.state() {
                 assert!(st.x.iter().all(|v| v.is_finite()));
                 assert!(is_spd(&st.p));
                 assert!(st.t_s >= t_filter, "filter rewound");
@@ -89,7 +93,7 @@ pub fn replay(text: &str, opts: &ReadOptions) -> TimeRun {
         fixes,
         outcomes,
         stats,
-        pipeline,
-        fusion,
+        pipeline: dr.pipeline().clone(),
+        fusion: dr.navigator().inner.clone(),
     }
 }

@@ -11,14 +11,19 @@
 
 use crate::drive::{self, Phase, Truth};
 use chrono::{DateTime, Duration, NaiveDate, TimeZone, Utc};
+use deadreckon::DeadReckoner;
 use deadreckon::compass::{ExpectedField, wmm_field};
-use deadreckon::filter::{Estimate, Fusion, FusionSettings, Input, Navigator, Outcome};
+use deadreckon::filter::{
+    Counters, Estimate, Fusion, FusionSettings, Input, Learned, Navigator, Outcome,
+};
 use deadreckon::gnss::GnssFix;
 use deadreckon::log::Record;
-use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
+use deadreckon::pipeline::{Pipeline, PipelineConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use std::cell::RefCell;
+use std::rc::Rc;
 
 /// Sensor rates and noise of the generated log.
 #[derive(Debug, Clone)]
@@ -267,22 +272,59 @@ pub fn is_spd(p: &deadreckon::filter::state::Matrix) -> bool {
     sym && p.clone_owned().cholesky().is_some()
 }
 
-/// Pipeline → fusion over `records`, asserting the invariants after every record: the
-/// state finite, P symmetric positive definite, every estimate finite with a mode.
+/// A navigator that tells the test what it was given: every input and its outcome go to a
+/// log shared with the test (not restored when the dead reckoner re-fuses records, so a run
+/// that re-fused anything is refused by the runners).
+#[derive(Debug, Clone)]
+pub struct Recording<N> {
+    pub inner: N,
+    pub log: Rc<RefCell<Vec<(Input, Outcome)>>>,
+}
+
+impl<N: Navigator> Recording<N> {
+    pub fn new(inner: N) -> Self {
+        Self {
+            inner,
+            log: Rc::default(),
+        }
+    }
+}
+
+impl<N: Navigator> Navigator for Recording<N> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn push(&mut self, input: &Input) -> Outcome {
+        let o = self.inner.push(input);
+        self.log.borrow_mut().push((input.clone(), o));
+        o
+    }
+    fn estimate(&self, t_s: f64) -> Option<Estimate> {
+        self.inner.estimate(t_s)
+    }
+    fn counters(&self) -> Counters {
+        self.inner.counters()
+    }
+    fn learned(&self) -> Option<Learned> {
+        self.inner.learned()
+    }
+}
+
+/// Records → [`DeadReckoner`] (pipeline and fusion) over `records`, asserting the invariants
+/// after every record: the state finite, P symmetric positive definite, every estimate finite
+/// with a mode.
 pub fn run_with(records: &[Record], pcfg: PipelineConfig, fs: FusionSettings) -> Run {
-    let mut pipeline = Pipeline::new(pcfg).expect("pipeline");
-    let mut fusion = Fusion::new(fs).expect("fusion");
+    let nav = Recording::new(Fusion::new(fs).expect("fusion"));
+    let log = nav.log.clone();
+    let mut dr = DeadReckoner::new(pcfg, nav).expect("pipeline");
     let mut steps = Vec::with_capacity(records.len());
     let mut estimates = Vec::new();
     for (index, r) in records.iter().enumerate() {
-        let mut step = Step {
-            index,
-            record: r.clone(),
-            input: None,
-            outcome: None,
-        };
-        if let Some(Item::Input(i)) = pipeline.push(r) {
-            let o = fusion.push(&i);
+        let before = log.borrow().len();
+        let outcome = dr.push(r);
+        let fusion = &dr.navigator().inner;
+        let input = log.borrow().get(before).map(|(i, _)| i.clone());
+        if input.is_some() {
             if let Some(st) = fusion.state() {
                 assert!(
                     st.x.iter().all(|v| v.is_finite()),
@@ -295,12 +337,20 @@ pub fn run_with(records: &[Record], pcfg: PipelineConfig, fs: FusionSettings) ->
                 assert!(e.radius95_m.is_finite() && e.radius95_m > 0.0);
                 estimates.push(e);
             }
-            step.input = Some(i);
-            step.outcome = Some(o);
         }
-        steps.push(step);
+        steps.push(Step {
+            index,
+            record: r.clone(),
+            outcome: input.as_ref().map(|_| outcome),
+            input,
+        });
     }
-    let s = pipeline.stats();
+    let order = dr.stats().order;
+    assert_eq!(
+        order.refused, 0,
+        "the generated records are in time order: {order:?}"
+    );
+    let s = dr.pipeline().stats();
     // Pipeline accounting: every record is an input, a truth or a counted drop.
     assert_eq!(
         s.records,
@@ -308,8 +358,8 @@ pub fn run_with(records: &[Record], pcfg: PipelineConfig, fs: FusionSettings) ->
         "pipeline accounting: {s:?}"
     );
     Run {
-        pipeline,
-        fusion,
+        pipeline: dr.pipeline().clone(),
+        fusion: dr.navigator().inner.clone(),
         steps,
         estimates,
     }

@@ -1,4 +1,7 @@
-//! The samples every reader produces, on one clock.
+//! What every source produces: one sample on the common clock (no_std).
+//!
+//! Readers, live sources, the simulator and embedding apps all hand [`Record`]s to
+//! [`DeadReckoner`](crate::DeadReckoner).
 
 use crate::gnss::GnssFix;
 

@@ -5,14 +5,16 @@
 //! magnetometer sample, when the World Magnetic Model is consulted, how often a heading is
 //! emitted. The maths stays in [`crate::compass`] and [`crate::filter`].
 //!
-//! A batch replay is [`Pipeline::push`] in a loop; nothing here looks ahead.
+//! Records come in time order (the [`DeadReckoner`](super::DeadReckoner) sees to it);
+//! nothing here looks ahead.
 
+use super::gravity::GravityYaw;
+use super::health::{Fault, HealthConfig, HealthMonitor, Stream};
 use crate::calibration::{OnlineCalibrator, OnlineSettings};
 use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
 use crate::filter::{HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
-use crate::health::{Fault, HealthConfig, HealthMonitor, Stream};
-use crate::log::{Record, Truth};
+use crate::sample::{Record, Truth};
 use chrono::{DateTime, Duration, Utc};
 
 /// Settings of the record → input conversion. Units in the names; defaults documented.
@@ -44,7 +46,7 @@ pub struct PipelineConfig {
     /// calibration stays right, and the tracker's small steps on anomalies inside the gate
     /// (bridges, trucks) cost more than they gain (60 s outages, median d/S 0.82 % → 0.95 %).
     pub online_hard_iron: Option<OnlineSettings>,
-    /// Sensor health checks (stuck, saturated, stale fixes, wheel vs GNSS): [`crate::health`].
+    /// Sensor health checks (stuck, saturated, stale fixes, wheel vs GNSS): [`crate::pipeline::health`].
     pub health: HealthConfig,
     /// Take the yaw rate as the gyro vector projected on the down direction found from the
     /// (low-passed) accelerometer, `−ω·f̂` (`f` the specific force, which points up), instead
@@ -56,6 +58,11 @@ pub struct PipelineConfig {
     /// Time constant of the low-pass on the accelerometer that gives the gravity direction
     /// for [`yaw_from_gravity`](Self::yaw_from_gravity), s. Default 2 s.
     pub gravity_time_constant_s: f64,
+    /// How far back in time a record may arrive, behind the newest one, and still be fused
+    /// at its own time by a [`DeadReckoner`](super::DeadReckoner), s. Older records are
+    /// counted `late` and not used. Default 1.5 s: a receiver's cycle, a phone app's fix
+    /// that lags its row by a second, a receiver latency.
+    pub reorder_window_s: f64,
 }
 
 impl Default for PipelineConfig {
@@ -72,6 +79,7 @@ impl Default for PipelineConfig {
             health: HealthConfig::default(),
             yaw_from_gravity: false,
             gravity_time_constant_s: 2.0,
+            reorder_window_s: 1.5,
         }
     }
 }
@@ -100,9 +108,9 @@ pub enum Dropped {
     Accelerometer,
     /// A non-finite sensor value, or one no sensor of the kind can report.
     InvalidSensor,
-    /// A sample of a stuck sensor stream ([`crate::health`]).
+    /// A sample of a stuck sensor stream ([`crate::pipeline::health`]).
     Stuck,
-    /// A saturated (full-scale or clipped) sample ([`crate::health`]).
+    /// A saturated (full-scale or clipped) sample ([`crate::pipeline::health`]).
     Saturated,
     /// A GNSS fix repeating the previous position while the vehicle moves.
     StaleFix,
@@ -185,76 +193,6 @@ pub struct Pipeline {
     health: HealthMonitor,
 }
 
-/// The gravity direction in the sensor frame, low-passed from the accelerometer, and the yaw
-/// rate about it.
-///
-/// The specific force `f` of a vehicle that is not accelerating points up, so the down unit
-/// vector is `d = −f/|f|` and the rate of turn about the vertical (positive turning right,
-/// heading increasing, `docs/conventions.md`) is `ω·d` for a gyro `ω` in the same frame. In
-/// the body frame, level, `d = (0, 0, 1)` and this is gyro z. Samples whose magnitude is far
-/// from g (bumps, hard braking) or taken while turning (the centripetal acceleration would
-/// tilt the estimate) do not update the direction; it is held.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct GravityYaw {
-    /// Low-passed specific force, m/s², sensor frame.
-    f_mps2: Option<[f64; 3]>,
-    t_s: f64,
-}
-
-impl GravityYaw {
-    /// Samples farther than this from g do not update the direction, m/s².
-    pub const MAX_G_ERROR_MPS2: f64 = 1.5;
-    /// While turning faster than this the direction is held, rad/s.
-    pub const MAX_TURN_RAD_S: f64 = 0.1;
-
-    /// Takes one accelerometer sample (specific force, m/s², sensor frame) at `t_s`, with the
-    /// latest turn rate `turn_rad_s`, low-passed with time constant `tau_s`.
-    pub fn push_accel(&mut self, t_s: f64, f_mps2: [f64; 3], turn_rad_s: f64, tau_s: f64) {
-        let norm = crate::math::sqrt(f_mps2.iter().map(|x| x * x).sum());
-        if !norm.is_finite() || (norm - 9.80665).abs() > Self::MAX_G_ERROR_MPS2 {
-            return;
-        }
-        match &mut self.f_mps2 {
-            None => {
-                self.f_mps2 = Some(f_mps2);
-                self.t_s = t_s;
-            }
-            Some(f) => {
-                let dt = t_s - self.t_s;
-                if dt.is_nan() || dt <= 0.0 {
-                    return;
-                }
-                self.t_s = t_s;
-                if turn_rad_s.abs() > Self::MAX_TURN_RAD_S {
-                    return;
-                }
-                let k = if tau_s > 0.0 {
-                    (dt / tau_s).min(1.0)
-                } else {
-                    1.0
-                };
-                for (a, b) in f.iter_mut().zip(f_mps2) {
-                    *a += k * (b - *a);
-                }
-            }
-        }
-    }
-
-    /// The down unit vector in the sensor frame, once an accelerometer sample was taken.
-    pub fn down(&self) -> Option<[f64; 3]> {
-        let f = self.f_mps2?;
-        let n = crate::math::sqrt(f.iter().map(|x| x * x).sum());
-        (n.is_finite() && n > 1.0).then(|| [-f[0] / n, -f[1] / n, -f[2] / n])
-    }
-
-    /// Yaw rate about the vertical, rad/s (positive turning right) from a gyro sample in the
-    /// sensor frame; `None` before the gravity direction is known.
-    pub fn yaw_rate(&self, gyro_rad_s: &[f64; 3]) -> Option<f64> {
-        let d = self.down()?;
-        Some(gyro_rad_s[0] * d[0] + gyro_rad_s[1] * d[1] + gyro_rad_s[2] * d[2])
-    }
-}
-
 fn finite3(v: &[f64; 3]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -291,7 +229,7 @@ impl Pipeline {
         &self.stats
     }
 
-    /// The sensor streams' health ([`crate::health`]).
+    /// The sensor streams' health ([`crate::pipeline::health`]).
     pub fn health(&self) -> &HealthMonitor {
         &self.health
     }
@@ -299,7 +237,7 @@ impl Pipeline {
     /// UTC at a time on the common clock, from the latest fix that carried UTC.
     pub fn utc_at(&self, t_s: f64) -> Option<DateTime<Utc>> {
         let (t0, u0) = self.utc_offset?;
-        let dt_us = ((t_s - t0) * 1e6).round();
+        let dt_us = libm::round((t_s - t0) * 1e6);
         if !dt_us.is_finite() || dt_us.abs() > 1e15 {
             return None;
         }
@@ -335,7 +273,7 @@ impl Pipeline {
         }
     }
 
-    fn drop(&mut self, why: Dropped) -> Option<Item> {
+    fn drop(&mut self, why: Dropped) -> Result<Item, Dropped> {
         let c = match why {
             Dropped::AwaitingField => &mut self.stats.awaiting_field,
             Dropped::Decimated => &mut self.stats.decimated,
@@ -348,19 +286,25 @@ impl Pipeline {
             Dropped::Accelerometer => &mut self.stats.accelerometer,
         };
         *c = c.saturating_add(1);
-        None
+        Err(why)
     }
 
-    fn emit(&mut self, item: Item) -> Option<Item> {
+    fn emit(&mut self, item: Item) -> Result<Item, Dropped> {
         match item {
             Item::Input(_) => self.stats.inputs = self.stats.inputs.saturating_add(1),
             Item::Truth(_) => self.stats.truths = self.stats.truths.saturating_add(1),
         }
-        Some(item)
+        Ok(item)
     }
 
-    /// Converts one record; `None` when it produces no input (counted by reason).
-    pub fn push(&mut self, r: &Record) -> Option<Item> {
+    /// Converts one record: an input or a truth, or why it produced none (counted by
+    /// reason). Records must come in time order; [`DeadReckoner`](super::DeadReckoner)
+    /// puts them in it.
+    ///
+    /// # Errors
+    /// The reason the record produced no item ([`Dropped::Accelerometer`] for an
+    /// accelerometer sample, which is kept for tilt).
+    pub fn push(&mut self, r: &Record) -> Result<Item, Dropped> {
         self.stats.records = self.stats.records.saturating_add(1);
         match r {
             Record::Fix(f) => {
@@ -479,7 +423,7 @@ impl Pipeline {
         }
     }
 
-    fn mag(&mut self, t_s: f64, ut: &[f64; 3]) -> Option<Item> {
+    fn mag(&mut self, t_s: f64, ut: &[f64; 3]) -> Result<Item, Dropped> {
         if !finite3(ut) || !t_s.is_finite() {
             return self.drop(Dropped::InvalidSensor);
         }
@@ -587,11 +531,11 @@ mod tests {
             let acc = [noise, -noise, -9.81];
             let w = if t < 5.0 { 0.0 } else { 0.2 };
             let gyr = [0.01 * noise, -0.02 * noise, w];
-            p.push(&Record::Acc {
+            let _ = p.push(&Record::Acc {
                 t_s: t,
                 mps2: map(acc),
             });
-            if let Some(Item::Input(Input::YawRate { rad_s, .. })) = p.push(&Record::Gyr {
+            if let Ok(Item::Input(Input::YawRate { rad_s, .. })) = p.push(&Record::Gyr {
                 t_s: t,
                 rad_s: map(gyr),
             }) {
@@ -659,7 +603,7 @@ mod tests {
         });
         assert_eq!(
             got,
-            Some(Item::Input(Input::YawRate {
+            Ok(Item::Input(Input::YawRate {
                 t_s: 1.0,
                 rad_s: 0.3
             }))

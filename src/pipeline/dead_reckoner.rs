@@ -1,0 +1,622 @@
+//! [`DeadReckoner`]: records in, in arrival order; estimates out. The one entry point.
+//!
+//! # Ordering: a bounded reorder window, fused speculatively
+//! Records are fused as soon as they arrive, so the estimate always includes everything
+//! received. A record older than one already fused, but no older than the reorder window
+//! ([`PipelineConfig::reorder_window_s`], default 1.5 s behind the newest record), is fused at
+//! its own time: the whole state (pipeline and navigator) goes back to the last checkpoint
+//! before it, and the records since then are fused again in time order. Checkpoints are taken
+//! every window/12 of log time, so a late record costs the records of that stretch once more;
+//! well-ordered input costs one copy of each record into the ring and a checkpoint now and
+//! then. A record older than the window is counted `late` and not used.
+//!
+//! The fusion order is time, then the stream ([`reorder::rank`]), then arrival, so any
+//! interleaving of the streams that keeps each stream's own order and delays nothing beyond
+//! the window gives the same state and the same estimates as the time-sorted input.
+//!
+//! # Estimates
+//! [`DeadReckoner::estimate`] gives the estimate at any time from the latest state, right
+//! after the record that made it due. The estimates of a [`Schedule`] (a grid for `replay`,
+//! the outage samples for the drift benchmark) are taken as the fusion passes their times and
+//! handed to the sink of [`DeadReckoner::push_sampled`] once the window has closed behind
+//! them, so that no late record can change them any more; [`DeadReckoner::pending_samples`]
+//! shows them before that (a live output writes them at once), and
+//! [`DeadReckoner::finish`] closes the window at the end of the input. Across a gap in the
+//! records longer than the window, the estimates of the gap are final as soon as the record
+//! after it arrives.
+//!
+//! # Memory
+//! Fixed: [`RECORDS`] records, [`CHECKPOINTS`] checkpoints, [`SAMPLES`] waiting estimates,
+//! about 230 kB with the fusion filter (allocated once, at construction, with `std`; inline
+//! without it, so that an embedded application can place it in a `static`).
+//! When more records than [`RECORDS`] arrive within one window, the window shrinks to what
+//! the ring holds; when more than [`SAMPLES`] estimates wait (a grid finer than about
+//! window/[`SAMPLES`]), the oldest is handed on before its window closes
+//! ([`OrderStats::samples_forced`]).
+
+use super::convert::{Dropped, Item, Pipeline, PipelineConfig, PipelineStats};
+use super::reorder::{Key, Ring, rank};
+use super::schedule::{Never, Schedule};
+use crate::compass::CompassError;
+use crate::filter::{Counters, Estimate, Learned, Navigator, Outcome, Rejection};
+use crate::sample::Record;
+use chrono::{DateTime, Utc};
+
+/// Records the reorder ring holds.
+pub const RECORDS: usize = 768;
+/// Checkpoints of the whole state kept within the window.
+pub const CHECKPOINTS: usize = 16;
+/// Scheduled estimates that can wait for their window to close.
+pub const SAMPLES: usize = 256;
+/// Checkpoints per reorder window.
+const CHECKPOINTS_PER_WINDOW: f64 = 12.0;
+/// The longest reorder window, s (the ring holds about two seconds of a 400-record/s log).
+pub const MAX_REORDER_WINDOW_S: f64 = 60.0;
+
+/// A scheduled estimate, with the UTC of its time when the log has given one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// The estimate at the scheduled time.
+    pub estimate: Estimate,
+    /// UTC at that time, from the latest fix that carried UTC.
+    pub utc: Option<DateTime<Utc>>,
+}
+
+/// Counters of the ordering stage. `records = truths + invalid_time + late + fused`, where
+/// `fused` records went on to the pipeline (see [`PipelineStats`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct OrderStats {
+    /// Records pushed.
+    pub records: u64,
+    /// Ground-truth records (never fused).
+    pub truths: u64,
+    /// Records whose time is not a finite number.
+    pub invalid_time: u64,
+    /// Records older than the reorder window: not used.
+    pub late: u64,
+    /// Records that arrived after a later one and were fused at their own time.
+    pub reordered: u64,
+    /// Records fused a second time because an earlier one arrived after them.
+    pub refused: u64,
+    /// Scheduled estimates handed on before their window closed (more waiting than
+    /// [`SAMPLES`]).
+    pub samples_forced: u64,
+}
+
+/// Every counter of a [`DeadReckoner`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DeadReckonerStats {
+    /// The ordering stage.
+    pub order: OrderStats,
+    /// The record-to-input conversion.
+    pub pipeline: PipelineStats,
+    /// The navigator's accepted and rejected inputs per source.
+    pub navigator: Counters,
+}
+
+/// Why a [`DeadReckoner`] could not be built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DeadReckonerError {
+    /// The compass configuration is invalid.
+    Compass(CompassError),
+    /// The reorder window is negative, not finite, or longer than [`MAX_REORDER_WINDOW_S`], s.
+    ReorderWindow(f64),
+}
+
+impl core::fmt::Display for DeadReckonerError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            DeadReckonerError::Compass(e) => write!(f, "compass settings: {e}"),
+            DeadReckonerError::ReorderWindow(w) => write!(
+                f,
+                "reorder window {w} s: want 0 to {MAX_REORDER_WINDOW_S} s"
+            ),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for DeadReckonerError {}
+
+/// What fusing changes: restored as a whole from a checkpoint.
+#[derive(Debug, Clone)]
+struct Live<N> {
+    pipeline: Pipeline,
+    nav: N,
+    /// The next scheduled time not yet taken.
+    due: Option<f64>,
+    /// Whether a record has been fused (the schedule starts at the first).
+    started: bool,
+    /// The last record fused.
+    last: Key,
+}
+
+/// The pipeline and a navigator behind a bounded reorder window: the one way from records
+/// to estimates (no_std, no allocation).
+///
+/// ```
+/// use deadreckon::filter::{Fusion, FusionSettings};
+/// use deadreckon::gnss::GnssFix;
+/// use deadreckon::pipeline::{DeadReckoner, PipelineConfig};
+/// use deadreckon::sample::Record;
+///
+/// let nav = Fusion::new(FusionSettings::default()).expect("the defaults are valid");
+/// let mut dr = DeadReckoner::new(PipelineConfig::default(), nav).expect("valid settings");
+/// for i in 0..10 {
+///     let t = i as f64;
+///     let mut fix = GnssFix::new(t + 0.5, 48.137 + 9e-5 * (t + 0.5), 11.575); // 10 m/s north
+///     fix.speed_mps = Some(10.0);
+///     fix.course_deg = Some(0.0);
+///     dr.push(&Record::Spd { t_s: t + 0.6, mps: 10.0 });
+///     dr.push(&Record::Fix(fix)); // arrives after the speed sample it precedes: fused first
+/// }
+/// let est = dr.estimate(10.0).expect("initialised");
+/// assert_eq!(est.mode.as_str(), "gnss");
+/// assert_eq!(dr.stats().order.reordered, 10);
+/// assert_eq!(dr.stats().order.late, 0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct DeadReckoner<N, S = Never> {
+    window_s: f64,
+    checkpoint_every_s: f64,
+    schedule: S,
+    live: Live<N>,
+    records: Ring<(Key, Record), RECORDS>,
+    checkpoints: Ring<(Key, Live<N>), CHECKPOINTS>,
+    samples: Ring<Sample, SAMPLES>,
+    /// Samples before this time can no longer change.
+    final_before_s: f64,
+    /// The end of the input was signalled: every sample taken is final.
+    finished: bool,
+    newest_t_s: f64,
+    seq: u64,
+    stats: OrderStats,
+}
+
+impl<N: Navigator + Clone> DeadReckoner<N, Never> {
+    /// A dead reckoner that takes no scheduled estimates (ask [`DeadReckoner::estimate`]).
+    ///
+    /// # Errors
+    /// As [`DeadReckoner::with_schedule`].
+    pub fn new(config: PipelineConfig, navigator: N) -> Result<Self, DeadReckonerError> {
+        Self::with_schedule(config, navigator, Never)
+    }
+}
+
+impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
+    /// A dead reckoner taking an estimate at each time of `schedule`.
+    ///
+    /// # Errors
+    /// [`DeadReckonerError::Compass`] for an invalid compass configuration,
+    /// [`DeadReckonerError::ReorderWindow`] for a window out of range.
+    pub fn with_schedule(
+        config: PipelineConfig,
+        navigator: N,
+        schedule: S,
+    ) -> Result<Self, DeadReckonerError> {
+        let window_s = config.reorder_window_s;
+        if !(window_s.is_finite() && (0.0..=MAX_REORDER_WINDOW_S).contains(&window_s)) {
+            return Err(DeadReckonerError::ReorderWindow(window_s));
+        }
+        let pipeline = Pipeline::new(config).map_err(DeadReckonerError::Compass)?;
+        let live = Live {
+            pipeline,
+            nav: navigator,
+            due: None,
+            started: false,
+            last: Key::FIRST,
+        };
+        let mut checkpoints = Ring::default();
+        checkpoints.push_back((Key::FIRST, live.clone()));
+        Ok(Self {
+            window_s,
+            checkpoint_every_s: (window_s / CHECKPOINTS_PER_WINDOW).max(0.01),
+            schedule,
+            live,
+            records: Ring::default(),
+            checkpoints,
+            samples: Ring::default(),
+            final_before_s: f64::NEG_INFINITY,
+            finished: false,
+            newest_t_s: f64::NEG_INFINITY,
+            seq: 0,
+            stats: OrderStats::default(),
+        })
+    }
+
+    /// Takes one record, in arrival order.
+    ///
+    /// Returns what became of it: [`Outcome::Accepted`] when fused (or, for an accelerometer
+    /// sample, kept for tilt), [`Outcome::Rejected`] with the navigator's reason, the
+    /// conversion's ([`Rejection::Dropped`]) or [`Rejection::Late`], and
+    /// [`Outcome::Ignored`] for ground truth and inputs the navigator does not use.
+    /// Scheduled estimates that become final are dropped: use
+    /// [`push_sampled`](Self::push_sampled) to receive them.
+    pub fn push(&mut self, r: &Record) -> Outcome {
+        self.push_sampled(r, &mut |_| {})
+    }
+
+    /// [`push`](Self::push), handing every scheduled estimate that has become final to
+    /// `sink`, in time order.
+    pub fn push_sampled(&mut self, r: &Record, sink: &mut dyn FnMut(&Sample)) -> Outcome {
+        self.stats.records = self.stats.records.saturating_add(1);
+        self.finished = false;
+        if matches!(r, Record::Truth(_)) {
+            self.stats.truths = self.stats.truths.saturating_add(1);
+            return Outcome::Ignored;
+        }
+        let t_s = r.t_s();
+        if !t_s.is_finite() {
+            self.stats.invalid_time = self.stats.invalid_time.saturating_add(1);
+            return Outcome::Rejected(Rejection::Invalid);
+        }
+        let key = Key {
+            t_s,
+            rank: rank(r),
+            seq: self.seq,
+        };
+        self.seq = self.seq.wrapping_add(1);
+        let outcome = if key > self.live.last {
+            self.fuse_next(key, r, sink)
+        } else if self.checkpoints.get(0).is_some_and(|(k, _)| *k <= key) {
+            self.fuse_late(key, r, sink)
+        } else {
+            self.stats.late = self.stats.late.saturating_add(1);
+            Outcome::Rejected(Rejection::Late)
+        };
+        if t_s > self.newest_t_s {
+            self.newest_t_s = t_s;
+            self.expire();
+        }
+        self.hand_on(sink);
+        outcome
+    }
+
+    /// Hands the final estimates to `sink`.
+    fn hand_on(&mut self, sink: &mut dyn FnMut(&Sample)) {
+        while let Some(s) = self.samples.get(0) {
+            if !(self.finished || s.estimate.t_s < self.final_before_s) {
+                break;
+            }
+            if let Some(s) = self.samples.pop_front() {
+                sink(&s);
+            }
+        }
+    }
+
+    /// A record after every fused one: fused now.
+    fn fuse_next(&mut self, key: Key, r: &Record, sink: &mut dyn FnMut(&Sample)) -> Outcome {
+        let gap_end_s = key.t_s - self.window_s;
+        if self.live.started && gap_end_s > self.live.last.t_s {
+            // A gap longer than the window: no record can arrive inside its first part any
+            // more. Its estimates are taken now and a checkpoint closes it.
+            let f = take_due(
+                &mut self.live,
+                &self.schedule,
+                &mut self.samples,
+                self.final_before_s,
+                sink,
+                |s| s < gap_end_s,
+                gap_end_s,
+            );
+            self.count_forced(f);
+            let gap_end = Key {
+                t_s: gap_end_s,
+                rank: 0,
+                seq: 0,
+            };
+            self.checkpoints.push_back((gap_end, self.live.clone()));
+        }
+        self.keep(key, r.clone(), None);
+        checkpoint(
+            &mut self.checkpoints,
+            &self.live,
+            key,
+            self.checkpoint_every_s,
+        );
+        let (outcome, forced) = fuse(
+            &mut self.live,
+            &self.schedule,
+            &mut self.samples,
+            self.final_before_s,
+            sink,
+            key,
+            r,
+        );
+        self.count_forced(forced);
+        outcome
+    }
+
+    /// A record before the last fused one, inside the window: back to the checkpoint before
+    /// it, and the records since fused again in order.
+    fn fuse_late(&mut self, key: Key, r: &Record, sink: &mut dyn FnMut(&Sample)) -> Outcome {
+        let at = self.records.partition_point(|(k, _)| *k < key);
+        self.keep(key, r.clone(), Some(at));
+        let Some(ci) = self
+            .checkpoints
+            .partition_point(|(k, _)| *k <= key)
+            .checked_sub(1)
+        else {
+            // `keep` dropped the checkpoint this record needed (a full ring).
+            self.stats.late = self.stats.late.saturating_add(1);
+            return Outcome::Rejected(Rejection::Late);
+        };
+        self.checkpoints.truncate(ci + 1);
+        let Some((from, live)) = self.checkpoints.get(ci).cloned() else {
+            return Outcome::Rejected(Rejection::Late);
+        };
+        self.live = live;
+        // The estimates not yet taken at the checkpoint are taken again.
+        match self.live.due {
+            Some(d) => self
+                .samples
+                .truncate(self.samples.partition_point(|s| s.estimate.t_s < d)),
+            None if !self.live.started => self.samples.truncate(0),
+            None => {}
+        }
+        self.stats.reordered = self.stats.reordered.saturating_add(1);
+        let start = self.records.partition_point(|(k, _)| *k < from);
+        let mut outcome = Outcome::Ignored;
+        let mut forced = 0u64;
+        for i in start..self.records.len() {
+            let Some((k, rec)) = self.records.get(i) else {
+                break;
+            };
+            if *k != key {
+                self.stats.refused = self.stats.refused.saturating_add(1);
+            }
+            checkpoint(
+                &mut self.checkpoints,
+                &self.live,
+                *k,
+                self.checkpoint_every_s,
+            );
+            let (o, f) = fuse(
+                &mut self.live,
+                &self.schedule,
+                &mut self.samples,
+                self.final_before_s,
+                sink,
+                *k,
+                rec,
+            );
+            forced += f;
+            if *k == key {
+                outcome = o;
+            }
+        }
+        self.count_forced(forced);
+        outcome
+    }
+
+    fn count_forced(&mut self, n: u64) {
+        self.stats.samples_forced = self.stats.samples_forced.saturating_add(n);
+    }
+
+    /// Stores a record in the ring (at its place `at`, or last). A record that falls out of a
+    /// full ring takes the checkpoints that needed it along.
+    fn keep(&mut self, key: Key, r: Record, at: Option<usize>) {
+        let dropped = match at {
+            Some(i) => self.records.insert(i, (key, r)),
+            None => self.records.push_back((key, r)),
+        };
+        if let Some((k, _)) = dropped {
+            while self.checkpoints.get(0).is_some_and(|(c, _)| *c <= k) {
+                self.checkpoints.pop_front();
+            }
+            if self.checkpoints.is_empty() {
+                // Everything fused so far is final: a checkpoint of now.
+                let next = self.records.get(0).map_or(key, |(k0, _)| *k0);
+                if next > self.live.last {
+                    self.checkpoints.push_back((next, self.live.clone()));
+                }
+            }
+            self.update_final();
+        }
+    }
+
+    /// Forgets what the window has left behind: checkpoints but the last one at or before
+    /// its start, and the records before that.
+    fn expire(&mut self) {
+        let start_s = self.newest_t_s - self.window_s;
+        while self
+            .checkpoints
+            .get(1)
+            .is_some_and(|(k, _)| k.t_s <= start_s)
+        {
+            self.checkpoints.pop_front();
+        }
+        if let Some((k0, _)) = self.checkpoints.get(0) {
+            let k0 = *k0;
+            while self.records.get(0).is_some_and(|(k, _)| *k < k0) {
+                self.records.pop_front();
+            }
+        }
+        self.update_final();
+    }
+
+    fn update_final(&mut self) {
+        self.final_before_s = match self.checkpoints.get(0) {
+            Some((_, l)) => match (l.due, l.started) {
+                (Some(d), _) => d,
+                (None, true) => f64::INFINITY,
+                (None, false) => f64::NEG_INFINITY,
+            },
+            // No checkpoint: nothing can be fused again.
+            None => f64::INFINITY,
+        };
+    }
+
+    /// Signals the end of the input: the estimates due up to the last record are taken and
+    /// handed to `sink`, all of them final. Records pushed afterwards go on from there.
+    pub fn finish(&mut self, sink: &mut dyn FnMut(&Sample)) {
+        let last_s = self.live.last.t_s;
+        self.finished = true;
+        if last_s.is_finite() {
+            let f = take_due(
+                &mut self.live,
+                &self.schedule,
+                &mut self.samples,
+                f64::INFINITY,
+                sink,
+                |s| s <= last_s,
+                last_s,
+            );
+            self.count_forced(f);
+        }
+        self.hand_on(sink);
+    }
+
+    /// The scheduled estimates taken and not yet final, in time order (a live output writes
+    /// them as soon as they are taken; a late record may still change them).
+    pub fn pending_samples(&self) -> impl Iterator<Item = &Sample> {
+        self.samples.iter()
+    }
+
+    /// The estimate at `t_s` from the latest state (everything received so far); `None`
+    /// before the navigator is initialised.
+    pub fn estimate(&self, t_s: f64) -> Option<Estimate> {
+        self.live.nav.estimate(t_s)
+    }
+
+    /// The time of the last record fused, s.
+    pub fn last_t_s(&self) -> f64 {
+        self.live.last.t_s
+    }
+
+    /// UTC at a time on the common clock, from the latest fix that carried UTC.
+    pub fn utc_at(&self, t_s: f64) -> Option<DateTime<Utc>> {
+        self.live.pipeline.utc_at(t_s)
+    }
+
+    /// Every counter.
+    pub fn stats(&self) -> DeadReckonerStats {
+        DeadReckonerStats {
+            order: self.stats,
+            pipeline: *self.live.pipeline.stats(),
+            navigator: self.live.nav.counters(),
+        }
+    }
+
+    /// What the navigator has learned.
+    pub fn learned(&self) -> Option<Learned> {
+        self.live.nav.learned()
+    }
+
+    /// The navigator, as of the latest state.
+    pub fn navigator(&self) -> &N {
+        &self.live.nav
+    }
+
+    /// The record-to-input conversion, as of the latest state (its health monitor).
+    pub fn pipeline(&self) -> &Pipeline {
+        &self.live.pipeline
+    }
+
+    /// The reorder window, s.
+    pub fn reorder_window_s(&self) -> f64 {
+        self.window_s
+    }
+}
+
+/// Takes a checkpoint before fusing the record `key` when the last one is `every_s` old.
+fn checkpoint<N: Clone, const C: usize>(
+    checkpoints: &mut Ring<(Key, Live<N>), C>,
+    live: &Live<N>,
+    key: Key,
+    every_s: f64,
+) {
+    let due = match checkpoints.last() {
+        None => true,
+        Some((k, _)) => key.t_s - k.t_s >= every_s && key.t_s > live.last.t_s,
+    };
+    if due {
+        checkpoints.push_back((key, live.clone()));
+    }
+}
+
+/// Fuses one record: first the scheduled estimates due before it, then the record through
+/// the pipeline and the navigator. Returns the outcome and the count of estimates handed on
+/// early.
+fn fuse<N: Navigator, S: Schedule, const P: usize>(
+    live: &mut Live<N>,
+    schedule: &S,
+    samples: &mut Ring<Sample, P>,
+    final_before_s: f64,
+    sink: &mut dyn FnMut(&Sample),
+    key: Key,
+    r: &Record,
+) -> (Outcome, u64) {
+    let forced = if live.started {
+        take_due(
+            live,
+            schedule,
+            samples,
+            final_before_s,
+            sink,
+            |s| s < key.t_s,
+            key.t_s,
+        )
+    } else {
+        live.started = true;
+        live.due = schedule.at_or_after(key.t_s);
+        0
+    };
+    let outcome = match live.pipeline.push(r) {
+        Ok(Item::Input(i)) => live.nav.push(&i),
+        Ok(Item::Truth(_)) => Outcome::Ignored,
+        Err(Dropped::Accelerometer) => Outcome::Accepted,
+        Err(why) => Outcome::Rejected(Rejection::Dropped(why)),
+    };
+    live.last = key;
+    (outcome, forced)
+}
+
+/// Takes the scheduled estimates whose time satisfies `due`: final ones (before
+/// `final_before_s`) go to `sink`, the others wait in `samples` (when it is full, the oldest
+/// goes to `sink` early, counted). An estimate the navigator cannot give (before
+/// initialisation, past its dead-reckoning horizon) cannot appear before the next record
+/// either: the schedule skips to `next_s`.
+fn take_due<N: Navigator, S: Schedule, const P: usize>(
+    live: &mut Live<N>,
+    schedule: &S,
+    samples: &mut Ring<Sample, P>,
+    final_before_s: f64,
+    sink: &mut dyn FnMut(&Sample),
+    due: impl Fn(f64) -> bool,
+    next_s: f64,
+) -> u64 {
+    let mut forced = 0;
+    while let Some(s) = live.due {
+        if !due(s) {
+            break;
+        }
+        match live.nav.estimate(s) {
+            Some(mut estimate) => {
+                estimate.t_s = s;
+                let sample = Sample {
+                    estimate,
+                    utc: live.pipeline.utc_at(s),
+                };
+                if s < final_before_s && samples.is_empty() {
+                    sink(&sample);
+                } else if let Some(old) = samples.push_back(sample) {
+                    if old.estimate.t_s >= final_before_s {
+                        forced += 1;
+                    }
+                    sink(&old);
+                }
+                live.due = schedule.after(s);
+            }
+            None => {
+                let next = schedule.at_or_after(next_s);
+                // A schedule time equal to `next_s` is due only after that record.
+                live.due = match next {
+                    Some(n) if n <= s => schedule.after(s),
+                    other => other,
+                };
+            }
+        }
+    }
+    forced
+}

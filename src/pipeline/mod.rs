@@ -1,0 +1,25 @@
+//! From records to estimates (no_std, no allocation per record).
+//!
+//! [`DeadReckoner`] is the one way from a [`Record`](crate::sample::Record) to an
+//! [`Estimate`](crate::filter::Estimate): replay, the drift benchmark, the command line, the
+//! examples and the tests all push records through it. Inside, in this order:
+//! - [`reorder`]: records in arrival order are fused at their own time, within a bounded
+//!   window (checkpoints of the whole state and a short ring of records to re-run);
+//! - [`convert`]: the compass chain, yaw rate, speed and fixes become navigator inputs
+//!   (accelerometer pairing, World Magnetic Model refresh, [`health`] checks, online hard
+//!   iron);
+//! - a [`Navigator`](crate::filter::Navigator): the fusion filter or a baseline;
+//! - [`schedule`]: estimates taken at fixed times (a grid, or a list), handed on once no
+//!   record inside the window can change them.
+
+pub mod convert;
+pub mod dead_reckoner;
+pub mod gravity;
+pub mod health;
+pub mod reorder;
+pub mod schedule;
+
+pub use convert::{Dropped, Item, Pipeline, PipelineConfig, PipelineStats};
+pub use dead_reckoner::{DeadReckoner, DeadReckonerError, DeadReckonerStats, OrderStats, Sample};
+pub use gravity::GravityYaw;
+pub use schedule::{Grid, GridError, Never, Schedule, Times};

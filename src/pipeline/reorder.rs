@@ -1,0 +1,247 @@
+//! The bounded reorder window's storage: a fixed-capacity ring, and the order records are
+//! fused in.
+//!
+//! Records are fused in the order of their [`Key`]: time, then the stream's rank (so that
+//! samples of different streams stamped with the same time are fused in one order whatever
+//! order they arrived in), then arrival. No allocation: every ring is an array.
+
+use crate::sample::Record;
+use core::cmp::Ordering;
+
+/// Where a record stands in the fusion order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Key {
+    /// Time, s.
+    pub t_s: f64,
+    /// The stream's rank among records of the same time ([`rank`]).
+    pub rank: u8,
+    /// Arrival number: records of one stream with the same time keep their order.
+    pub seq: u64,
+}
+
+impl Key {
+    /// Before every record.
+    pub const FIRST: Key = Key {
+        t_s: f64::NEG_INFINITY,
+        rank: 0,
+        seq: 0,
+    };
+}
+
+impl Eq for Key {}
+
+impl PartialOrd for Key {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Key {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.t_s
+            .total_cmp(&other.t_s)
+            .then(self.rank.cmp(&other.rank))
+            .then(self.seq.cmp(&other.seq))
+    }
+}
+
+/// The rank of a record's stream among records of the same time: heading sentences, then
+/// fixes, magnetometer, accelerometer, gyroscope, speed, truth. This is the order the readers
+/// emit a CSV row and a receiver's cycle in, so that well-ordered input is never re-run.
+pub fn rank(r: &Record) -> u8 {
+    match r {
+        Record::Heading { .. } => 0,
+        Record::Fix(_) => 1,
+        Record::Mag { .. } => 2,
+        Record::Acc { .. } => 3,
+        Record::Gyr { .. } => 4,
+        Record::Spd { .. } => 5,
+        Record::Truth(_) => 6,
+    }
+}
+
+/// The slots of a ring: inline without `std` (a [`DeadReckoner`](super::DeadReckoner) is then
+/// one fixed block of memory, for a `static`), on the heap with it (allocated once, so that
+/// the structure is small to move).
+#[cfg(not(feature = "std"))]
+type Slots<T, const CAP: usize> = [Option<T>; CAP];
+#[cfg(feature = "std")]
+type Slots<T, const CAP: usize> = std::boxed::Box<[Option<T>]>;
+
+#[cfg(not(feature = "std"))]
+fn slots<T, const CAP: usize>() -> Slots<T, CAP> {
+    [const { None }; CAP]
+}
+#[cfg(feature = "std")]
+fn slots<T, const CAP: usize>() -> Slots<T, CAP> {
+    (0..CAP).map(|_| None).collect()
+}
+
+/// A fixed-capacity double-ended ring.
+#[derive(Debug, Clone)]
+pub struct Ring<T, const CAP: usize> {
+    slots: Slots<T, CAP>,
+    head: usize,
+    len: usize,
+}
+
+impl<T, const CAP: usize> Default for Ring<T, CAP> {
+    fn default() -> Self {
+        Self {
+            slots: slots::<T, CAP>(),
+            head: 0,
+            len: 0,
+        }
+    }
+}
+
+impl<T, const CAP: usize> Ring<T, CAP> {
+    /// Items held.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether nothing is held.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Whether no more fits.
+    pub fn is_full(&self) -> bool {
+        self.len == CAP
+    }
+
+    fn slot(&self, i: usize) -> usize {
+        (self.head + i) % CAP
+    }
+
+    /// The `i`-th item from the front.
+    pub fn get(&self, i: usize) -> Option<&T> {
+        if i < self.len {
+            self.slots[self.slot(i)].as_ref()
+        } else {
+            None
+        }
+    }
+
+    /// The last item.
+    pub fn last(&self) -> Option<&T> {
+        self.len.checked_sub(1).and_then(|i| self.get(i))
+    }
+
+    /// Appends at the back; when full, the front item is dropped and returned.
+    pub fn push_back(&mut self, v: T) -> Option<T> {
+        if CAP == 0 {
+            return Some(v);
+        }
+        let dropped = if self.is_full() {
+            self.pop_front()
+        } else {
+            None
+        };
+        let s = self.slot(self.len);
+        self.slots[s] = Some(v);
+        self.len += 1;
+        dropped
+    }
+
+    /// Takes the front item.
+    pub fn pop_front(&mut self) -> Option<T> {
+        if self.len == 0 {
+            return None;
+        }
+        let v = self.slots[self.head].take();
+        self.head = (self.head + 1) % CAP;
+        self.len -= 1;
+        v
+    }
+
+    /// Inserts at position `i` (0 = front), moving the later items back by one. When full,
+    /// the front item is dropped first and returned (then `i` counts from the new front).
+    pub fn insert(&mut self, i: usize, v: T) -> Option<T> {
+        let mut i = i.min(self.len);
+        let dropped = if self.is_full() && CAP > 0 {
+            i = i.saturating_sub(1);
+            self.pop_front()
+        } else {
+            None
+        };
+        if CAP == 0 {
+            return Some(v);
+        }
+        let mut k = self.len;
+        while k > i {
+            let (to, from) = (self.slot(k), self.slot(k - 1));
+            self.slots[to] = self.slots[from].take();
+            k -= 1;
+        }
+        let s = self.slot(i);
+        self.slots[s] = Some(v);
+        self.len += 1;
+        dropped
+    }
+
+    /// Keeps the first `len` items and drops the rest.
+    pub fn truncate(&mut self, len: usize) {
+        while self.len > len {
+            let s = self.slot(self.len - 1);
+            self.slots[s] = None;
+            self.len -= 1;
+        }
+    }
+
+    /// The number of leading items for which `pred` holds (the items must be partitioned:
+    /// `pred` true, then false).
+    pub fn partition_point(&self, mut pred: impl FnMut(&T) -> bool) -> usize {
+        let (mut lo, mut hi) = (0usize, self.len);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            match self.get(mid) {
+                Some(v) if pred(v) => lo = mid + 1,
+                _ => hi = mid,
+            }
+        }
+        lo
+    }
+
+    /// The items, front to back.
+    pub fn iter(&self) -> impl Iterator<Item = &T> {
+        (0..self.len).filter_map(move |i| self.get(i))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ring_keeps_order_through_wraps_inserts_and_truncation() {
+        let mut r: Ring<u32, 4> = Ring::default();
+        assert!(r.is_empty());
+        for v in [1, 2, 3, 4] {
+            assert_eq!(r.push_back(v), None);
+        }
+        assert_eq!(r.push_back(5), Some(1));
+        assert_eq!(r.iter().copied().collect::<Vec<_>>(), [2, 3, 4, 5]);
+        assert_eq!(r.pop_front(), Some(2));
+        assert_eq!(r.insert(1, 9), None);
+        assert_eq!(r.iter().copied().collect::<Vec<_>>(), [3, 9, 4, 5]);
+        // Full: the front goes, the insert position counts from the new front.
+        assert_eq!(r.insert(2, 7), Some(3));
+        assert_eq!(r.iter().copied().collect::<Vec<_>>(), [9, 7, 4, 5]);
+        assert_eq!(r.partition_point(|v| *v != 4), 2);
+        r.truncate(1);
+        assert_eq!(r.iter().copied().collect::<Vec<_>>(), [9]);
+        assert_eq!(r.last(), Some(&9));
+        assert_eq!(r.get(1), None);
+    }
+
+    #[test]
+    fn keys_order_by_time_then_rank_then_arrival() {
+        let k = |t_s, rank, seq| Key { t_s, rank, seq };
+        assert!(k(1.0, 5, 0) < k(2.0, 0, 0));
+        assert!(k(1.0, 1, 9) < k(1.0, 2, 0));
+        assert!(k(1.0, 2, 3) < k(1.0, 2, 4));
+        assert!(Key::FIRST < k(-1e300, 0, 0));
+    }
+}
