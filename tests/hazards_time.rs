@@ -64,8 +64,9 @@ fn c1_midnight_rollover() {
 ///
 /// With the opt-in time-base reset (`EpochOptions::time_reset_after = 5`) the reader accepts
 /// the new timeline after 5 consistent epochs and counts `time_resets`; the filter itself
-/// is never rewound: it rejects the rewound epochs as `Stale` (counted), so a caller that
-/// opts in must start a new navigator at a time-base reset.
+/// is never rewound: the dead reckoner rejects the rewound epochs as `Late` (older than its
+/// reorder window, counted), so a caller that opts in must start a new navigator at a
+/// time-base reset.
 #[test]
 fn c2_time_going_backwards() {
     let mut text = String::new();
@@ -108,7 +109,7 @@ fn c2_time_going_backwards() {
     let stale = r
         .outcomes
         .iter()
-        .filter(|o| **o == Outcome::Rejected(Rejection::Stale))
+        .filter(|o| **o == Outcome::Rejected(Rejection::Late))
         .count();
     assert!(stale >= 1, "{:?}", r.outcomes);
 }

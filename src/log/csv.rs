@@ -483,6 +483,7 @@ impl CsvState {
             return Err(RejectReason::OutOfRange.into());
         }
         let mut out = Vec::new();
+        let mut row_fix = None;
         let lat = self.num(&f, "lat")?;
         let lon = self.num(&f, "lon")?;
         if let (Some(lat), Some(lon)) = (lat, lon) {
@@ -515,7 +516,7 @@ impl CsvState {
                     .filter(|a| *a > 0.0 && *a < 1e6)
                     .map(|a| a / 1.515);
                 self.last_fix_time = fix_time;
-                out.push(Record::Fix(fix));
+                row_fix = Some(fix);
             }
         }
         use super::own::limits;
@@ -534,6 +535,10 @@ impl CsvState {
             }
             out.push(Record::Spd { t_s: t, mps: v });
         }
+        // The row's samples in the fusion order of equal times (pipeline::reorder::rank):
+        // speed, gyroscope, accelerometer, magnetometer, then the fix.
+        out.reverse();
+        out.extend(row_fix.map(Record::Fix));
         Ok(out)
     }
 }

@@ -12,7 +12,11 @@
 //!
 //! The fusion order is time, then the stream ([`reorder::rank`]), then arrival, so any
 //! interleaving of the streams that keeps each stream's own order and delays nothing beyond
-//! the window gives the same state and the same estimates as the time-sorted input.
+//! the window gives the same state and the same estimates as the time-sorted input. Logs
+//! whose streams share time stamps (a CSV row, a logger that stamps a bus frame once) are
+//! common; while they come, the state before the first record of each time is kept too, so
+//! that a record of that time arriving in another stream order costs only the records of its
+//! time once more.
 //!
 //! # Estimates
 //! [`DeadReckoner::estimate`] gives the estimate at any time from the latest state, right
@@ -50,6 +54,8 @@ pub const CHECKPOINTS: usize = 16;
 pub const SAMPLES: usize = 256;
 /// Checkpoints per reorder window.
 const CHECKPOINTS_PER_WINDOW: f64 = 12.0;
+/// After two records of one time, the state before each new time is kept for this many times.
+const TIE_MEMORY: u32 = 512;
 /// The longest reorder window, s (the ring holds about two seconds of a 400-record/s log).
 pub const MAX_REORDER_WINDOW_S: f64 = 60.0;
 
@@ -131,8 +137,26 @@ struct Live<N> {
     last: Key,
 }
 
+/// The state and everything kept to go back in it; fusing touches only this (and reads the
+/// record ring beside it).
+#[derive(Debug, Clone)]
+struct Fuser<N> {
+    live: Live<N>,
+    /// Each the state just before fusing the record of its key, in key order.
+    checkpoints: Ring<(Key, Live<N>), CHECKPOINTS>,
+    /// The state before the first record of the latest time, while several streams share
+    /// time stamps.
+    tie: Option<(Key, Live<N>)>,
+    /// New times for which [`Fuser::tie`] is still kept.
+    tie_memory: u32,
+    /// Scheduled estimates taken and not yet final.
+    samples: Ring<Sample, SAMPLES>,
+    /// Estimates handed on before they were final (a full `samples`).
+    forced: u64,
+}
+
 /// The pipeline and a navigator behind a bounded reorder window: the one way from records
-/// to estimates (no_std, no allocation).
+/// to estimates (no_std, no allocation per record).
 ///
 /// ```
 /// use deadreckon::filter::{Fusion, FusionSettings};
@@ -160,10 +184,8 @@ pub struct DeadReckoner<N, S = Never> {
     window_s: f64,
     checkpoint_every_s: f64,
     schedule: S,
-    live: Live<N>,
     records: Ring<(Key, Record), RECORDS>,
-    checkpoints: Ring<(Key, Live<N>), CHECKPOINTS>,
-    samples: Ring<Sample, SAMPLES>,
+    fuser: Fuser<N>,
     /// Samples before this time can no longer change.
     final_before_s: f64,
     /// The end of the input was signalled: every sample taken is final.
@@ -212,10 +234,15 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
             window_s,
             checkpoint_every_s: (window_s / CHECKPOINTS_PER_WINDOW).max(0.01),
             schedule,
-            live,
             records: Ring::default(),
-            checkpoints,
-            samples: Ring::default(),
+            fuser: Fuser {
+                live,
+                checkpoints,
+                tie: None,
+                tie_memory: 0,
+                samples: Ring::default(),
+                forced: 0,
+            },
             final_before_s: f64::NEG_INFINITY,
             finished: false,
             newest_t_s: f64::NEG_INFINITY,
@@ -256,13 +283,13 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
             seq: self.seq,
         };
         self.seq = self.seq.wrapping_add(1);
-        let outcome = if key > self.live.last {
+        if t_s == self.fuser.live.last.t_s {
+            self.fuser.tie_memory = TIE_MEMORY;
+        }
+        let outcome = if key > self.fuser.live.last {
             self.fuse_next(key, r, sink)
-        } else if self.checkpoints.get(0).is_some_and(|(k, _)| *k <= key) {
-            self.fuse_late(key, r, sink)
         } else {
-            self.stats.late = self.stats.late.saturating_add(1);
-            Outcome::Rejected(Rejection::Late)
+            self.fuse_late(key, r, sink)
         };
         if t_s > self.newest_t_s {
             self.newest_t_s = t_s;
@@ -274,11 +301,12 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
 
     /// Hands the final estimates to `sink`.
     fn hand_on(&mut self, sink: &mut dyn FnMut(&Sample)) {
-        while let Some(s) = self.samples.get(0) {
+        let samples = &mut self.fuser.samples;
+        while let Some(s) = samples.get(0) {
             if !(self.finished || s.estimate.t_s < self.final_before_s) {
                 break;
             }
-            if let Some(s) = self.samples.pop_front() {
+            if let Some(s) = samples.pop_front() {
                 sink(&s);
             }
         }
@@ -287,110 +315,82 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
     /// A record after every fused one: fused now.
     fn fuse_next(&mut self, key: Key, r: &Record, sink: &mut dyn FnMut(&Sample)) -> Outcome {
         let gap_end_s = key.t_s - self.window_s;
-        if self.live.started && gap_end_s > self.live.last.t_s {
+        let f = &mut self.fuser;
+        if f.live.started && gap_end_s > f.live.last.t_s {
             // A gap longer than the window: no record can arrive inside its first part any
             // more. Its estimates are taken now and a checkpoint closes it.
-            let f = take_due(
-                &mut self.live,
+            take_due(
+                &mut f.live,
                 &self.schedule,
-                &mut self.samples,
+                &mut f.samples,
+                &mut f.forced,
                 self.final_before_s,
                 sink,
                 |s| s < gap_end_s,
                 gap_end_s,
             );
-            self.count_forced(f);
             let gap_end = Key {
                 t_s: gap_end_s,
                 rank: 0,
                 seq: 0,
             };
-            self.checkpoints.push_back((gap_end, self.live.clone()));
+            f.checkpoints.push_back((gap_end, f.live.clone()));
         }
         self.keep(key, r.clone(), None);
-        checkpoint(
-            &mut self.checkpoints,
-            &self.live,
-            key,
-            self.checkpoint_every_s,
-        );
-        let (outcome, forced) = fuse(
-            &mut self.live,
+        self.fuser.fuse(
             &self.schedule,
-            &mut self.samples,
+            self.checkpoint_every_s,
             self.final_before_s,
             sink,
             key,
             r,
-        );
-        self.count_forced(forced);
-        outcome
+        )
     }
 
-    /// A record before the last fused one, inside the window: back to the checkpoint before
-    /// it, and the records since fused again in order.
+    /// A record at or before the last fused one: if the window still holds its time, back to
+    /// the state before it, and the records since fused again in order.
     fn fuse_late(&mut self, key: Key, r: &Record, sink: &mut dyn FnMut(&Sample)) -> Outcome {
-        let at = self.records.partition_point(|(k, _)| *k < key);
-        self.keep(key, r.clone(), Some(at));
-        let Some(ci) = self
-            .checkpoints
-            .partition_point(|(k, _)| *k <= key)
-            .checked_sub(1)
-        else {
-            // `keep` dropped the checkpoint this record needed (a full ring).
+        let f = &mut self.fuser;
+        let from = match &f.tie {
+            // Another stream's record of the latest time.
+            Some((k, live)) if *k <= key => Some((*k, live.clone())),
+            _ => match f.checkpoints.partition_point(|(k, _)| *k <= key) {
+                // Older than every checkpoint: older than the window.
+                0 => None,
+                ci => {
+                    f.checkpoints.truncate(ci);
+                    f.tie = None;
+                    f.checkpoints.last().cloned()
+                }
+            },
+        };
+        let Some((from, live)) = from else {
             self.stats.late = self.stats.late.saturating_add(1);
             return Outcome::Rejected(Rejection::Late);
         };
-        self.checkpoints.truncate(ci + 1);
-        let Some((from, live)) = self.checkpoints.get(ci).cloned() else {
-            return Outcome::Rejected(Rejection::Late);
-        };
-        self.live = live;
-        // The estimates not yet taken at the checkpoint are taken again.
-        match self.live.due {
-            Some(d) => self
-                .samples
-                .truncate(self.samples.partition_point(|s| s.estimate.t_s < d)),
-            None if !self.live.started => self.samples.truncate(0),
-            None => {}
-        }
+        let at = self.records.partition_point(|(k, _)| *k < key);
+        self.keep(key, r.clone(), Some(at));
+        let f = &mut self.fuser;
+        f.restore(live);
         self.stats.reordered = self.stats.reordered.saturating_add(1);
         let start = self.records.partition_point(|(k, _)| *k < from);
         let mut outcome = Outcome::Ignored;
-        let mut forced = 0u64;
-        for i in start..self.records.len() {
-            let Some((k, rec)) = self.records.get(i) else {
-                break;
-            };
-            if *k != key {
-                self.stats.refused = self.stats.refused.saturating_add(1);
-            }
-            checkpoint(
-                &mut self.checkpoints,
-                &self.live,
-                *k,
-                self.checkpoint_every_s,
-            );
-            let (o, f) = fuse(
-                &mut self.live,
+        for (k, rec) in self.records.iter().skip(start) {
+            let o = f.fuse(
                 &self.schedule,
-                &mut self.samples,
+                self.checkpoint_every_s,
                 self.final_before_s,
                 sink,
                 *k,
                 rec,
             );
-            forced += f;
             if *k == key {
                 outcome = o;
+            } else {
+                self.stats.refused = self.stats.refused.saturating_add(1);
             }
         }
-        self.count_forced(forced);
         outcome
-    }
-
-    fn count_forced(&mut self, n: u64) {
-        self.stats.samples_forced = self.stats.samples_forced.saturating_add(n);
     }
 
     /// Stores a record in the ring (at its place `at`, or last). A record that falls out of a
@@ -401,14 +401,18 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
             None => self.records.push_back((key, r)),
         };
         if let Some((k, _)) = dropped {
-            while self.checkpoints.get(0).is_some_and(|(c, _)| *c <= k) {
-                self.checkpoints.pop_front();
+            let f = &mut self.fuser;
+            while f.checkpoints.get(0).is_some_and(|(c, _)| *c <= k) {
+                f.checkpoints.pop_front();
             }
-            if self.checkpoints.is_empty() {
-                // Everything fused so far is final: a checkpoint of now.
+            if f.tie.as_ref().is_some_and(|(c, _)| *c <= k) {
+                f.tie = None;
+            }
+            if f.checkpoints.is_empty() {
+                // The state now, before the oldest record still held.
                 let next = self.records.get(0).map_or(key, |(k0, _)| *k0);
-                if next > self.live.last {
-                    self.checkpoints.push_back((next, self.live.clone()));
+                if next > f.live.last {
+                    f.checkpoints.push_back((next, f.live.clone()));
                 }
             }
             self.update_final();
@@ -419,14 +423,11 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
     /// its start, and the records before that.
     fn expire(&mut self) {
         let start_s = self.newest_t_s - self.window_s;
-        while self
-            .checkpoints
-            .get(1)
-            .is_some_and(|(k, _)| k.t_s <= start_s)
-        {
-            self.checkpoints.pop_front();
+        let cks = &mut self.fuser.checkpoints;
+        while cks.get(1).is_some_and(|(k, _)| k.t_s <= start_s) {
+            cks.pop_front();
         }
-        if let Some((k0, _)) = self.checkpoints.get(0) {
+        if let Some((k0, _)) = cks.get(0) {
             let k0 = *k0;
             while self.records.get(0).is_some_and(|(k, _)| *k < k0) {
                 self.records.pop_front();
@@ -436,7 +437,7 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
     }
 
     fn update_final(&mut self) {
-        self.final_before_s = match self.checkpoints.get(0) {
+        self.final_before_s = match self.fuser.checkpoints.get(0) {
             Some((_, l)) => match (l.due, l.started) {
                 (Some(d), _) => d,
                 (None, true) => f64::INFINITY,
@@ -450,19 +451,20 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
     /// Signals the end of the input: the estimates due up to the last record are taken and
     /// handed to `sink`, all of them final. Records pushed afterwards go on from there.
     pub fn finish(&mut self, sink: &mut dyn FnMut(&Sample)) {
-        let last_s = self.live.last.t_s;
+        let f = &mut self.fuser;
+        let last_s = f.live.last.t_s;
         self.finished = true;
         if last_s.is_finite() {
-            let f = take_due(
-                &mut self.live,
+            take_due(
+                &mut f.live,
                 &self.schedule,
-                &mut self.samples,
+                &mut f.samples,
+                &mut f.forced,
                 f64::INFINITY,
                 sink,
                 |s| s <= last_s,
                 last_s,
             );
-            self.count_forced(f);
         }
         self.hand_on(sink);
     }
@@ -470,47 +472,50 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
     /// The scheduled estimates taken and not yet final, in time order (a live output writes
     /// them as soon as they are taken; a late record may still change them).
     pub fn pending_samples(&self) -> impl Iterator<Item = &Sample> {
-        self.samples.iter()
+        self.fuser.samples.iter()
     }
 
     /// The estimate at `t_s` from the latest state (everything received so far); `None`
     /// before the navigator is initialised.
     pub fn estimate(&self, t_s: f64) -> Option<Estimate> {
-        self.live.nav.estimate(t_s)
+        self.fuser.live.nav.estimate(t_s)
     }
 
     /// The time of the last record fused, s.
     pub fn last_t_s(&self) -> f64 {
-        self.live.last.t_s
+        self.fuser.live.last.t_s
     }
 
     /// UTC at a time on the common clock, from the latest fix that carried UTC.
     pub fn utc_at(&self, t_s: f64) -> Option<DateTime<Utc>> {
-        self.live.pipeline.utc_at(t_s)
+        self.fuser.live.pipeline.utc_at(t_s)
     }
 
     /// Every counter.
     pub fn stats(&self) -> DeadReckonerStats {
         DeadReckonerStats {
-            order: self.stats,
-            pipeline: *self.live.pipeline.stats(),
-            navigator: self.live.nav.counters(),
+            order: OrderStats {
+                samples_forced: self.fuser.forced,
+                ..self.stats
+            },
+            pipeline: *self.fuser.live.pipeline.stats(),
+            navigator: self.fuser.live.nav.counters(),
         }
     }
 
     /// What the navigator has learned.
     pub fn learned(&self) -> Option<Learned> {
-        self.live.nav.learned()
+        self.fuser.live.nav.learned()
     }
 
     /// The navigator, as of the latest state.
     pub fn navigator(&self) -> &N {
-        &self.live.nav
+        &self.fuser.live.nav
     }
 
     /// The record-to-input conversion, as of the latest state (its health monitor).
     pub fn pipeline(&self) -> &Pipeline {
-        &self.live.pipeline
+        &self.fuser.live.pipeline
     }
 
     /// The reorder window, s.
@@ -519,74 +524,89 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
     }
 }
 
-/// Takes a checkpoint before fusing the record `key` when the last one is `every_s` old.
-fn checkpoint<N: Clone, const C: usize>(
-    checkpoints: &mut Ring<(Key, Live<N>), C>,
-    live: &Live<N>,
-    key: Key,
-    every_s: f64,
-) {
-    let due = match checkpoints.last() {
-        None => true,
-        Some((k, _)) => key.t_s - k.t_s >= every_s && key.t_s > live.last.t_s,
-    };
-    if due {
-        checkpoints.push_back((key, live.clone()));
+impl<N: Navigator + Clone> Fuser<N> {
+    /// Back to `live`: the estimates it had not yet taken are taken again.
+    fn restore(&mut self, live: Live<N>) {
+        self.live = live;
+        match self.live.due {
+            Some(d) => self
+                .samples
+                .truncate(self.samples.partition_point(|s| s.estimate.t_s < d)),
+            None if !self.live.started => self.samples.truncate(0),
+            None => {}
+        }
     }
-}
 
-/// Fuses one record: first the scheduled estimates due before it, then the record through
-/// the pipeline and the navigator. Returns the outcome and the count of estimates handed on
-/// early.
-fn fuse<N: Navigator, S: Schedule, const P: usize>(
-    live: &mut Live<N>,
-    schedule: &S,
-    samples: &mut Ring<Sample, P>,
-    final_before_s: f64,
-    sink: &mut dyn FnMut(&Sample),
-    key: Key,
-    r: &Record,
-) -> (Outcome, u64) {
-    let forced = if live.started {
-        take_due(
-            live,
-            schedule,
-            samples,
-            final_before_s,
-            sink,
-            |s| s < key.t_s,
-            key.t_s,
-        )
-    } else {
-        live.started = true;
-        live.due = schedule.at_or_after(key.t_s);
-        0
-    };
-    let outcome = match live.pipeline.push(r) {
-        Ok(Item::Input(i)) => live.nav.push(&i),
-        Ok(Item::Truth(_)) => Outcome::Ignored,
-        Err(Dropped::Accelerometer) => Outcome::Accepted,
-        Err(why) => Outcome::Rejected(Rejection::Dropped(why)),
-    };
-    live.last = key;
-    (outcome, forced)
+    /// Fuses one record: checkpoints first when due, then the scheduled estimates due before
+    /// it, then the record through the pipeline and the navigator.
+    #[allow(clippy::too_many_arguments)]
+    fn fuse<S: Schedule>(
+        &mut self,
+        schedule: &S,
+        checkpoint_every_s: f64,
+        final_before_s: f64,
+        sink: &mut dyn FnMut(&Sample),
+        key: Key,
+        r: &Record,
+    ) -> Outcome {
+        let live = &mut self.live;
+        if key.t_s > live.last.t_s {
+            let due = self
+                .checkpoints
+                .last()
+                .is_none_or(|(k, _)| key.t_s - k.t_s >= checkpoint_every_s);
+            if due {
+                self.checkpoints.push_back((key, live.clone()));
+            }
+            if self.tie_memory > 0 {
+                self.tie_memory -= 1;
+                self.tie = Some((key, live.clone()));
+            } else {
+                self.tie = None;
+            }
+        }
+        if live.started {
+            take_due(
+                live,
+                schedule,
+                &mut self.samples,
+                &mut self.forced,
+                final_before_s,
+                sink,
+                |s| s < key.t_s,
+                key.t_s,
+            );
+        } else {
+            live.started = true;
+            live.due = schedule.at_or_after(key.t_s);
+        }
+        let outcome = match live.pipeline.push(r) {
+            Ok(Item::Input(i)) => live.nav.push(&i),
+            Ok(Item::Truth(_)) => Outcome::Ignored,
+            Err(Dropped::Accelerometer) => Outcome::Accepted,
+            Err(why) => Outcome::Rejected(Rejection::Dropped(why)),
+        };
+        live.last = key;
+        outcome
+    }
 }
 
 /// Takes the scheduled estimates whose time satisfies `due`: final ones (before
 /// `final_before_s`) go to `sink`, the others wait in `samples` (when it is full, the oldest
-/// goes to `sink` early, counted). An estimate the navigator cannot give (before
+/// goes to `sink` early, counted in `forced`). An estimate the navigator cannot give (before
 /// initialisation, past its dead-reckoning horizon) cannot appear before the next record
 /// either: the schedule skips to `next_s`.
+#[allow(clippy::too_many_arguments)]
 fn take_due<N: Navigator, S: Schedule, const P: usize>(
     live: &mut Live<N>,
     schedule: &S,
     samples: &mut Ring<Sample, P>,
+    forced: &mut u64,
     final_before_s: f64,
     sink: &mut dyn FnMut(&Sample),
     due: impl Fn(f64) -> bool,
     next_s: f64,
-) -> u64 {
-    let mut forced = 0;
+) {
     while let Some(s) = live.due {
         if !due(s) {
             break;
@@ -602,7 +622,7 @@ fn take_due<N: Navigator, S: Schedule, const P: usize>(
                     sink(&sample);
                 } else if let Some(old) = samples.push_back(sample) {
                     if old.estimate.t_s >= final_before_s {
-                        forced += 1;
+                        *forced = forced.saturating_add(1);
                     }
                     sink(&old);
                 }
@@ -618,5 +638,4 @@ fn take_due<N: Navigator, S: Schedule, const P: usize>(
             }
         }
     }
-    forced
 }

@@ -45,17 +45,19 @@ impl Ord for Key {
     }
 }
 
-/// The rank of a record's stream among records of the same time: heading sentences, then
-/// fixes, magnetometer, accelerometer, gyroscope, speed, truth. This is the order the readers
-/// emit a CSV row and a receiver's cycle in, so that well-ordered input is never re-run.
+/// The rank of a record's stream among records of the same time: the motion sensors first
+/// (speed, gyroscope, accelerometer), then the magnetometer, which is levelled with the
+/// accelerometer sample of its own time and corrected with the speed and turn rate of it,
+/// then heading sentences, then fixes; truth last. The readers emit a CSV row in this order,
+/// so that well-ordered input is never fused twice.
 pub fn rank(r: &Record) -> u8 {
     match r {
-        Record::Heading { .. } => 0,
-        Record::Fix(_) => 1,
-        Record::Mag { .. } => 2,
-        Record::Acc { .. } => 3,
-        Record::Gyr { .. } => 4,
-        Record::Spd { .. } => 5,
+        Record::Spd { .. } => 0,
+        Record::Gyr { .. } => 1,
+        Record::Acc { .. } => 2,
+        Record::Mag { .. } => 3,
+        Record::Heading { .. } => 4,
+        Record::Fix(_) => 5,
         Record::Truth(_) => 6,
     }
 }

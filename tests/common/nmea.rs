@@ -77,6 +77,9 @@ pub fn replay(text: &str, opts: &ReadOptions) -> TimeRun {
         }
         let before = log.borrow().len();
         let outcome = dr.push(&r);
+        if outcome == Outcome::Rejected(deadreckon::filter::Rejection::Late) {
+            outcomes.push(outcome);
+        }
         if log.borrow().len() > before {
             outcomes.push(outcome);
             if let Some(st) = dr.navigator().inner.state() {
