@@ -54,7 +54,8 @@ pub const CHECKPOINTS: usize = 16;
 pub const SAMPLES: usize = 256;
 /// Checkpoints per reorder window.
 const CHECKPOINTS_PER_WINDOW: f64 = 12.0;
-/// After two records of one time, the state before each new time is kept for this many times.
+/// After a record of one time arrives after a later-ranked one of the same time, the state
+/// before each new time is kept for this many times.
 const TIE_MEMORY: u32 = 512;
 /// The longest reorder window, s (the ring holds about two seconds of a 400-record/s log).
 pub const MAX_REORDER_WINDOW_S: f64 = 60.0;
@@ -283,12 +284,13 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
             seq: self.seq,
         };
         self.seq = self.seq.wrapping_add(1);
-        if t_s == self.fuser.live.last.t_s {
-            self.fuser.tie_memory = TIE_MEMORY;
-        }
         let outcome = if key > self.fuser.live.last {
             self.fuse_next(key, r, sink)
         } else {
+            if t_s == self.fuser.live.last.t_s {
+                // Streams sharing time stamps, in another order than the fusion's.
+                self.fuser.tie_memory = TIE_MEMORY;
+            }
             self.fuse_late(key, r, sink)
         };
         if t_s > self.newest_t_s {
