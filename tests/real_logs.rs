@@ -92,11 +92,19 @@ fn real_logs_read_with_sensible_counts() {
     );
     assert_eq!((c.fixes, c.mag, c.acc, c.gyr), (94, 10, 10, 10), "{c:?}");
     assert_eq!(st.rejected(RejectReason::NotGnss), 149);
-    let (c, _) = read(
+    let (c, st) = read(
         "android_gnsslogger/google_decimeter_2021__Pixel4_GnssLog.txt",
         Format::Auto,
     );
-    assert_eq!((c.fixes, c.mag, c.acc, c.gyr), (2, 7, 22, 22), "{c:?}");
+    // An excerpt: its last `Mag` is stamped 30 s after every line around it (the fixes after
+    // it are 27 s earlier), so it is not confirmed and is rejected as a time jump.
+    assert_eq!((c.fixes, c.mag, c.acc, c.gyr), (2, 6, 22, 22), "{c:?}");
+    assert_eq!(
+        st.rejected(RejectReason::TimeJump),
+        1,
+        "{}",
+        st.summary_line()
+    );
 
     // SensorLog wide CSV: 10 Hz rows, 1 Hz fixes.
     let (c, st) = read("cloudpose/dataset1_phone.csv", Format::Auto);

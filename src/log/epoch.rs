@@ -185,6 +185,12 @@ impl EpochAssembler {
         self.clock.last().map(|s| s.t_s())
     }
 
+    /// The latest stamp on the clock (`None` before the first timed sentence): the reader's
+    /// time-jump check compares a sentence's time of day with it before the sentence is merged.
+    pub fn last_stamp(&self) -> Option<Stamp> {
+        self.clock.last()
+    }
+
     /// Merges one sentence. `t_log` is the logger's time for the line (the crate's own log),
     /// `None` for plain NMEA. A finished epoch is handed to `out`.
     ///

@@ -58,6 +58,8 @@ pub enum GlLine<'a> {
         sentence: &'a str,
         /// The date of the record's millisecond timestamp.
         utc_date: Option<NaiveDate>,
+        /// The record's millisecond timestamp, s (the log's clock, for its time-jump check).
+        t_s: f64,
     },
     /// A sample.
     Record(Record),
@@ -236,7 +238,11 @@ impl GnssLoggerState {
             let t = millis_to_s(ms)?;
             let utc_date =
                 DateTime::from_timestamp_millis((t * 1000.0) as i64).map(|d| d.date_naive());
-            return Ok(GlLine::Nmea { sentence, utc_date });
+            return Ok(GlLine::Nmea {
+                sentence,
+                utc_date,
+                t_s: t,
+            });
         }
         let f: Vec<&str> = line.split(',').collect();
         let name = f[0];

@@ -4,7 +4,7 @@
 //! Layers, each in its own file: [`framing`] (bytes to lines, `core` only, bounded memory),
 //! [`sentence`] (NMEA validation), [`epoch`] and [`time`] (sentences to [`GnssFix`]es on one
 //! clock), [`own`], [`gnsslogger`] and [`csv`] (the other formats; [`fields`] splits own-log lines), [`mount`] (sensor to
-//! vehicle frame), [`stats`] (accounting) and [`reader`] (the streaming [`Reader`]).
+//! vehicle frame), [`jump`] (confirming forward time jumps), [`stats`] (accounting) and [`reader`] (the streaming [`Reader`]).
 //!
 //! [`GnssFix`]: crate::gnss::GnssFix
 
@@ -14,6 +14,7 @@ pub mod epoch;
 pub mod fields;
 pub mod framing;
 pub mod gnsslogger;
+pub mod jump;
 pub mod mount;
 pub mod own;
 pub mod reader;

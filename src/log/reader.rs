@@ -10,6 +10,14 @@
 //! CSV give their own timestamps (Unix seconds). In GnssLogger and CSV input, where sensors
 //! interleave, time must not decrease within each stream (fixes, magnetometer,
 //! accelerometer, gyroscope, speed, heading, truth); a decrease is `time_backwards`.
+//!
+//! Forward jumps ([`super::jump`]): a line more than [`ReadOptions::time_jump_s`] ahead of
+//! the clock (own log: `T`; GnssLogger and CSV: the latest time of any of their streams; plain
+//! NMEA: the receiver's time of day) waits until the lines after it confirm it (a real pause:
+//! accepted in its place) or go on from the old clock (rejected as `time_jump`). Lines are
+//! therefore parsed first (`Core::parse`: everything that does not depend on the clock)
+//! and applied later (`Core::apply`: time order, epochs, samples out); without a suspect
+//! the second step follows the first at once.
 
 use super::csv::{CsvMapping, CsvState};
 use super::epoch::{EpochAssembler, EpochOptions};
@@ -19,10 +27,11 @@ use super::framing::{DEFAULT_MAX_LINE, Frame, FrameError, Framer};
 /// Lines of the other formats longer than [`DEFAULT_MAX_LINE`] are rejected as overlong.
 pub const MAX_LINE: usize = 8 * 1024;
 use super::gnsslogger::{GlLine, GnssLoggerState};
+use super::jump::{Decision, JumpGate, LineTime, Verdict};
 use super::mount::Mount;
 use super::own::{self, OwnLine};
 use super::record::Record;
-use super::sentence::{Sentence, parse_sentence_with};
+use super::sentence::{Sentence, Tod, parse_sentence_with};
 use super::stats::{RejectReason, Rejection, Stats};
 use chrono::NaiveDate;
 use std::collections::VecDeque;
@@ -84,7 +93,7 @@ impl fmt::Display for Format {
 }
 
 /// Reader settings.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct ReadOptions {
     /// Input format; [`Format::Auto`] by default.
     pub format: Format,
@@ -96,7 +105,33 @@ pub struct ReadOptions {
     pub csv: Option<CsvMapping>,
     /// Accept NMEA sentences without a `*hh` checksum (default: rejected as `no_checksum`).
     pub accept_no_checksum: bool,
+    /// A line more than this far ahead of its stream's clock is held until the lines after
+    /// it confirm the new time (a real pause) or go on from the old one (a corrupted stamp,
+    /// rejected as `time_jump`), s; see [`super::jump`]. Default 5 s: well above the spacing
+    /// of a running logger's lines (at most 1 s for a 1 Hz receiver, 0.01–0.1 s for sensors)
+    /// and the offset between a phone's sensor and GNSS clocks (up to about a second), so an
+    /// ordinary log is never held back; and small, because a corrupted stamp less than this
+    /// ahead is accepted and costs the lines of its stream up to that far after it
+    /// (`time_backwards`). A hold costs a real pause only a few lines of delay.
+    /// `f64::INFINITY` turns the check off.
+    pub time_jump_s: f64,
 }
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self {
+            format: Format::default(),
+            epoch: EpochOptions::default(),
+            mount: Mount::default(),
+            csv: None,
+            accept_no_checksum: false,
+            time_jump_s: DEFAULT_TIME_JUMP_S,
+        }
+    }
+}
+
+/// The default [`ReadOptions::time_jump_s`], s.
+pub const DEFAULT_TIME_JUMP_S: f64 = 5.0;
 
 impl ReadOptions {
     /// Options with a date for inputs that carry none.
@@ -251,6 +286,62 @@ fn text(bytes: &[u8]) -> Option<&str> {
     }
 }
 
+/// The time of day of a sentence that starts or joins an epoch by its time (GGA, RMC, GNS,
+/// GLL, GST).
+fn sentence_tod(s: &Sentence) -> Option<Tod> {
+    match s {
+        Sentence::Gga(g) => g.tod,
+        Sentence::Rmc(r) => r.tod,
+        Sentence::Gns(g) => g.tod,
+        Sentence::Gll(g) => g.tod,
+        Sentence::Gst(g) => g.tod,
+        _ => None,
+    }
+}
+
+/// A parsed line whose effects (on the clocks, the epochs and the output) are still to come:
+/// what the time-jump check holds back.
+#[derive(Debug)]
+enum Parsed {
+    /// Understood, nothing to hand on (comments, headers, an empty CSV row).
+    Nothing,
+    /// A line of the crate's own log at logger time `t_s`.
+    Own { t_s: f64, body: OwnBody },
+    /// A GnssLogger sample, checked against its stream's clock.
+    Sample(Record),
+    /// A CSV row's samples (one time).
+    Row(Vec<Record>),
+    /// An NMEA sentence: plain NMEA (`t_s` None: its time is the receiver's) or GnssLogger's
+    /// (`t_s` its record's timestamp).
+    Nmea { s: Sentence, t_s: Option<f64> },
+}
+
+#[derive(Debug)]
+enum OwnBody {
+    Nmea(Sentence),
+    Record(Record),
+}
+
+/// A line waiting behind a time-jump suspect (or the suspect itself).
+#[derive(Debug)]
+struct Pending {
+    /// Its line number.
+    no: u64,
+    /// The start of the line, for a rejection's excerpt.
+    excerpt: Vec<u8>,
+    parsed: Parsed,
+}
+
+impl Pending {
+    fn new(no: u64, bytes: &[u8], parsed: Parsed) -> Self {
+        Self {
+            no,
+            excerpt: bytes[..bytes.len().min(Rejection::EXCERPT_LEN)].to_vec(),
+            parsed,
+        }
+    }
+}
+
 struct Core {
     format: Format,
     mount: Mount,
@@ -258,7 +349,14 @@ struct Core {
     stats: Stats,
     queue: VecDeque<Event>,
     last_stream_t: [Option<f64>; 7],
-    last_log_t: Option<f64>,
+    /// The log's clock: the latest accepted time on the log's own clock (own log: `T`, which
+    /// must never decrease; GnssLogger and CSV: the latest of their streams).
+    log_clock_s: Option<f64>,
+    /// Lines numbered so far (counted in `stats` once decided).
+    seen: u64,
+    jumps: JumpGate<Pending>,
+    /// Lines decided behind a suspect, to be checked again in order.
+    redo: VecDeque<Pending>,
     gl: GnssLoggerState,
     csv: CsvState,
     fatal: Option<String>,
@@ -266,8 +364,13 @@ struct Core {
 }
 
 impl Core {
-    fn reject(&mut self, reason: RejectReason, bytes: &[u8]) {
-        let r = Rejection::new(self.stats.lines.saturating_add(1), reason, bytes);
+    fn next_line(&mut self) -> u64 {
+        self.seen = self.seen.saturating_add(1);
+        self.seen
+    }
+
+    fn reject(&mut self, no: u64, reason: RejectReason, bytes: &[u8]) {
+        let r = Rejection::new(no, reason, bytes);
         self.stats.reject(&r);
         self.queue.push_back(Event::Rejected(r));
     }
@@ -282,72 +385,182 @@ impl Core {
                     FrameError::Binary => RejectReason::Binary,
                     FrameError::Truncated => RejectReason::Truncated,
                 };
-                self.reject(reason, b"");
+                let no = self.next_line();
+                self.reject(no, reason, b"");
             }
             Frame::Line(bytes) => self.frame_line(bytes),
         }
     }
 
     fn frame_line(&mut self, bytes: &[u8]) {
+        let no = self.next_line();
         if bytes.len() > DEFAULT_MAX_LINE && self.format != Format::Csv {
-            self.reject(RejectReason::Overlong, b"");
+            self.reject(no, RejectReason::Overlong, b"");
             return;
         }
         let r = match text(bytes) {
-            Some(text) => self.line(text),
+            Some(text) => self.parse(text),
             None => Err(RejectReason::Binary),
         };
         match r {
-            Ok(()) => self.stats.accept(),
-            Err(reason) => self.reject(reason, bytes),
+            // Nothing the clock decides: counted at once, even behind a suspect.
+            Ok(Parsed::Nothing) => self.stats.accept(),
+            Ok(p) => self.gate(no, bytes, p),
+            Err(reason) => self.reject(no, reason, bytes),
+        }
+        if self.fatal.is_some() {
+            self.release_all();
         }
     }
 
-    fn line(&mut self, text: &str) -> Result<(), RejectReason> {
+    /// The time-jump check ([`super::jump`]), then the line's effects.
+    fn gate(&mut self, no: u64, bytes: &[u8], p: Parsed) {
+        if self.jumps.is_holding() {
+            self.redo.push_back(Pending::new(no, bytes, p));
+            self.drain();
+            return;
+        }
+        if let Some(t) = self.line_time(&p) {
+            let clock = self.clock();
+            if self.jumps.is_suspect(clock.as_ref(), &t) {
+                // Nothing is held (checked above), so the hold takes it.
+                let _ = self.jumps.hold(Pending::new(no, bytes, p), t, clock);
+                return;
+            }
+        }
+        self.settle(no, bytes, p);
+    }
+
+    /// Checks the lines in `redo` in order.
+    fn drain(&mut self) {
+        while let Some(p) = self.redo.pop_front() {
+            let t = self.line_time(&p.parsed);
+            let p = match self.jumps.follow(p, t.as_ref()) {
+                Ok(Some(d)) => {
+                    self.decide(d);
+                    continue;
+                }
+                Ok(None) => continue,
+                Err(p) => p,
+            };
+            // Nothing held.
+            if let Some(t) = t {
+                let clock = self.clock();
+                if self.jumps.is_suspect(clock.as_ref(), &t) {
+                    let _ = self.jumps.hold(p, t, clock);
+                    continue;
+                }
+            }
+            self.settle(p.no, &p.excerpt, p.parsed);
+        }
+    }
+
+    fn decide(&mut self, d: Decision<Pending>) {
+        let s = d.suspect;
+        match d.verdict {
+            Verdict::Confirmed => self.settle(s.no, &s.excerpt, s.parsed),
+            Verdict::Rejected => self.reject(s.no, RejectReason::TimeJump, &s.excerpt),
+        }
+        // The lines held behind it come before anything still waiting.
+        for f in d.followers.into_iter().rev() {
+            self.redo.push_front(f);
+        }
+    }
+
+    /// Decides every waiting suspect on the votes so far (end of input, fatal error).
+    fn release_all(&mut self) {
+        while let Some(d) = self.jumps.force() {
+            self.decide(d);
+            self.drain();
+        }
+    }
+
+    fn settle(&mut self, no: u64, bytes: &[u8], p: Parsed) {
+        match self.apply(p) {
+            Ok(()) => self.stats.accept(),
+            Err(reason) => self.reject(no, reason, bytes),
+        }
+    }
+
+    /// The stream's clock for the time-jump check.
+    fn clock(&self) -> Option<LineTime> {
+        match self.format {
+            Format::Nmea | Format::Auto => {
+                self.epochs.last_stamp().map(|s| LineTime::Receiver(s.tod))
+            }
+            _ => self.log_clock_s.map(LineTime::Log),
+        }
+    }
+
+    /// A line's time for the time-jump check; `None` for lines without one of their own
+    /// (VTG, GSA, heading sentences of plain NMEA).
+    fn line_time(&self, p: &Parsed) -> Option<LineTime> {
+        match p {
+            Parsed::Nothing => None,
+            Parsed::Own { t_s, .. } => Some(LineTime::Log(*t_s)),
+            Parsed::Sample(r) => Some(LineTime::Log(r.t_s())),
+            Parsed::Row(recs) => recs.first().map(|r| LineTime::Log(r.t_s())),
+            Parsed::Nmea { t_s: Some(t), .. } => Some(LineTime::Log(*t)),
+            Parsed::Nmea { s, t_s: None } => sentence_tod(s).map(LineTime::Receiver),
+        }
+    }
+
+    fn advance_log_clock(&mut self, t_s: f64) {
+        if self.log_clock_s.is_none_or(|c| t_s > c) {
+            self.log_clock_s = Some(t_s);
+        }
+    }
+
+    /// Parses a line. Rejections that do not depend on the clock's later moves are made
+    /// here; what does (time order, epochs) waits for [`Core::apply`].
+    fn parse(&mut self, text: &str) -> Result<Parsed, RejectReason> {
         match self.format {
             Format::Nmea | Format::Auto => {
                 if text.starts_with('#') {
                     if let Some(d) = header_date(text) {
                         self.epochs.set_header_date(d);
                     }
-                    return Ok(());
+                    return Ok(Parsed::Nothing);
                 }
-                self.nmea(text, None)
+                let s = parse_sentence_with(text, self.accept_no_checksum)?;
+                Ok(Parsed::Nmea { s, t_s: None })
             }
             Format::Log => {
                 if text.starts_with('#') {
-                    return Ok(());
+                    return Ok(Parsed::Nothing);
                 }
                 let parsed = own::parse_line(text)?;
-                let t = match &parsed {
+                let t_s = match &parsed {
                     OwnLine::Nmea { t_s, .. } => *t_s,
                     OwnLine::Record(r) => r.t_s(),
                 };
-                if self.last_log_t.is_some_and(|l| t < l) {
+                // Before the sentence's own checks, as a line's first fault wins. The clock
+                // only moves forward, so a line behind it now stays behind it.
+                if self.log_clock_s.is_some_and(|l| t_s < l) {
                     return Err(RejectReason::TimeBackwards);
                 }
-                match parsed {
-                    OwnLine::Nmea { t_s, sentence } => self.nmea(sentence, Some(t_s))?,
-                    OwnLine::Record(r) => {
-                        if matches!(r, Record::Fix(_)) {
-                            // Keep the fix stream in time order: close the NMEA epoch first.
-                            self.finish();
-                        }
-                        self.emit(r)
+                let body = match parsed {
+                    OwnLine::Nmea { sentence, .. } => {
+                        OwnBody::Nmea(parse_sentence_with(sentence, self.accept_no_checksum)?)
                     }
-                }
-                self.last_log_t = Some(t);
-                Ok(())
+                    OwnLine::Record(r) => OwnBody::Record(r),
+                };
+                Ok(Parsed::Own { t_s, body })
             }
             Format::GnssLogger => match self.gl.parse_line(text)? {
-                GlLine::Comment => Ok(()),
-                GlLine::Nmea { sentence, utc_date } => {
+                GlLine::Comment => Ok(Parsed::Nothing),
+                GlLine::Nmea {
+                    sentence,
+                    utc_date,
+                    t_s,
+                } => {
                     if let Some(d) = utc_date {
                         self.epochs.set_header_date(d);
                     }
-                    self.nmea(sentence, None)
+                    let s = parse_sentence_with(sentence, self.accept_no_checksum)?;
+                    Ok(Parsed::Nmea { s, t_s: Some(t_s) })
                 }
-                GlLine::Record(r) => self.checked_emit(r),
+                GlLine::Record(r) => Ok(Parsed::Sample(r)),
             },
             Format::Csv => {
                 let recs = match self.csv.parse_line(text) {
@@ -358,15 +571,68 @@ impl Core {
                         return Err(RejectReason::Malformed);
                     }
                 };
-                // All samples of a row share its time: check once, on the first stream.
-                for r in &recs {
-                    let s = stream_of(r) as usize;
-                    if self.last_stream_t[s].is_some_and(|l| r.t_s() < l) {
-                        return Err(RejectReason::TimeBackwards);
+                if recs.is_empty() {
+                    return Ok(Parsed::Nothing);
+                }
+                self.row_in_order(&recs)?;
+                Ok(Parsed::Row(recs))
+            }
+        }
+    }
+
+    /// A CSV row's samples share its time: each must be in order on its stream.
+    fn row_in_order(&self, recs: &[Record]) -> Result<(), RejectReason> {
+        for r in recs {
+            let s = stream_of(r) as usize;
+            if self.last_stream_t[s].is_some_and(|l| r.t_s() < l) {
+                return Err(RejectReason::TimeBackwards);
+            }
+        }
+        Ok(())
+    }
+
+    /// A line's effects: time order, epochs, samples handed on.
+    fn apply(&mut self, p: Parsed) -> Result<(), RejectReason> {
+        match p {
+            Parsed::Nothing => Ok(()),
+            Parsed::Own { t_s, body } => {
+                if self.log_clock_s.is_some_and(|l| t_s < l) {
+                    return Err(RejectReason::TimeBackwards);
+                }
+                match body {
+                    OwnBody::Nmea(s) => self.nmea(s, Some(t_s))?,
+                    OwnBody::Record(r) => {
+                        if matches!(r, Record::Fix(_)) {
+                            // Keep the fix stream in time order: close the NMEA epoch first.
+                            self.finish();
+                        }
+                        self.emit(r)
                     }
                 }
+                self.log_clock_s = Some(t_s);
+                Ok(())
+            }
+            Parsed::Sample(r) => {
+                let t = r.t_s();
+                self.checked_emit(r)?;
+                self.advance_log_clock(t);
+                Ok(())
+            }
+            Parsed::Row(recs) => {
+                self.row_in_order(&recs)?;
+                let t = recs.first().map(Record::t_s);
                 for r in recs {
                     self.checked_emit(r)?;
+                }
+                if let Some(t) = t {
+                    self.advance_log_clock(t);
+                }
+                Ok(())
+            }
+            Parsed::Nmea { s, t_s } => {
+                self.nmea(s, None)?;
+                if let Some(t) = t_s {
+                    self.advance_log_clock(t);
                 }
                 Ok(())
             }
@@ -396,8 +662,7 @@ impl Core {
         self.queue.push_back(Event::Record(r));
     }
 
-    fn nmea(&mut self, text: &str, t_log: Option<f64>) -> Result<(), RejectReason> {
-        let s = parse_sentence_with(text, self.accept_no_checksum)?;
+    fn nmea(&mut self, s: Sentence, t_log: Option<f64>) -> Result<(), RejectReason> {
         if let Sentence::Heading(h) = s {
             let t = t_log
                 .or_else(|| self.epochs.current_t_s())
@@ -427,6 +692,12 @@ impl Core {
         Ok(())
     }
 
+    /// The end of the input: waiting suspects decided, the last epoch handed on.
+    fn end(&mut self) {
+        self.release_all();
+        self.finish();
+    }
+
     fn finish(&mut self) {
         let queue = &mut self.queue;
         let epochs_out = &mut self.stats.epochs;
@@ -438,8 +709,9 @@ impl Core {
 }
 
 /// A streaming reader over any [`Read`]. Memory is bounded: a 64 KiB read buffer, an
-/// 8 KiB line buffer ([`MAX_LINE`]; 1 KiB lines except in CSV), one epoch in progress and
-/// at most [`HOLD_EPOCHS`](super::epoch::HOLD_EPOCHS) epochs waiting for a date.
+/// 8 KiB line buffer ([`MAX_LINE`]; 1 KiB lines except in CSV), one epoch in progress, at
+/// most [`HOLD_EPOCHS`](super::epoch::HOLD_EPOCHS) epochs waiting for a date, and at most
+/// one time-jump suspect with [`HOLD_LINES`](super::jump::HOLD_LINES) parsed lines behind it.
 pub struct Reader<R: Read> {
     src: R,
     buf: Vec<u8>,
@@ -475,7 +747,10 @@ impl<R: Read> Reader<R> {
                 stats: Stats::default(),
                 queue: VecDeque::new(),
                 last_stream_t: [None; 7],
-                last_log_t: None,
+                log_clock_s: None,
+                seen: 0,
+                jumps: JumpGate::new(opts.time_jump_s),
+                redo: VecDeque::new(),
                 gl: GnssLoggerState::default(),
                 csv: CsvState::new(opts.csv.clone()),
                 fatal: None,
@@ -560,7 +835,7 @@ impl<R: Read> Reader<R> {
                     if let Some(f) = self.framer.finish() {
                         self.core.frame(f);
                     }
-                    self.core.finish();
+                    self.core.end();
                     self.done = true;
                     continue;
                 }

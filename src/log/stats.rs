@@ -25,6 +25,10 @@ pub enum RejectReason {
     Unsupported,
     /// A time earlier than the last accepted time of the same stream.
     TimeBackwards,
+    /// A time implausibly far ahead of the stream's clock (more than
+    /// [`ReadOptions::time_jump_s`](super::ReadOptions::time_jump_s)) that the lines after it
+    /// do not confirm: they go on from the old clock (a corrupted stamp, a logger glitch).
+    TimeJump,
     /// A sentence of an epoch that contradicts what the epoch already holds (two positions
     /// more than the configured distance apart, different speeds, ...).
     EpochConflict,
@@ -47,7 +51,7 @@ pub enum RejectReason {
 
 impl RejectReason {
     /// Every reason, in the order the summary prints them.
-    pub const ALL: [RejectReason; 14] = [
+    pub const ALL: [RejectReason; 15] = [
         RejectReason::Checksum,
         RejectReason::NoChecksum,
         RejectReason::TrailingBytes,
@@ -55,6 +59,7 @@ impl RejectReason {
         RejectReason::OutOfRange,
         RejectReason::Unsupported,
         RejectReason::TimeBackwards,
+        RejectReason::TimeJump,
         RejectReason::EpochConflict,
         RejectReason::Overlong,
         RejectReason::Binary,
@@ -74,6 +79,7 @@ impl RejectReason {
             RejectReason::OutOfRange => "out_of_range",
             RejectReason::Unsupported => "unsupported",
             RejectReason::TimeBackwards => "time_backwards",
+            RejectReason::TimeJump => "time_jump",
             RejectReason::EpochConflict => "epoch_conflict",
             RejectReason::Overlong => "overlong",
             RejectReason::Binary => "binary",

@@ -97,6 +97,20 @@ impl Stamp {
     }
 }
 
+/// How far time of day `later` is ahead of `earlier`, s (negative when behind), with the
+/// midnight rule of [`Clock::is_backwards`] (more than 12 h earlier is the next day), so the
+/// result lies in `[-12 h, 24 h)`. Dates are left out: a receiver's first date after a
+/// stand-in or header date, or its clock moving from a battery-backed date to the real one,
+/// is not a jump of the time of day.
+pub fn tod_ahead_s(earlier: Tod, later: Tod) -> f64 {
+    let day = DAY_NS as i64;
+    let mut d_ns = later.0 as i64 - earlier.0 as i64;
+    if d_ns < -day / 2 {
+        d_ns += day;
+    }
+    d_ns as f64 / 1e9
+}
+
 /// The reconstructed clock of one NMEA stream.
 #[derive(Debug, Clone)]
 pub struct Clock {
@@ -303,6 +317,29 @@ mod tests {
             u.to_rfc3339_opts(chrono::SecondsFormat::Millis, true),
             "2016-12-31T23:59:60.500Z"
         );
+    }
+
+    #[test]
+    fn tod_ahead_follows_the_midnight_rule() {
+        assert_eq!(tod_ahead_s(tod(12, 0, 0), tod(12, 0, 2)), 2.0);
+        assert_eq!(tod_ahead_s(tod(12, 0, 1), tod(12, 0, 0)), -1.0);
+        assert_eq!(tod_ahead_s(tod(23, 59, 59), tod(0, 0, 0)), 1.0);
+        assert_eq!(tod_ahead_s(tod(12, 0, 0), tod(21, 0, 0)), 9.0 * 3600.0);
+        // 20:00 → 07:00 is 11 h later (the next day), as the clock places it.
+        assert_eq!(tod_ahead_s(tod(20, 0, 0), tod(7, 0, 0)), 11.0 * 3600.0);
+        // Backwards exactly when the clock says so.
+        let mut c = Clock::new(TimeOptions::default());
+        for (a, b) in [
+            (tod(12, 0, 0), tod(0, 0, 0)),
+            (tod(12, 0, 0), tod(0, 0, 1)),
+            (tod(12, 0, 1), tod(12, 0, 0)),
+            (tod(0, 0, 5), tod(23, 59, 0)),
+        ] {
+            c.reset();
+            c.commit(c.place(a, None));
+            let back = c.is_backwards(&c.place(b, None));
+            assert_eq!(back, tod_ahead_s(a, b) < 0.0, "{a:?} {b:?}");
+        }
     }
 
     #[test]
