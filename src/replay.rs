@@ -57,9 +57,17 @@ impl<N: Navigator + ?Sized> Replay<N> {
     fn emit_until(&mut self, t_s: f64, out: &mut impl FnMut(&Estimate)) {
         if let Some(mut t) = self.next_t_s {
             while t <= t_s {
-                if let Some(e) = self.nav.estimate(t) {
-                    out(&e);
-                }
+                let Some(e) = self.nav.estimate(t) else {
+                    // Beyond the navigator's horizon: nothing until the next input, so the
+                    // rest of the grid up to `t_s` is skipped (a gap of any length costs
+                    // one call).
+                    t = (libm::floor(t_s / self.every_s) + 1.0) * self.every_s;
+                    if t <= t_s {
+                        t += self.every_s;
+                    }
+                    break;
+                };
+                out(&e);
                 t += self.every_s;
             }
             self.next_t_s = Some(t);

@@ -330,22 +330,32 @@ fn f3_zero_and_huge_time_steps() {
     let _ = gap;
 }
 
-/// F3: just before the first record after the hour, the prediction is degraded and finite.
+/// F3: just before the first record after the hour, the prediction is degraded and finite
+/// when the dead-reckoning horizon reaches that far (here 2 h); with the default horizon
+/// (600 s) there is no estimate an hour past the last input.
 #[test]
 fn f3_hour_gap_prediction_is_degraded_and_finite() {
     let truth = track(&[straight(20.0, 0.0)], 20.0);
     let recs = records(&truth, &Rates::default(), 30);
     let mut p = deadreckon::pipeline::Pipeline::new(PipelineConfig::default()).unwrap();
-    let mut f = deadreckon::filter::Fusion::new(settings()).unwrap();
+    let long = deadreckon::filter::FusionSettings {
+        dr_horizon_s: 7200.0,
+        ..settings()
+    };
+    let mut f = deadreckon::filter::Fusion::new(long).unwrap();
+    let mut g = deadreckon::filter::Fusion::new(settings()).unwrap();
     for rec in &recs {
         if let Some(deadreckon::pipeline::Item::Input(i)) = p.push(rec) {
             f.push(&i);
+            g.push(&i);
         }
     }
     let e = f.estimate(80.0 + 3600.0).unwrap();
     assert_eq!(e.mode, Mode::Degraded);
     assert!(e.radius95_m.is_finite() && e.radius95_m > 1000.0, "{e:?}");
     assert!(e.lat_deg.is_finite() && e.lon_deg.is_finite());
+    assert!(g.estimate(80.0 + 3600.0).is_none());
+    assert!(g.estimate(80.0 + 500.0).is_some());
 }
 
 /// D5: poor geometry for 20 s — HDOP 20, 3 satellites, no reported sigma, and positions

@@ -56,6 +56,9 @@ pub struct BaselineConfig {
     pub paper_heading_sigma_deg: f64,
     /// `paper`: odometer scale error, as a fraction.
     pub paper_speed_scale_sigma: f64,
+    /// Dead-reckoning horizon: `estimate(t)` returns `None` when `t` is more than this past
+    /// the last input, s (as [`FusionSettings::dr_horizon_s`](super::FusionSettings)).
+    pub dr_horizon_s: f64,
 }
 
 impl Default for BaselineConfig {
@@ -71,6 +74,7 @@ impl Default for BaselineConfig {
             cv_course_sigma_deg: 2.0,
             paper_heading_sigma_deg: 3.0,
             paper_speed_scale_sigma: 0.03,
+            dr_horizon_s: 600.0,
         }
     }
 }
@@ -94,6 +98,8 @@ struct Base {
     anchor: Option<Anchor>,
     dist_m: f64,
     speed: Option<(f64, f64)>, // (t_s, m/s) of the last speed input
+    /// The latest time of any input with a finite time, used or not (for the horizon).
+    heard_t_s: f64,
     counters: Counters,
 }
 
@@ -120,8 +126,22 @@ impl Base {
             anchor: None,
             dist_m: 0.0,
             speed: None,
+            heard_t_s: f64::NEG_INFINITY,
             counters: Counters::default(),
         }
+    }
+
+    /// Notes an input's time (any input: the log is still running).
+    fn hear(&mut self, input: &Input) {
+        let t = input.t_s();
+        if t.is_finite() && t > self.heard_t_s {
+            self.heard_t_s = t;
+        }
+    }
+
+    /// Whether `t_s` is beyond the horizon: more than `dr_horizon_s` after the last input.
+    fn beyond_horizon(&self, t_s: f64) -> bool {
+        t_s - self.heard_t_s.max(self.t_s) > self.cfg.dr_horizon_s
     }
 
     /// Time check shared by every input: finite and not older than the state.
@@ -296,12 +316,13 @@ impl Navigator for Hold {
     }
 
     fn push(&mut self, input: &Input) -> Outcome {
+        self.base.hear(input);
         self.base.take_fix_or_speed(input)
     }
 
     fn estimate(&self, t_s: f64) -> Option<Estimate> {
         let a = self.base.anchor?;
-        if !t_s.is_finite() {
+        if !t_s.is_finite() || self.base.beyond_horizon(t_s) {
             return None;
         }
         let t = t_s.max(self.base.t_s);
@@ -356,12 +377,13 @@ impl Navigator for ConstantVelocity {
     }
 
     fn push(&mut self, input: &Input) -> Outcome {
+        self.base.hear(input);
         self.base.take_fix_or_speed(input)
     }
 
     fn estimate(&self, t_s: f64) -> Option<Estimate> {
         let a = self.base.anchor?;
-        if !t_s.is_finite() {
+        if !t_s.is_finite() || self.base.beyond_horizon(t_s) {
             return None;
         }
         let t = t_s.max(self.base.t_s);
@@ -462,6 +484,7 @@ impl Navigator for PaperDr {
     }
 
     fn push(&mut self, input: &Input) -> Outcome {
+        self.base.hear(input);
         match input {
             Input::Fix(f) => match self.base.take_fix(f) {
                 Ok(()) => {
@@ -504,7 +527,7 @@ impl Navigator for PaperDr {
 
     fn estimate(&self, t_s: f64) -> Option<Estimate> {
         let a = self.base.anchor?;
-        if !t_s.is_finite() {
+        if !t_s.is_finite() || self.base.beyond_horizon(t_s) {
             return None;
         }
         let t = t_s.max(self.base.t_s);

@@ -19,8 +19,12 @@ use crate::gnss::GnssFix;
 use crate::math::{hypot, sqrt};
 use core::f64::consts::PI;
 
-/// Most prediction steps for one gap; longer gaps use longer steps.
-const MAX_STEPS: u32 = 20_000;
+/// Prediction steps of at most `max_predict_step_s` at the start of a gap (at the default
+/// 0.2 s, the first 200 s: every ordinary gap is predicted in full steps).
+const FINE_STEPS: u32 = 1000;
+/// Most steps for the rest of a longer gap (equal steps), so that one prediction costs at most
+/// `FINE_STEPS + COARSE_STEPS` steps whatever the gap.
+const COARSE_STEPS: u32 = 200;
 /// Fixes needed in a consistent chain to initialise or to reacquire after an outage.
 const CHAIN_FIXES: u32 = 2;
 /// Longest gap between gyro samples over which the turn rate's variance grows, s.
@@ -327,26 +331,35 @@ impl Fusion {
         outcome
     }
 
-    /// Predicts `core` to `t_s` in steps of at most `max_predict_step_s` (fewer, longer steps
-    /// for very long gaps). `dt ≤ 0` does nothing.
+    /// Predicts `core` to `t_s` in equal steps of at most `max_predict_step_s`; a gap longer
+    /// than [`FINE_STEPS`] such steps has its rest split into at most [`COARSE_STEPS`] equal
+    /// steps, so the cost is bounded whatever the gap. `dt ≤ 0` does nothing.
     fn predict_to(&self, core: &mut Core, t_s: f64) {
         let gap = t_s - core.state.t_s;
-        if gap.is_nan() || gap <= 0.0 {
+        if !gap.is_finite() || gap <= 0.0 {
             return;
         }
-        let steps = libm::ceil(gap / self.settings.max_predict_step_s).clamp(1.0, MAX_STEPS as f64);
-        let dt = gap / steps;
-        let n = steps as u32;
         let q = if Self::recent(self.last_gyro_t_s, core.state.t_s) {
             &self.q
         } else {
             &self.q_free
         };
-        for _ in 0..n {
-            core.dist_since_fix_m += core.state.x[V].abs() * dt;
-            predict::predict(&mut core.state, dt, q);
+        for (n, dt) in step_plan(gap, self.settings.max_predict_step_s) {
+            for _ in 0..n {
+                core.dist_since_fix_m += core.state.x[V].abs() * dt;
+                predict::predict(&mut core.state, dt, q);
+            }
         }
         core.state.t_s = t_s;
+    }
+
+    /// The time estimates are extrapolated from: the last input's (or the state's, if later).
+    fn input_t_s(&self) -> Option<f64> {
+        let state_t = self.core.as_ref().map(|c| c.state.t_s);
+        match (self.last_t_s, state_t) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        }
     }
 
     fn log_reset(&mut self, t_s: f64, reason: ResetReason, jump_m: f64) {
@@ -1329,6 +1342,13 @@ impl Navigator for Fusion {
     fn estimate(&self, t_s: f64) -> Option<Estimate> {
         let saved = self.core?;
         let frame = self.frame.as_ref()?;
+        if self
+            .input_t_s()
+            .is_some_and(|t0| t_s - t0 > self.settings.dr_horizon_s)
+        {
+            // Beyond the horizon nothing is known: no estimate until the next input.
+            return None;
+        }
         let mut core = saved;
         // The waiting speed and yaw-rate samples count, as they will when fused.
         let mut fused = core;
@@ -1391,4 +1411,45 @@ impl Navigator for Fusion {
 #[inline]
 fn sq(x: f64) -> f64 {
     x * x
+}
+
+/// How a gap of `gap_s` (> 0, finite) is predicted: `(steps, dt)` runs, in order. Up to
+/// [`FINE_STEPS`] equal steps of at most `step_s`; a longer gap takes `FINE_STEPS` steps of
+/// `step_s` and its rest in at most [`COARSE_STEPS`] equal steps.
+fn step_plan(gap_s: f64, step_s: f64) -> [(u32, f64); 2] {
+    let steps = libm::ceil(gap_s / step_s).max(1.0);
+    if steps <= f64::from(FINE_STEPS) {
+        return [(steps as u32, gap_s / steps), (0, 0.0)];
+    }
+    let rest = gap_s - f64::from(FINE_STEPS) * step_s;
+    let n = libm::ceil(rest / step_s).clamp(1.0, f64::from(COARSE_STEPS));
+    [(FINE_STEPS, step_s), (n as u32, rest / n)]
+}
+
+#[cfg(test)]
+mod step_tests {
+    use super::*;
+
+    #[test]
+    fn ordinary_gaps_keep_their_steps_and_long_ones_cost_a_bounded_number() {
+        for gap in [0.01, 0.2, 0.5, 1.0, 59.9, 120.0, 199.9, 200.0] {
+            let [(n, dt), (m, _)] = step_plan(gap, 0.2);
+            // The steps of the plain subdivision: ceil(gap / 0.2) equal steps.
+            assert_eq!(n, libm::ceil(gap / 0.2).max(1.0) as u32, "{gap}");
+            assert!((f64::from(n) * dt - gap).abs() < 1e-9 && dt <= 0.2 + 1e-12);
+            assert_eq!(m, 0);
+        }
+        for gap in [200.5, 240.0, 7200.0, 4e6, 1e15] {
+            let plan = step_plan(gap, 0.2);
+            let total: u32 = plan.iter().map(|p| p.0).sum();
+            let covered: f64 = plan.iter().map(|(n, dt)| f64::from(*n) * dt).sum();
+            assert!(total <= FINE_STEPS + COARSE_STEPS, "{gap}: {total}");
+            assert!((covered - gap).abs() <= 1e-9 * gap, "{gap}: {covered}");
+            assert_eq!(plan[0], (FINE_STEPS, 0.2));
+        }
+        // The rest of a gap a little over the fine part keeps steps of at most 0.2 s.
+        let [_, (m, dt)] = step_plan(210.0, 0.2);
+        assert_eq!(m, 50);
+        assert!(dt <= 0.2 + 1e-12);
+    }
 }

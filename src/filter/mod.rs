@@ -78,6 +78,9 @@ pub trait Navigator {
     /// Takes one input. Inputs must come in non-decreasing time; older ones are rejected.
     fn push(&mut self, input: &Input) -> Outcome;
     /// The estimate predicted to `t_s` (≥ the last input's time) without changing the state;
-    /// `None` before initialisation.
+    /// `None` before initialisation and beyond the dead-reckoning horizon (`t_s` more than
+    /// the navigator's `dr_horizon_s` after the last input). Its cost is bounded whatever
+    /// the gap, and once it is `None` at some `t_s` it stays `None` for every later one
+    /// until the next input, so a caller sampling a grid may skip to that input.
     fn estimate(&self, t_s: f64) -> Option<Estimate>;
 }

@@ -125,6 +125,11 @@ pub struct FusionSettings {
     pub degraded_radius95_m: f64,
     /// Longest single prediction step; longer gaps are subdivided, s. Default 0.2.
     pub max_predict_step_s: f64,
+    /// Dead-reckoning horizon: `estimate(t)` returns `None` when `t` is more than this past
+    /// the last input (no speed, yaw rate, heading or fix for that long: the position is not
+    /// known any more, and a replay writes no rows until the next input), s. Default 600,
+    /// well beyond the outages the drift benchmark measures (up to 120 s).
+    pub dr_horizon_s: f64,
     /// An input up to this much older than the filter's time is taken as current, s.
     /// Default 0.02.
     pub reorder_tolerance_s: f64,
@@ -177,6 +182,7 @@ impl Default for FusionSettings {
             gnss_timeout_s: 2.5,
             degraded_radius95_m: 50.0,
             max_predict_step_s: 0.2,
+            dr_horizon_s: 600.0,
             reorder_tolerance_s: 0.02,
             motion_window_s: 0.1,
         }
@@ -262,7 +268,7 @@ impl FusionSettings {
         for (f, v) in nonneg {
             check(f, v, v >= 0.0, NN)?;
         }
-        let positive: [(&'static str, f64); 22] = [
+        let positive: [(&'static str, f64); 23] = [
             (
                 "yaw_accel_sigma_no_gyro_rads2",
                 s.yaw_accel_sigma_no_gyro_rads2,
@@ -287,6 +293,7 @@ impl FusionSettings {
             ("gnss_timeout_s", s.gnss_timeout_s),
             ("degraded_radius95_m", s.degraded_radius95_m),
             ("max_predict_step_s", s.max_predict_step_s),
+            ("dr_horizon_s", s.dr_horizon_s),
             (
                 "tilt_unreliable_sigma_factor",
                 s.tilt_unreliable_sigma_factor,
