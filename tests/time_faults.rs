@@ -123,27 +123,35 @@ fn a_corrupt_stamp_at_the_start_or_the_end_costs_one_line() {
     }
 }
 
-#[test]
-fn a_confirmed_two_hour_pause_is_accepted() {
-    let lines = ten_minutes();
-    let (clean, _, _) = events(&join(lines), &ReadOptions::default());
-    // The logger stops at 300 s and starts again two hours later.
-    let pause_s = 7200.0;
-    let shifted: Vec<Record> = clean
-        .iter()
-        .map(|r| {
-            let mut r = r.clone();
+/// The 10-minute log with the logger stopped at 300 s for two hours.
+const PAUSE_S: f64 = 7200.0;
+
+fn paused_records() -> Vec<Record> {
+    let (clean, _, _) = events(&join(ten_minutes()), &ReadOptions::default());
+    clean
+        .into_iter()
+        .map(|mut r| {
             if r.t_s() > 300.0 {
-                shift(&mut r, pause_s);
+                shift(&mut r, PAUSE_S);
             }
             r
         })
-        .collect();
+        .collect()
+}
+
+fn paused_two_hours() -> Vec<u8> {
     let mut text = Vec::new();
-    for r in &shifted {
+    for r in &paused_records() {
         own::write_record(&mut text, r).expect("write");
     }
-    let (recs, rej, stats) = events(&text, &ReadOptions::default());
+    text
+}
+
+#[test]
+fn a_confirmed_two_hour_pause_is_accepted() {
+    let pause_s = PAUSE_S;
+    let shifted = paused_records();
+    let (recs, rej, stats) = events(&paused_two_hours(), &ReadOptions::default());
     assert!(rej.is_empty(), "{}", stats.summary_line());
     assert!(stats.balanced());
     assert_eq!(recs, shifted);
@@ -514,15 +522,16 @@ fn stream(r: &Record) -> usize {
 /// Writes the logs of these tests for timing `deadreckon replay` on them in release
 /// (`benches/time_faults.sh`): `corrupt.log` (the clean 10-minute log with the corrupted
 /// stamp a third of the way in), `clean.log`, and `mutant-NN.log` (the 40 mutated logs of
-/// [`mutated_ten_minute_logs_keep_their_accounting_and_a_bounded_replay`]). Opt-in: set
-/// `DR_TIME_FAULT_LOGS` to a folder.
+/// [`mutated_ten_minute_logs_keep_their_accounting_and_a_bounded_replay`]), into the folder
+/// `DR_TIME_FAULT_LOGS` (default: `deadreckon-time-fault-logs` in the temporary folder).
+/// Opt-in (it writes files).
 #[test]
-#[ignore = "writes files; needs DR_TIME_FAULT_LOGS"]
+#[ignore = "writes files (DR_TIME_FAULT_LOGS)"]
 fn write_time_fault_logs() {
-    let Ok(dir) = std::env::var("DR_TIME_FAULT_LOGS") else {
-        panic!("set DR_TIME_FAULT_LOGS to a folder");
-    };
-    let dir = std::path::Path::new(&dir);
+    let dir = std::env::var_os("DR_TIME_FAULT_LOGS")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::env::temp_dir().join("deadreckon-time-fault-logs"));
+    let dir = dir.as_path();
     std::fs::create_dir_all(dir).expect("folder");
     let lines = ten_minutes();
     let base = join(lines);
@@ -530,9 +539,18 @@ fn write_time_fault_logs() {
     let mut bad: Vec<String> = lines.to_vec();
     bad.insert(lines.len() / 3, format!("{CORRUPT}\n"));
     std::fs::write(dir.join("corrupt.log"), join(&bad)).expect("write");
+    std::fs::write(dir.join("pause.log"), paused_two_hours()).expect("write");
     let mut rng = ChaCha8Rng::seed_from_u64(0x7135);
     for k in 0..40 {
         let bytes = mutate(&base, &mut rng);
         std::fs::write(dir.join(format!("mutant-{k:02}.log")), bytes).expect("write");
     }
+    // What was written reads back as the tests read it.
+    let read = |name: &str| {
+        let bytes = std::fs::read(dir.join(name)).expect("read back");
+        events(&bytes, &ReadOptions::default()).2
+    };
+    assert_eq!(read("corrupt.log").rejected(RejectReason::TimeJump), 1);
+    assert_eq!(read("pause.log").rejected_total(), 0);
+    assert!(read("mutant-39.log").balanced());
 }

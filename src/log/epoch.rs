@@ -191,6 +191,40 @@ impl EpochAssembler {
         self.clock.last()
     }
 
+    /// Whether [`Self::push`] would reject `s` as [`RejectReason::TimeBackwards`] for
+    /// starting an epoch before the clock's last time (plain NMEA), changing nothing: the
+    /// reader's time-jump check leaves such a sentence to `push` (a time of day ahead with a
+    /// date behind is going backwards, not a jump).
+    pub fn is_behind(&self, s: &Sentence) -> bool {
+        let (tod, date) = match s {
+            Sentence::Gga(g) => (g.tod, None),
+            Sentence::Rmc(r) => (r.tod, r.date),
+            Sentence::Gns(g) => (g.tod, None),
+            Sentence::Gll(g) => (g.tod, None),
+            Sentence::Gst(g) => (g.tod, None),
+            _ => return false,
+        };
+        let Some(tod) = tod else {
+            return false;
+        };
+        let same = self
+            .cur
+            .as_ref()
+            .and_then(|p| p.stamp)
+            .is_some_and(|st| st.tod.0.abs_diff(tod.0) <= SAME_EPOCH_NS);
+        if same {
+            return false;
+        }
+        let mut date = date.map(|d| self.clock.correct_rollover(d).0);
+        if date.is_some() {
+            if let Some(z) = self.clock.zda_date_near(tod) {
+                date = Some(z);
+            }
+        }
+        let stamp = self.clock.place(tod, date);
+        self.clock.is_backwards(&stamp) || self.before_output(&stamp, None)
+    }
+
     /// Merges one sentence. `t_log` is the logger's time for the line (the crate's own log),
     /// `None` for plain NMEA. A finished epoch is handed to `out`.
     ///

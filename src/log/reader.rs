@@ -113,7 +113,7 @@ pub struct ReadOptions {
     /// ordinary log is never held back; and small, because a corrupted stamp less than this
     /// ahead is accepted and costs the lines of its stream up to that far after it
     /// (`time_backwards`). A hold costs a real pause only a few lines of delay.
-    /// `f64::INFINITY` turns the check off.
+    /// `f64::INFINITY` (or NaN, or a value ≤ 0) turns the check off.
     pub time_jump_s: f64,
 }
 
@@ -414,6 +414,7 @@ impl Core {
     }
 
     /// The time-jump check ([`super::jump`]), then the line's effects.
+    #[inline(always)]
     fn gate(&mut self, no: u64, bytes: &[u8], p: Parsed) {
         if self.jumps.is_holding() {
             self.redo.push_back(Pending::new(no, bytes, p));
@@ -422,13 +423,20 @@ impl Core {
         }
         if let Some(t) = self.line_time(&p) {
             let clock = self.clock();
-            if self.jumps.is_suspect(clock.as_ref(), &t) {
+            if self.is_suspect(&p, clock.as_ref(), &t) {
                 // Nothing is held (checked above), so the hold takes it.
                 let _ = self.jumps.hold(Pending::new(no, bytes, p), t, clock);
                 return;
             }
         }
         self.settle(no, bytes, p);
+    }
+
+    /// Whether a line at `t` must wait ([`JumpGate::is_suspect`]); not a sentence that the
+    /// epochs reject as going backwards anyway (a time of day ahead, a date behind).
+    fn is_suspect(&self, p: &Parsed, clock: Option<&LineTime>, t: &LineTime) -> bool {
+        self.jumps.is_suspect(clock, t)
+            && !matches!(p, Parsed::Nmea { s, t_s: None } if self.epochs.is_behind(s))
     }
 
     /// Checks the lines in `redo` in order.
@@ -446,7 +454,7 @@ impl Core {
             // Nothing held.
             if let Some(t) = t {
                 let clock = self.clock();
-                if self.jumps.is_suspect(clock.as_ref(), &t) {
+                if self.is_suspect(&p.parsed, clock.as_ref(), &t) {
                     let _ = self.jumps.hold(p, t, clock);
                     continue;
                 }
@@ -475,6 +483,7 @@ impl Core {
         }
     }
 
+    #[inline(always)]
     fn settle(&mut self, no: u64, bytes: &[u8], p: Parsed) {
         match self.apply(p) {
             Ok(()) => self.stats.accept(),
@@ -483,6 +492,7 @@ impl Core {
     }
 
     /// The stream's clock for the time-jump check.
+    #[inline]
     fn clock(&self) -> Option<LineTime> {
         match self.format {
             Format::Nmea | Format::Auto => {
@@ -494,6 +504,7 @@ impl Core {
 
     /// A line's time for the time-jump check; `None` for lines without one of their own
     /// (VTG, GSA, heading sentences of plain NMEA).
+    #[inline]
     fn line_time(&self, p: &Parsed) -> Option<LineTime> {
         match p {
             Parsed::Nothing => None,
@@ -513,6 +524,7 @@ impl Core {
 
     /// Parses a line. Rejections that do not depend on the clock's later moves are made
     /// here; what does (time order, epochs) waits for [`Core::apply`].
+    #[inline]
     fn parse(&mut self, text: &str) -> Result<Parsed, RejectReason> {
         match self.format {
             Format::Nmea | Format::Auto => {
@@ -592,6 +604,7 @@ impl Core {
     }
 
     /// A line's effects: time order, epochs, samples handed on.
+    #[inline(always)]
     fn apply(&mut self, p: Parsed) -> Result<(), RejectReason> {
         match p {
             Parsed::Nothing => Ok(()),
