@@ -6,7 +6,8 @@
 //! after a pause the following lines go on from the new time, after a corruption they go on
 //! from the old one. Accepting the corrupted stamp would make every later line of the stream
 //! `time_backwards` (the rest of the log lost) and leave a gap of millions of seconds for a
-//! replay to fill; rejecting a real pause would lose the rest of the log the same way.
+//! replay to fill; taking every line after a real pause for a jump would lose the rest of
+//! the log the same way.
 //!
 //! The rule, with `J` the threshold ([`ReadOptions::time_jump_s`](super::ReadOptions)),
 //! `c` the stream's clock (the last accepted time) and `h` the suspect line's time:
@@ -24,7 +25,7 @@
 //! - At most [`HOLD_LINES`] lines wait behind a suspect (memory stays bounded and a live
 //!   stream is held back by a few lines only); then, and at the end of the input, it is
 //!   decided on the votes so far: a suspect with a clock needs more confirmations than
-//!   contradictions, a first line fewer contradictions than confirmations.
+//!   contradictions, a first line no more contradictions than confirmations.
 //!
 //! Lines whose fate does not depend on the clock (rejected while parsing, comments) do not
 //! wait: they are counted at once, so their rejections may be reported before the held line's
