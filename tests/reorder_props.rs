@@ -204,7 +204,10 @@ fn late_fixes_inside_the_window_are_fused_at_their_own_time() {
     assert_same(&got, &want);
     assert_eq!(stats.order.late, 0);
     assert_eq!(stats.order.reordered, 60);
-    assert_eq!(stats.navigator.gnss.accepted + stats.navigator.gnss.rejected, 60);
+    assert_eq!(
+        stats.navigator.gnss.accepted + stats.navigator.gnss.rejected,
+        60
+    );
 }
 
 #[test]
