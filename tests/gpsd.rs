@@ -1,16 +1,24 @@
 //! gpsd's regression captures against gpsd's own output (opt-in: needs the logs).
 //!
 //! `sh ../shared/tools/get-gpsd-logs.sh DEST` downloads them; set `GPSD_LOGS` to `DEST` (or
-//! directly to the `test/daemon` folder). For every NMEA text log, each TPV report of gpsd
-//! with a time and a position must be matched by one of our epochs with the same time
-//! (±0.5 ms, or exactly 1024 weeks later: see [`ROLLOVER_S`]) and one of gpsd's reports of
-//! that epoch (gpsd reports after each sentence; see the end of the test), latitude and longitude within 1e-6°, speed within 0.01 m/s and track within
-//! 0.01° (when gpsd reports them); at least 99 % over all logs. Every log, binary ones
-//! included, must be read to its end without a panic, within a time limit, with balanced
-//! accounting.
+//! directly to the `test/daemon` folder). The reader runs with its default options. For
+//! every NMEA text log, each TPV report of gpsd with a time and a position must be matched
+//! by one of our epochs with the same time (±0.5 ms, or exactly 1024 weeks later: see
+//! [`ROLLOVER_S`]) and one of gpsd's reports of that epoch (gpsd reports after each sentence
+//! until it knows the cycle; see the end of the test): latitude and longitude within 1e-6°,
+//! speed within 0.01 m/s and track within 0.01° (when gpsd reports them); at least 99.5 %
+//! over all logs. The test prints a table: per log, gpsd's TPV epochs, how many we match
+//! (any of gpsd's reports of the epoch, its last report), our epochs and how they were
+//! closed. Every log, binary ones included, must be read to its end without a panic, within
+//! a time limit, with balanced accounting.
+//!
+//! ```sh
+//! GPSD_LOGS=$HOME/gpsd-logs cargo test --release --test gpsd -- --ignored --nocapture
+//! ```
 
 use deadreckon::gnss::GnssFix;
-use deadreckon::log::{ReadOptions, Record, RejectReason, read_all};
+use deadreckon::log::epoch::CycleStats;
+use deadreckon::log::{ReadOptions, Reader, Record};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -20,19 +28,9 @@ use std::time::{Duration, Instant};
 /// differs from gpsd's by exactly 1024 weeks, with the same time of day, is the same epoch.
 const ROLLOVER_S: f64 = 1024.0 * 7.0 * 86_400.0;
 
-/// Reader options: the defaults plus the opt-in time-base reset after 2 epochs, because
-/// gpsd follows a receiver whose time goes back at once (`bt451` holds two sessions,
-/// `humminbird-M37` repeats a stretch); `GPSD_TIME_RESET=N` changes N, `0` turns it off.
+/// The reader's defaults: the parity must hold without options.
 fn opts() -> ReadOptions {
-    let mut o = ReadOptions::default();
-    let n = std::env::var("GPSD_TIME_RESET")
-        .ok()
-        .and_then(|v| v.parse::<u32>().ok())
-        .unwrap_or(2);
-    o.epoch.time_reset_after = (n > 0).then_some(n);
-    // gpsd also takes sentences without a checksum (`hp58534a`).
-    o.accept_no_checksum = true;
-    o
+    ReadOptions::default()
 }
 
 fn daemon_dir() -> Option<PathBuf> {
@@ -147,19 +145,39 @@ fn is_nmea_text(bytes: &[u8]) -> bool {
     text as f64 / body.len() as f64 > 0.99 && dollars > 0
 }
 
+/// One log's row of the table.
+struct Row {
+    name: String,
+    tpv: usize,
+    any: usize,
+    last: usize,
+    epochs: u64,
+    cycle: CycleStats,
+    summary: String,
+}
+
 #[test]
 #[ignore = "needs gpsd's logs: GPSD_LOGS=DEST (see ../shared/tools/get-gpsd-logs.sh)"]
 fn gpsd_regression_logs() {
     let dir = daemon_dir().expect("set GPSD_LOGS to the download folder");
     let all = logs(&dir);
     assert!(all.len() >= 150, "{} logs in {}", all.len(), dir.display());
-    let (mut total, mut agreed, mut agreed_any, mut nmea_logs) = (0usize, 0usize, 0usize, 0usize);
-    let mut worst: Vec<(String, usize, usize)> = Vec::new();
+    let mut nmea_logs = 0usize;
+    let mut rows: Vec<Row> = Vec::new();
+    let mut cycle_total = CycleStats::default();
     for p in &all {
         let bytes = std::fs::read(p).expect("log readable");
         let start = Instant::now();
-        let (recs, stats) =
-            read_all(&bytes[..], &opts()).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        let mut reader = Reader::new(&bytes[..], &opts());
+        let mut recs = Vec::new();
+        while let Some(r) = reader
+            .next_record()
+            .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+        {
+            recs.push(r);
+        }
+        let cycle = *reader.cycle_stats();
+        let stats = reader.into_stats();
         let took = start.elapsed();
         assert!(
             took < Duration::from_secs(10),
@@ -167,7 +185,7 @@ fn gpsd_regression_logs() {
             p.display()
         );
         assert!(stats.balanced(), "{}: {stats:?}", p.display());
-        // Fix time never decreases, except once at each (opt-in) time-base reset.
+        // Fix time never decreases, except once at each time-base reset.
         let mut last = f64::NEG_INFINITY;
         let mut steps_back = 0u64;
         for r in &recs {
@@ -244,52 +262,102 @@ fn gpsd_regression_logs() {
                 );
             }
         }
-        agreed_any += ok_any;
-        total += want.len();
-        agreed += ok;
-        let name = p
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        eprintln!(
-            "{name}: tpv={} agreed={ok} epochs={} {} rollover={}",
-            want.len(),
-            stats.epochs,
-            stats.summary_line(),
-            stats.week_rollover_corrected
-        );
-        if ok < want.len() {
-            worst.push((name, want.len(), ok));
+        for (sum, x) in [
+            (&mut cycle_total.at_cycle_end, cycle.at_cycle_end),
+            (&mut cycle_total.by_timeout, cycle.by_timeout),
+            (&mut cycle_total.by_next_epoch, cycle.by_next_epoch),
+            (&mut cycle_total.at_finish, cycle.at_finish),
+            (&mut cycle_total.late_sentences, cycle.late_sentences),
+            (&mut cycle_total.late_changed, cycle.late_changed),
+            (&mut cycle_total.enders_learned, cycle.enders_learned),
+        ] {
+            *sum += x;
         }
-        let _ = stats.rejected(RejectReason::Binary);
+        rows.push(Row {
+            name: p
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            tpv: want.len(),
+            any: ok_any,
+            last: ok,
+            epochs: stats.epochs,
+            cycle,
+            summary: stats.summary_line(),
+        });
     }
-    worst.sort_by_key(|w| std::cmp::Reverse(w.1 - w.2));
-    for w in worst.iter().take(15) {
-        eprintln!("disagree: {} tpv={} agreed={}", w.0, w.1, w.2);
+    // The per-log table: gpsd's TPV epochs, how many of them one of our epochs matches (any
+    // of gpsd's reports of the epoch / its last report), our epochs and how they were closed
+    // (at the receiver's cycle end, by the next epoch, at the end; late sentences).
+    eprintln!(
+        "{:<34} {:>5} {:>5} {:>5} {:>6} {:>5} {:>5} {:>3} {:>4} {:>4}  reader",
+        "log", "tpv", "any", "last", "epochs", "cycle", "next", "end", "late", "chg"
+    );
+    for r in &rows {
+        eprintln!(
+            "{:<34} {:>5} {:>5} {:>5} {:>6} {:>5} {:>5} {:>3} {:>4} {:>4}  {}",
+            r.name,
+            r.tpv,
+            r.any,
+            r.last,
+            r.epochs,
+            r.cycle.at_cycle_end,
+            r.cycle.by_next_epoch,
+            r.cycle.at_finish,
+            r.cycle.late_sentences,
+            r.cycle.late_changed,
+            r.summary
+        );
+    }
+    let total: usize = rows.iter().map(|r| r.tpv).sum();
+    let agreed: usize = rows.iter().map(|r| r.last).sum();
+    let agreed_any: usize = rows.iter().map(|r| r.any).sum();
+    let mut worst: Vec<&Row> = rows.iter().filter(|r| r.any < r.tpv).collect();
+    worst.sort_by_key(|r| std::cmp::Reverse(r.tpv - r.any));
+    for r in &worst {
+        eprintln!(
+            "missed: {} {}/{} (last report {}/{})",
+            r.name, r.any, r.tpv, r.last, r.tpv
+        );
     }
     let ratio = agreed as f64 / total.max(1) as f64;
     let ratio_any = agreed_any as f64 / total.max(1) as f64;
     eprintln!(
-        "gpsd: {nmea_logs} NMEA text logs, {total} TPV epochs: {agreed} agree with gpsd's last \
-         report of the epoch ({:.3}%), {agreed_any} with one of its reports of the epoch ({:.3}%)",
+        "gpsd: {nmea_logs} NMEA text logs, {total} TPV epochs: {agreed_any} agree with one of \
+         gpsd's reports of the epoch ({:.3}%), {agreed} with its last report ({:.3}%); epochs \
+         closed at the cycle end {}, by the next epoch {}, at the end {}, by timeout {}; late \
+         sentences {} ({} would have changed the fix)",
+        100.0 * ratio_any,
         100.0 * ratio,
-        100.0 * ratio_any
+        cycle_total.at_cycle_end,
+        cycle_total.by_next_epoch,
+        cycle_total.at_finish,
+        cycle_total.by_timeout,
+        cycle_total.late_sentences,
+        cycle_total.late_changed
     );
     assert!(total > 1000, "too few TPV epochs compared: {total}");
-    // gpsd reports after each sentence. Where sentences of one time disagree, its last report
-    // of the epoch depends on where its cycle detector ends the cycle: in `bundg_zeus_9` (a
+    // gpsd reports after each sentence until it has learned the cycle, then at each sentence
+    // it has seen end a cycle. Where sentences of one time disagree, its last report of the
+    // epoch depends on where its cycle detector ends the cycle: in `bundg_zeus_9` (a
     // chartplotter re-sending RMC/GGA/GLL with different positions for one time) it never
-    // reports after the GGA, in `ch-4701` (RMC a second ahead of GGA) it does. Our epoch
-    // takes RMC/GLL's position; it must equal one of gpsd's reports of that epoch for 99 %
-    // of the epochs (the issue's figure), and gpsd's last report for at least 98.5 %.
+    // reports after the GGA. With the reader's default options, our epoch must equal one of
+    // gpsd's reports of that epoch for 99.5 % of the epochs, and its last report for 98.5 %.
     assert!(
-        ratio_any >= 0.99,
-        "agreement {:.3}% < 99%",
+        ratio_any >= 0.995,
+        "agreement {:.3}% < 99.5%",
         100.0 * ratio_any
     );
     assert!(
         ratio >= 0.985,
         "last-report agreement {:.3}% < 98.5%",
         100.0 * ratio
+    );
+    // Most epochs are handed on at their cycle end, not when the next one starts (the rest:
+    // the first epoch of each log, receivers whose cycle changes from one epoch to the next).
+    let closed = cycle_total.at_cycle_end + cycle_total.by_next_epoch + cycle_total.at_finish;
+    assert!(
+        cycle_total.at_cycle_end as f64 >= 0.85 * closed as f64,
+        "{cycle_total:?}"
     );
 }

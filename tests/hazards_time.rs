@@ -58,14 +58,17 @@ fn c1_midnight_rollover() {
 }
 
 /// C2: 12:00:01 then 12:00:00 (reordered), later a 2 h jump back for 8 epochs (a receiver
-/// reset), then the old timeline again. Each backward epoch is rejected by the reader as
+/// reset), then the old timeline again. A backward epoch is rejected by the reader as
 /// `time_backwards` (every sentence counted) and never reaches the filter, whose time never
-/// decreases; the filter fuses the epochs on the good timeline.
+/// decreases.
 ///
-/// With the opt-in time-base reset (`EpochOptions::time_reset_after = 5`) the reader accepts
-/// the new timeline after 5 consistent epochs and counts `time_resets`; the filter itself
-/// is never rewound: it rejects the rewound epochs as `Stale` (counted), so a caller that
-/// opts in must start a new navigator at a time-base reset.
+/// By default (`EpochOptions::time_reset_after = 2`) the single reordered epoch is only
+/// rejected, while the jump is a new timeline after 2 consistent epochs: its first epoch is
+/// rejected, `time_resets` counts one reset, and the output clock steps back once. The
+/// filter itself is never rewound: it rejects the rewound epochs as `Stale` (counted), so a
+/// caller must start a new navigator at a time-base reset. With the reset off (`None`) every
+/// backward epoch is rejected and the filter fuses every epoch on the good timeline; with 5
+/// the new timeline is accepted after 5 epochs.
 #[test]
 fn c2_time_going_backwards() {
     let mut text = String::new();
@@ -83,7 +86,35 @@ fn c2_time_going_backwards() {
     for k in 10..20 {
         text.push_str(&epoch(&hms_plus(12, 0, 0, k), Some("150626"), k as f64));
     }
+    let with_reset = |n: Option<u32>| ReadOptions {
+        epoch: EpochOptions {
+            time_reset_after: n,
+            ..EpochOptions::default()
+        },
+        ..ReadOptions::default()
+    };
+    let stale = |r: &TimeRun| {
+        r.outcomes
+            .iter()
+            .filter(|o| **o == Outcome::Rejected(Rejection::Stale))
+            .count()
+    };
+
     let r = replay(&text, &ReadOptions::default());
+    // The reordered epoch and the first of the jump, GGA and RMC each.
+    assert_eq!(
+        r.stats.rejected(RejectReason::TimeBackwards),
+        4,
+        "{:?}",
+        r.stats
+    );
+    assert_eq!(r.stats.time_resets, 1, "{:?}", r.stats);
+    assert_eq!(r.fixes.len(), 10 + 7 + 10);
+    let back = spacing(&r.fixes).iter().filter(|d| **d <= 0.0).count();
+    assert_eq!(back, 1, "{:?}", spacing(&r.fixes));
+    assert!(stale(&r) >= 1, "{:?}", r.outcomes);
+
+    let r = replay(&text, &with_reset(None));
     // 1 + 8 backward epochs, GGA and RMC each.
     assert_eq!(
         r.stats.rejected(RejectReason::TimeBackwards),
@@ -96,21 +127,15 @@ fn c2_time_going_backwards() {
     assert!(all_fused_after_init(&r.outcomes), "{:?}", r.outcomes);
     assert_eq!(r.stats.time_resets, 0);
 
-    let opts = ReadOptions {
-        epoch: EpochOptions {
-            time_reset_after: Some(5),
-            ..EpochOptions::default()
-        },
-        ..ReadOptions::default()
-    };
-    let r = replay(&text, &opts);
+    let r = replay(&text, &with_reset(Some(5)));
     assert_eq!(r.stats.time_resets, 1, "{:?}", r.stats);
-    let stale = r
-        .outcomes
-        .iter()
-        .filter(|o| **o == Outcome::Rejected(Rejection::Stale))
-        .count();
-    assert!(stale >= 1, "{:?}", r.outcomes);
+    assert_eq!(
+        r.stats.rejected(RejectReason::TimeBackwards),
+        2 + 8,
+        "{:?}",
+        r.stats
+    );
+    assert!(stale(&r) >= 1, "{:?}", r.outcomes);
 }
 
 /// C3: the same epoch in GGA and RMC is merged into one fix; an RMC of the same time 111 km

@@ -1,12 +1,14 @@
 //! Epoch assembly: the sentences of one time of day become one [`GnssFix`].
 //!
-//! GGA, RMC, GNS, GLL and GST carry a time of day (times within 10 ms are one epoch); VTG and GSA join the epoch in
-//! progress; ZDA only sets the date (it is a clock, often a second ahead of the fix). A sentence with a new time of day closes the epoch in progress; so does a
-//! second VTG (it belongs to the next cycle). Talkers merge: a `GP` and a `GN` GGA of the
-//! same time are one epoch. A sentence that contradicts the epoch (a position more than
-//! [`EpochOptions::conflict_m`] away, a speed more than [`EpochOptions::conflict_mps`]
-//! different, another date) is rejected as [`RejectReason::EpochConflict`] and changes
-//! nothing.
+//! GGA, RMC, GNS, GLL and GST carry a time of day (times less than 10 ms apart are one
+//! epoch); VTG and GSA join the epoch in progress; ZDA only sets the date (it is a clock,
+//! often a second ahead of the fix). A sentence with a new time of day closes the epoch in
+//! progress; so does a second VTG (it belongs to the next cycle), unless it follows one of
+//! the epoch's own timed sentences (a plotter re-sending the RMC and VTG of one time).
+//! Talkers merge: a `GP` and a `GN` GGA of the same time are one epoch. A sentence that
+//! contradicts the epoch (a position more than [`EpochOptions::conflict_m`] away, a speed
+//! more than [`EpochOptions::conflict_mps`] different, another date) is rejected as
+//! [`RejectReason::EpochConflict`] and changes nothing.
 //!
 //! Position: from RMC or GLL (the last of them), else GNS or GGA, as gpsd chooses; speed and
 //! course: the last sentence that gives them (receivers repeat one value, so this only
@@ -16,8 +18,31 @@
 //! [`FixKind::Dr`]. The position sigma is GST's `sqrt((σ_lat² + σ_lon²)/2)` when present,
 //! else `HDOP × UERE / √2` (HDOP scales the horizontal RMS error, two axes).
 //!
-//! An epoch is handed on when the next one starts, or at the end of the input; only epochs
-//! with a position become fixes.
+//! # When an epoch is handed on
+//!
+//! A receiver reports each fix as a burst of sentences in a fixed order (its reporting
+//! cycle). The assembler learns that order as gpsd does: the last epoch sentence before a
+//! new time of day begins is the cycle's end ([`CycleKey`]: its kind and how many of that
+//! kind the epoch had, so that the fourth of four GSAs, not the first, ends a cycle; a
+//! sentence rejected for its values, `out_of_range`, still counts). From then on an epoch
+//! is handed on as soon as that sentence has come, not when the next epoch starts. When an
+//! epoch ends with another sentence (the order changed, or a sentence is sent only every
+//! few cycles), the cycle end is learned again from it. The fallbacks: in a timed stream
+//! (the crate's own log, where every line has the logger's time `T`) an epoch whose cycle
+//! end has not come [`EpochOptions::cycle_timeout_s`] after its first sentence is handed on
+//! at the first line past that ([`EpochAssembler::tick`]); such an epoch may just have lost
+//! its last sentence (an outage begins), so once a cycle end is known it takes two of them
+//! in a row, ending alike, to learn another. In plain NMEA (no logger time) the fallbacks are
+//! the next epoch's start, a second VTG, or the end of the input.
+//!
+//! A sentence that arrives after its epoch was handed on (the same time of day, or VTG/GSA
+//! before the next time of day) is a late sentence: it is checked against the epoch
+//! (a contradiction is still `epoch_conflict`), accepted, its values are not used (the fix
+//! is gone: [`CycleStats::late_changed`] counts those that would have changed it), and the
+//! cycle end is learned again from it. An epoch that was closed but not handed on (no
+//! position yet, or waiting for a date) takes it in instead.
+//!
+//! Only epochs with a position become fixes.
 
 use super::sentence::Sentence;
 use super::stats::RejectReason;
@@ -36,12 +61,20 @@ pub struct EpochOptions {
     pub conflict_mps: f64,
     /// Time reconstruction.
     pub time: TimeOptions,
-    /// Opt-in time-base reset (hazard C2): after this many consecutive epochs rejected as
-    /// `time_backwards` that are themselves in increasing time order (a receiver reset, two
-    /// logs concatenated), the new timeline is accepted from that epoch on and
-    /// [`EpochAssembler::time_resets`] counts it. The output clock then steps back once.
-    /// `None` (the default): time going backwards is always rejected.
+    /// Time-base reset (hazard C2): after this many consecutive epochs rejected as
+    /// `time_backwards` that are themselves in increasing time order (a receiver whose clock
+    /// steps back, a receiver reset, two logs concatenated), the new timeline is accepted
+    /// from that epoch on and [`EpochAssembler::time_resets`] counts it. The output clock
+    /// then steps back once. Default 2: gpsd follows such a receiver at once; a second
+    /// consistent epoch keeps a single reordered or re-sent epoch from being taken for a new
+    /// timeline, and costs the first epoch of one. `None`: time going backwards is always
+    /// rejected (the output clock never steps back).
     pub time_reset_after: Option<u32>,
+    /// In a timed stream, an epoch whose cycle end has not come this long after its first
+    /// sentence (on the logger's clock) is handed on, s. Default 1 s: a receiver sends the
+    /// whole cycle within its reporting period (1 s at 1 Hz, whose longest bursts, a full
+    /// sentence set at 4800 baud, take about that long).
+    pub cycle_timeout_s: f64,
 }
 
 impl Default for EpochOptions {
@@ -51,13 +84,15 @@ impl Default for EpochOptions {
             conflict_m: 20.0,
             conflict_mps: 1.0,
             time: TimeOptions::default(),
-            time_reset_after: None,
+            time_reset_after: Some(2),
+            cycle_timeout_s: 1.0,
         }
     }
 }
 
 /// Times of day closer than this are one epoch: receivers print the same instant with
-/// different decimals in different sentences (GLL `200619.295`, GGA `200619.30`).
+/// different decimals in different sentences (GLL `200619.295`, GGA `200619.30`). Times
+/// this far apart are two (`102143.990` and `102144.000` are two fixes of an SL869).
 pub const SAME_EPOCH_NS: u64 = 10_000_000;
 
 /// Source priority, lower wins.
@@ -90,6 +125,11 @@ struct Partial {
     sigma_gst: Option<f64>,
     mag_var_deg: Option<f64>,
     has_vtg: bool,
+    /// Sentences of each cycle kind merged so far ([`CycleKey::kind`]).
+    counts: [u8; CYCLE_KINDS],
+    /// The last sentence merged, and whether it carried this epoch's time of day.
+    last_key: Option<CycleKey>,
+    last_timed: bool,
 }
 
 impl Default for Partial {
@@ -115,8 +155,102 @@ impl Default for Partial {
             sigma_gst: None,
             mag_var_deg: None,
             has_vtg: false,
+            counts: [0; CYCLE_KINDS],
+            last_key: None,
+            last_timed: false,
         }
     }
+}
+
+impl Partial {
+    /// Counts a merged sentence of `kind`: its place in the cycle.
+    fn note(&mut self, kind: u8, timed: bool) -> CycleKey {
+        let n = &mut self.counts[usize::from(kind)];
+        *n = n.saturating_add(1);
+        let k = CycleKey { kind, nth: *n };
+        self.last_key = Some(k);
+        self.last_timed = timed;
+        k
+    }
+
+    /// Whether `o` would make the same fix.
+    fn same_values(&self, o: &Partial) -> bool {
+        self.pos == o.pos
+            && self.alt_m == o.alt_m
+            && self.kind == o.kind
+            && self.dr == o.dr
+            && self.sats == o.sats
+            && self.hdop == o.hdop
+            && self.speed_mps == o.speed_mps
+            && self.course_deg == o.course_deg
+            && self.sigma_gst == o.sigma_gst
+            && self.mag_var_deg == o.mag_var_deg
+    }
+
+    /// Whether a VTG now belongs to the next cycle: the epoch has one already, and the
+    /// sentence before is not one of its own timed sentences (a plotter re-sending the
+    /// epoch's RMC and VTG pair sends RMC, VTG, RMC, VTG: one epoch).
+    fn vtg_starts_next(&self) -> bool {
+        self.has_vtg && !(self.last_timed && self.stamp.is_some())
+    }
+}
+
+/// The epoch sentence kinds that take part in the cycle (GGA, RMC, GNS, GLL, GST, VTG, GSA).
+const CYCLE_KINDS: usize = 7;
+
+/// A sentence's place in the receiver's reporting cycle: its kind and how many sentences of
+/// that kind its epoch had, it included (`GPGGA` then `GNGGA` of one time are GGA 1 and
+/// GGA 2; four GSAs are GSA 1 to 4). Talkers are not told apart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct CycleKey {
+    /// 0 GGA, 1 RMC, 2 GNS, 3 GLL, 4 GST, 5 VTG, 6 GSA.
+    pub kind: u8,
+    /// 1 for the first of its kind in the epoch.
+    pub nth: u8,
+}
+
+fn cycle_kind(s: &Sentence) -> Option<u8> {
+    Some(match s {
+        Sentence::Gga(_) => 0,
+        Sentence::Rmc(_) => 1,
+        Sentence::Gns(_) => 2,
+        Sentence::Gll(_) => 3,
+        Sentence::Gst(_) => 4,
+        Sentence::Vtg(_) => 5,
+        Sentence::Gsa(_) => 6,
+        Sentence::Zda(_) | Sentence::Heading(_) | Sentence::Other => return None,
+    })
+}
+
+/// What became of an epoch closed before the next one started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fate {
+    /// No fix (no position): a late sentence reopens it.
+    Nothing,
+    /// Waiting for a date (the last of the held epochs): a late sentence reopens it.
+    Held,
+    /// Handed on.
+    Out,
+}
+
+/// How epochs were closed and what the cycle detector did: diagnostics for one read.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CycleStats {
+    /// Epochs closed at the receiver's cycle end.
+    pub at_cycle_end: u64,
+    /// Epochs closed by the timeout of a timed stream ([`EpochOptions::cycle_timeout_s`]).
+    pub by_timeout: u64,
+    /// Epochs closed by the next epoch's start or a second VTG (the fallback).
+    pub by_next_epoch: u64,
+    /// Epochs closed at the end of the input or before a fix from another source.
+    pub at_finish: u64,
+    /// Late sentences: after their epoch was handed on; checked, accepted, values unused.
+    pub late_sentences: u64,
+    /// Late sentences that would have changed the fix (a value it lacked, or other
+    /// decimals): what handing on at the cycle end cost.
+    pub late_changed: u64,
+    /// Times the cycle end was learned (the first time included).
+    pub enders_learned: u64,
 }
 
 /// Assembles epochs from validated sentences.
@@ -132,6 +266,17 @@ pub struct EpochAssembler {
     /// Consecutive backwards epochs on one new timeline, and the last of them.
     back_run: u32,
     back_last: Option<Stamp>,
+    /// The learned end of the receiver's cycle: the last sentence of the epoch before.
+    ender: Option<CycleKey>,
+    /// The epoch in `closed` was handed on by the timeout; the last sentence of the one
+    /// before, if that was handed on by the timeout too.
+    timed_out: bool,
+    timeout_candidate: Option<CycleKey>,
+    /// The epoch closed before the next one started (at its cycle end or by the timeout),
+    /// kept until the next time of day for late sentences.
+    closed: Option<(Partial, Fate)>,
+    /// How epochs were closed.
+    pub cycle: CycleStats,
     /// Week-rollover corrections made.
     pub rollovers_corrected: u64,
     /// Time-base resets made (see [`EpochOptions::time_reset_after`]).
@@ -161,6 +306,11 @@ impl EpochAssembler {
             last_out_t: None,
             back_run: 0,
             back_last: None,
+            ender: None,
+            timed_out: false,
+            timeout_candidate: None,
+            closed: None,
+            cycle: CycleStats::default(),
             rollovers_corrected: 0,
             time_resets: 0,
         }
@@ -186,11 +336,12 @@ impl EpochAssembler {
     }
 
     /// Merges one sentence. `t_log` is the logger's time for the line (the crate's own log),
-    /// `None` for plain NMEA. A finished epoch is handed to `out`.
+    /// `None` for plain NMEA. A finished epoch is handed to `out`: at its cycle end, else
+    /// when the next epoch starts.
     ///
     /// # Errors
-    /// [`RejectReason::TimeBackwards`] or [`RejectReason::EpochConflict`]; the assembler is
-    /// unchanged then.
+    /// [`RejectReason::TimeBackwards`] or [`RejectReason::EpochConflict`]; no epoch's values
+    /// change then.
     pub fn push(
         &mut self,
         s: &Sentence,
@@ -218,6 +369,9 @@ impl EpochAssembler {
             Sentence::Vtg(_) | Sentence::Gsa(_) => (None, None),
             Sentence::Heading(_) | Sentence::Other => return Ok(()),
         };
+        let Some(kind) = cycle_kind(s) else {
+            return Ok(());
+        };
         let (mut date, corrected) = match date {
             Some(d) => {
                 let (d, c) = self.clock.correct_rollover(d);
@@ -231,8 +385,28 @@ impl EpochAssembler {
                 date = Some(z);
             }
         }
-        if matches!(s, Sentence::Vtg(_)) && self.cur.as_ref().is_some_and(|p| p.has_vtg) {
-            self.flush(out);
+        let is_vtg = matches!(s, Sentence::Vtg(_));
+        if let (None, Some((cp, fate))) = (&self.cur, &self.closed) {
+            // After an epoch closed early: is this one of its sentences, come late?
+            let late = match tod {
+                None => !(is_vtg && cp.vtg_starts_next()),
+                Some(t) => cp
+                    .stamp
+                    .is_some_and(|st| st.tod.0.abs_diff(t.0) < SAME_EPOCH_NS),
+            };
+            if late {
+                if *fate == Fate::Out {
+                    return self.late(s, kind, tod.is_some(), date, corrected);
+                }
+                // Not handed on yet: the epoch takes the sentence in after all.
+                if *fate == Fate::Held {
+                    self.held.pop_back();
+                }
+                self.cur = self.closed.take().map(|(p, _)| p);
+            }
+        }
+        if is_vtg && self.cur.as_ref().is_some_and(Partial::vtg_starts_next) {
+            self.end_epoch(out);
         }
         match tod {
             None => {
@@ -251,7 +425,7 @@ impl EpochAssembler {
                     .cur
                     .as_ref()
                     .and_then(|p| p.stamp)
-                    .is_some_and(|st| st.tod.0.abs_diff(tod.0) <= SAME_EPOCH_NS);
+                    .is_some_and(|st| st.tod.0.abs_diff(tod.0) < SAME_EPOCH_NS);
                 if same {
                     let mut p = self.cur.take().unwrap_or_default();
                     let r = self.merge_dated(&mut p, s, date);
@@ -275,7 +449,8 @@ impl EpochAssembler {
                             return Err(RejectReason::TimeBackwards);
                         }
                         // A new timeline: hand on what is pending and start again.
-                        self.flush(out);
+                        self.end_epoch(out);
+                        self.closed = None;
                         self.release(out);
                         self.clock.reset();
                         self.last_out_t = None;
@@ -287,8 +462,11 @@ impl EpochAssembler {
                     let inferred = self.clock.place_inferred(tod);
                     // A partial without a time (VTG/GSA first) is adopted by this epoch.
                     let adopt = self.cur.as_ref().is_some_and(|p| p.stamp.is_none());
-                    if !adopt {
-                        self.flush(out);
+                    if adopt {
+                        self.learn();
+                        self.closed = None;
+                    } else {
+                        self.end_epoch(out);
                     }
                     if stamp.source == DateSource::Receiver {
                         self.redate_held(stamp.date, inferred);
@@ -314,7 +492,150 @@ impl EpochAssembler {
         if corrected {
             self.rollovers_corrected = self.rollovers_corrected.saturating_add(1);
         }
+        // Merged: its place in the cycle; the epoch is handed on at the cycle's end.
+        if let Some(p) = self.cur.as_mut() {
+            let key = p.note(kind, tod.is_some());
+            if p.stamp.is_some() && Some(key) == self.ender {
+                self.close_at_cycle_end(out);
+            }
+        }
         Ok(())
+    }
+
+    /// A sentence of an epoch kind was rejected for its values (`out_of_range`): it is
+    /// still part of the receiver's cycle, and may end it. `kind` is its type (`GGA`, ...).
+    pub fn rejected_sentence(&mut self, kind: &str, out: &mut impl FnMut(GnssFix)) {
+        let k = match kind {
+            "GGA" => 0,
+            "RMC" => 1,
+            "GNS" => 2,
+            "GLL" => 3,
+            "GST" => 4,
+            "VTG" => 5,
+            "GSA" => 6,
+            _ => return,
+        };
+        if let Some(p) = self.cur.as_mut() {
+            if p.stamp.is_some() {
+                let key = p.note(k, false);
+                if Some(key) == self.ender {
+                    self.close_at_cycle_end(out);
+                }
+            }
+        }
+    }
+
+    /// A late sentence of the epoch handed on last: checked against it, its values unused.
+    fn late(
+        &mut self,
+        s: &Sentence,
+        kind: u8,
+        timed: bool,
+        date: Option<NaiveDate>,
+        corrected: bool,
+    ) -> Result<(), RejectReason> {
+        let Some((mut cp, fate)) = self.closed.take() else {
+            return Ok(());
+        };
+        let own = cp.own_date;
+        let before = cp.clone();
+        let r = if self.conflicts(&cp, s) || matches!((own, date), (Some(a), Some(b)) if a != b) {
+            Err(RejectReason::EpochConflict)
+        } else {
+            self.merge(&mut cp, s)
+        };
+        if r.is_ok() {
+            cp.note(kind, timed);
+            self.cycle.late_sentences = self.cycle.late_sentences.saturating_add(1);
+            if !cp.same_values(&before) {
+                self.cycle.late_changed = self.cycle.late_changed.saturating_add(1);
+            }
+            if corrected {
+                self.rollovers_corrected = self.rollovers_corrected.saturating_add(1);
+            }
+        }
+        self.closed = Some((cp, fate));
+        r
+    }
+
+    /// The epoch that just ended (closed early, or still in progress when the next time of
+    /// day came) ended with its last sentence: that is the cycle's end from now on.
+    ///
+    /// An epoch handed on by the timeout may simply have lost its last sentence (an outage
+    /// begins): once a cycle end is known, it takes two such epochs in a row ending with the
+    /// same sentence to learn it from them.
+    fn learn(&mut self) {
+        let last = match (&self.closed, &self.cur) {
+            (Some((p, _)), _) => p.last_key,
+            (None, Some(p)) if p.stamp.is_some() => p.last_key,
+            _ => None,
+        };
+        let timed_out = self.closed.is_some() && self.timed_out;
+        self.timed_out = false;
+        if last.is_none() || last == self.ender {
+            self.timeout_candidate = None;
+            return;
+        }
+        if timed_out && self.ender.is_some() {
+            let seen = match self.timeout_candidate {
+                Some(c) if Some(c) == last => true,
+                _ => {
+                    self.timeout_candidate = last;
+                    false
+                }
+            };
+            if !seen {
+                return;
+            }
+        }
+        self.timeout_candidate = None;
+        self.ender = last;
+        self.cycle.enders_learned = self.cycle.enders_learned.saturating_add(1);
+    }
+
+    /// Hands on the epoch in progress at the cycle end.
+    fn close_at_cycle_end(&mut self, out: &mut impl FnMut(GnssFix)) {
+        self.cycle.at_cycle_end = self.cycle.at_cycle_end.saturating_add(1);
+        self.close_early(out);
+    }
+
+    /// The next epoch begins: learns the cycle end, hands on the epoch in progress.
+    fn end_epoch(&mut self, out: &mut impl FnMut(GnssFix)) {
+        self.learn();
+        self.closed = None;
+        if self.cur.as_ref().is_some_and(|p| p.stamp.is_some()) {
+            self.cycle.by_next_epoch = self.cycle.by_next_epoch.saturating_add(1);
+        }
+        self.flush(out);
+    }
+
+    /// Closes the epoch in progress before the next one starts, keeping it for late
+    /// sentences.
+    fn close_early(&mut self, out: &mut impl FnMut(GnssFix)) {
+        let Some(p) = self.cur.take() else { return };
+        let fate = self.hand_on_partial(&p, out);
+        self.closed = Some((p, fate));
+        self.timed_out = false;
+    }
+
+    /// When the epoch in progress must be handed on in a timed stream: its first sentence's
+    /// logger time plus [`EpochOptions::cycle_timeout_s`]; `None` when nothing waits.
+    #[inline]
+    pub fn deadline(&self) -> Option<f64> {
+        let p = self.cur.as_ref()?;
+        p.stamp?;
+        Some(p.t_log? + self.opts.cycle_timeout_s)
+    }
+
+    /// The logger's clock reached `t_s` (any line of a timed stream): hands on the epoch in
+    /// progress if its cycle end is overdue ([`Self::deadline`]). Call before the line's
+    /// own sample is handed on, so the fix comes first.
+    pub fn tick(&mut self, t_s: f64, out: &mut impl FnMut(GnssFix)) {
+        if self.deadline().is_some_and(|d| t_s > d) {
+            self.cycle.by_timeout = self.cycle.by_timeout.saturating_add(1);
+            self.close_early(out);
+            self.timed_out = true;
+        }
     }
 
     /// A sentence with a date joining an epoch already stamped.
@@ -493,9 +814,15 @@ impl EpochAssembler {
     }
 
     fn flush(&mut self, out: &mut impl FnMut(GnssFix)) {
-        let Some(p) = self.cur.take() else { return };
+        if let Some(p) = self.cur.take() {
+            self.hand_on_partial(&p, out);
+        }
+    }
+
+    /// Hands on (or holds for a date) the fix of epoch `p`, if it has one.
+    fn hand_on_partial(&mut self, p: &Partial, out: &mut impl FnMut(GnssFix)) -> Fate {
         let (Some((lat, lon)), Some(stamp)) = (p.pos, p.stamp) else {
-            return;
+            return Fate::Nothing;
         };
         let kind = if p.dr {
             FixKind::Dr
@@ -522,16 +849,20 @@ impl EpochAssembler {
             mag_var_deg: p.mag_var_deg,
         };
         let from_log = p.t_log.is_some();
-        // The caller's date is trusted: no waiting (a live GGA-only stream with `--date`).
-        if stamp.source != DateSource::Receiver
+        // Plain NMEA waits for the receiver's date (its time is the output clock); a timed
+        // stream's time is the logger's, so it never waits. The caller's date is trusted:
+        // no waiting (a live GGA-only stream with `--date`).
+        if !from_log
+            && stamp.source != DateSource::Receiver
             && self.opts.time.date.is_none()
             && self.held.len() < HOLD_EPOCHS
         {
             self.held.push_back((fix, stamp, from_log));
-            return;
+            return Fate::Held;
         }
         self.release(out);
         self.hand_on(fix, from_log, out);
+        Fate::Out
     }
 
     fn hand_on(&mut self, fix: GnssFix, from_log: bool, out: &mut impl FnMut(GnssFix)) {
@@ -596,8 +927,19 @@ impl EpochAssembler {
     /// Hands on the epoch in progress and any held epochs now (before a fix from another
     /// source, so that fixes stay in time order), or at the end of the input.
     pub fn finish(&mut self, out: &mut impl FnMut(GnssFix)) {
-        self.flush(out);
+        if self.cur.as_ref().is_some_and(|p| p.stamp.is_some()) {
+            self.cycle.at_finish = self.cycle.at_finish.saturating_add(1);
+        }
+        if let Some(p) = self.cur.take() {
+            let fate = self.hand_on_partial(&p, out);
+            self.closed = Some((p, fate));
+        }
         self.release(out);
+        if let Some((_, fate)) = self.closed.as_mut() {
+            if *fate == Fate::Held {
+                *fate = Fate::Out;
+            }
+        }
     }
 }
 
@@ -610,6 +952,45 @@ mod tests {
         let body = format!("GPGGA,{hms},48{lat_min:07.4},N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,");
         let x = crate::log::sentence::checksum(&body);
         parse_sentence(&format!("${body}*{x:02X}")).unwrap()
+    }
+
+    fn sentence(body: &str) -> Sentence {
+        let x = crate::log::sentence::checksum(body);
+        parse_sentence(&format!("${body}*{x:02X}")).unwrap()
+    }
+
+    fn rmc(hms: &str, lat_min: f64, kn: f64) -> Sentence {
+        sentence(&format!(
+            "GPRMC,{hms},A,48{lat_min:07.4},N,01131.000,E,{kn:.1},90.0,150626,,,A"
+        ))
+    }
+
+    fn vtg(kn: f64) -> Sentence {
+        sentence(&format!("GPVTG,91.0,T,,M,{kn:.1},N,{:.1},K,A", kn * 1.852))
+    }
+
+    fn gsa() -> Sentence {
+        sentence("GPGSA,A,3,04,05,09,12,24,,,,,,,,1.8,1.0,1.5")
+    }
+
+    fn gst(hms: &str) -> Sentence {
+        sentence(&format!("GPGST,{hms},1.0,2.0,1.0,0.0,2.0,2.0,3.0"))
+    }
+
+    /// Pushes the sentences one by one (`t_log` from `t`); for each, the fixes it handed on.
+    fn feed(
+        a: &mut EpochAssembler,
+        s: &[Sentence],
+        t: impl Fn(usize) -> Option<f64>,
+    ) -> Vec<Vec<GnssFix>> {
+        s.iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let mut out = Vec::new();
+                let _ = a.push(x, t(i), &mut |f| out.push(f));
+                out
+            })
+            .collect()
     }
 
     fn run(a: &mut EpochAssembler, s: &[Sentence]) -> (Vec<GnssFix>, usize) {
@@ -638,18 +1019,179 @@ mod tests {
     }
 
     #[test]
-    fn time_base_reset_is_opt_in() {
+    fn time_base_reset_after_two_epochs_by_default() {
         let mut s = vec![gga("120000", 7.0), gga("120001", 7.0)];
         for t in ["110000", "110001", "110002", "110003"] {
             s.push(gga(t, 7.0));
         }
-        let (out, rejected) = run(&mut EpochAssembler::new(EpochOptions::default()), &s);
-        assert_eq!((out.len(), rejected), (2, 4));
+        let mut a = EpochAssembler::new(EpochOptions::default());
+        let (out, rejected) = run(&mut a, &s);
+        assert_eq!((out.len(), rejected, a.time_resets), (5, 1, 1));
+        let mut a = EpochAssembler::new(EpochOptions {
+            time_reset_after: None,
+            ..Default::default()
+        });
+        let (out, rejected) = run(&mut a, &s);
+        assert_eq!((out.len(), rejected, a.time_resets), (2, 4, 0));
         let mut a = EpochAssembler::new(EpochOptions {
             time_reset_after: Some(3),
             ..Default::default()
         });
         let (out, rejected) = run(&mut a, &s);
         assert_eq!((out.len(), rejected, a.time_resets), (4, 2, 1));
+    }
+
+    #[test]
+    fn epoch_is_handed_on_at_the_learned_cycle_end() {
+        // RMC, VTG, GGA, two GSAs: the second GSA ends the cycle, not the first.
+        let mut s = Vec::new();
+        for k in 0..4 {
+            let hms = format!("1200{k:02}.00");
+            s.extend([
+                rmc(&hms, 7.0 + 0.01 * k as f64, 10.0),
+                vtg(10.0),
+                gga(&hms, 7.0 + 0.01 * k as f64),
+                gsa(),
+                gsa(),
+            ]);
+        }
+        let mut a = EpochAssembler::new(EpochOptions::default());
+        let out = feed(&mut a, &s, |_| None);
+        // The first epoch is handed on when the second starts (its RMC, sentence 5); from
+        // then on at the cycle's last sentence: 9, 14, 19.
+        let at: Vec<usize> = (0..out.len()).filter(|&i| !out[i].is_empty()).collect();
+        assert_eq!(at, [5, 9, 14, 19]);
+        assert!(out.iter().all(|o| o.len() <= 1));
+        assert_eq!(a.cycle.at_cycle_end, 3);
+        assert_eq!(a.cycle.by_next_epoch, 1);
+        assert_eq!(a.cycle.late_sentences, 0);
+        let f = &out[9][0];
+        assert_eq!(f.sats, Some(8));
+        assert!((f.speed_mps.unwrap() - 10.0 * 0.514_444).abs() < 1e-3);
+    }
+
+    #[test]
+    fn late_sentence_is_checked_and_counted_and_the_cycle_relearned() {
+        let mut s = Vec::new();
+        for k in 0..3 {
+            let hms = format!("1200{k:02}.00");
+            s.extend([gga(&hms, 7.0), rmc(&hms, 7.0, 10.0)]);
+        }
+        // This epoch has a VTG after its RMC (the cycle end): late, consistent.
+        s.extend([
+            gga("120003.00", 7.0),
+            rmc("120003.00", 7.0, 10.0),
+            vtg(10.2),
+        ]);
+        // A late GGA of the same time 1 km away: still a contradiction.
+        s.push(gga("120003.00", 7.54));
+        // The cycle now ends with the VTG.
+        s.extend([
+            gga("120004.00", 7.0),
+            rmc("120004.00", 7.0, 10.0),
+            vtg(10.0),
+        ]);
+        let mut a = EpochAssembler::new(EpochOptions::default());
+        let mut out = Vec::new();
+        let mut rejected = Vec::new();
+        for x in &s {
+            if let Err(e) = a.push(x, None, &mut |f| out.push(f)) {
+                rejected.push(e);
+            }
+        }
+        assert_eq!(rejected, [RejectReason::EpochConflict]);
+        assert_eq!(a.cycle.late_sentences, 1);
+        assert_eq!(a.cycle.late_changed, 1, "the VTG's decimals of speed");
+        // Epochs 1 to 3 at the RMC; epoch 4 at its VTG, already out before the end.
+        assert_eq!(out.len(), 5);
+        assert_eq!(a.cycle.at_cycle_end, 4);
+        a.finish(&mut |f| out.push(f));
+        assert_eq!(out.len(), 5);
+        assert!((out[3].speed_mps.unwrap() - 10.0 * 0.514_444).abs() < 1e-3);
+    }
+
+    #[test]
+    fn timed_stream_hands_on_by_the_timeout() {
+        let mut a = EpochAssembler::new(EpochOptions::default());
+        let mut out = Vec::new();
+        let push = |a: &mut EpochAssembler, s: Sentence, t: f64, out: &mut Vec<GnssFix>| {
+            a.tick(t, &mut |f| out.push(f));
+            a.push(&s, Some(t), &mut |f| out.push(f)).unwrap();
+        };
+        push(&mut a, gga("120000.00", 7.0), 10.0, &mut out);
+        push(&mut a, gst("120000.00"), 10.1, &mut out);
+        push(&mut a, gga("120001.00", 7.0), 11.0, &mut out);
+        assert_eq!(out.len(), 1, "the first epoch by the next one's start");
+        push(&mut a, gst("120001.00"), 11.1, &mut out);
+        assert_eq!(out.len(), 2, "at the cycle end, the GST");
+        assert_eq!(out[1].t_s, 11.0, "the logger time of the first sentence");
+        // The GST of this epoch never comes (an outage begins).
+        push(&mut a, gga("120002.00", 7.0), 12.0, &mut out);
+        assert_eq!(a.deadline(), Some(13.0));
+        a.tick(12.9, &mut |f| out.push(f));
+        a.tick(13.0, &mut |f| out.push(f));
+        assert_eq!(out.len(), 2);
+        a.tick(13.02, &mut |f| out.push(f));
+        assert_eq!(out.len(), 3);
+        assert_eq!(out[2].t_s, 12.0);
+        assert_eq!(a.cycle.by_timeout, 1);
+        // After the outage the cycle is still known to end with the GST.
+        push(&mut a, gga("120009.00", 7.0), 19.0, &mut out);
+        push(&mut a, gst("120009.00"), 19.1, &mut out);
+        assert_eq!(out.len(), 4);
+        assert_eq!(a.cycle.at_cycle_end, 2);
+    }
+
+    #[test]
+    fn epoch_waiting_for_a_date_takes_a_late_sentence() {
+        // GGA-only cycles without a date: held. Then an epoch with an RMC after its GGA
+        // (the learned cycle end): not handed on yet, so the RMC joins it and dates it.
+        let mut s = Vec::new();
+        for k in 0..3 {
+            s.push(gga(&format!("1200{k:02}.00"), 7.0));
+        }
+        s.extend([gga("120003.00", 7.0), rmc("120003.00", 7.0, 10.0)]);
+        let mut a = EpochAssembler::new(EpochOptions::default());
+        let (out, rejected) = run(&mut a, &s);
+        assert_eq!((out.len(), rejected), (4, 0));
+        assert_eq!(a.cycle.late_sentences, 0);
+        assert!(out.iter().all(|f| f.utc.is_some()), "all dated by the RMC");
+        assert!(out[3].speed_mps.is_some());
+    }
+
+    #[test]
+    fn resent_rmc_vtg_pair_is_one_epoch() {
+        // A plotter re-sends RMC and VTG of one time: one epoch, speed from the last VTG.
+        let s = [
+            rmc("120000.00", 7.0, 10.0),
+            vtg(10.0),
+            rmc("120000.00", 7.0, 10.0),
+            vtg(10.3),
+            rmc("120001.00", 7.0, 10.0),
+        ];
+        let mut a = EpochAssembler::new(EpochOptions::default());
+        let (out, _) = run(&mut a, &s);
+        assert_eq!(out.len(), 2);
+        assert!((out[0].speed_mps.unwrap() - 10.3 * 0.514_444).abs() < 1e-3);
+        // Time-less GGAs with a VTG each: every second VTG begins the next cycle.
+        let empty = sentence("GPGGA,,,,,,0,00,,,M,,M,,");
+        let s = [gga("120000.00", 7.0), vtg(10.0), empty, vtg(20.0)];
+        let mut a = EpochAssembler::new(EpochOptions::default());
+        let (out, rejected) = run(&mut a, &s);
+        assert_eq!((out.len(), rejected), (1, 0));
+        assert!((out[0].speed_mps.unwrap() - 10.0 * 0.514_444).abs() < 1e-3);
+    }
+
+    #[test]
+    fn times_closer_than_ten_milliseconds_are_one_epoch() {
+        let s = [
+            sentence("GPGLL,4807.0000,N,01131.0000,E,120000.295,A,A"),
+            gga("120000.30", 7.0),
+            gga("120000.99", 7.0),
+            gga("120001.00", 7.0),
+        ];
+        let mut a = EpochAssembler::new(EpochOptions::default());
+        let (out, _) = run(&mut a, &s);
+        assert_eq!(out.len(), 3);
     }
 }

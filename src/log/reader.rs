@@ -14,6 +14,7 @@
 use super::csv::{CsvMapping, CsvState};
 use super::epoch::{EpochAssembler, EpochOptions};
 use super::framing::{DEFAULT_MAX_LINE, Frame, FrameError, Framer};
+use crate::gnss::GnssFix;
 
 /// The framer's capacity, bytes: room for wide CSV rows (SensorLog writes ~2.5 KB).
 /// Lines of the other formats longer than [`DEFAULT_MAX_LINE`] are rejected as overlong.
@@ -94,7 +95,10 @@ pub struct ReadOptions {
     pub mount: Mount,
     /// CSV column mapping; `None` recognises Sensor Logger and SensorLog headers.
     pub csv: Option<CsvMapping>,
-    /// Accept NMEA sentences without a `*hh` checksum (default: rejected as `no_checksum`).
+    /// Accept NMEA sentences without a `*hh` checksum. By default they are accepted only
+    /// until the stream has shown a valid checksum (a receiver that never sends one, as NMEA
+    /// 0183 before 2.0 allowed), and rejected as `no_checksum` after that: in a stream with
+    /// checksums, a sentence without one is truncated or glued.
     pub accept_no_checksum: bool,
 }
 
@@ -263,6 +267,8 @@ struct Core {
     csv: CsvState,
     fatal: Option<String>,
     accept_no_checksum: bool,
+    /// A sentence with a valid checksum has been read: from now on one is required.
+    checksum_seen: bool,
 }
 
 impl Core {
@@ -333,6 +339,8 @@ impl Core {
                             // Keep the fix stream in time order: close the NMEA epoch first.
                             self.finish();
                         }
+                        // An NMEA epoch whose cycle end is overdue goes first.
+                        self.tick(r.t_s());
                         self.emit(r)
                     }
                 }
@@ -396,8 +404,39 @@ impl Core {
         self.queue.push_back(Event::Record(r));
     }
 
+    /// Parses a sentence under the checksum policy ([`ReadOptions::accept_no_checksum`]).
+    fn parse_nmea(&mut self, text: &str) -> Result<Sentence, RejectReason> {
+        let parsed = parse_sentence_with(text, self.accept_no_checksum || !self.checksum_seen);
+        if !self.checksum_seen
+            && text.contains('*')
+            && matches!(
+                parsed,
+                Ok(_) | Err(RejectReason::Unsupported | RejectReason::OutOfRange)
+            )
+        {
+            // The envelope's checksum was verified (these come after it).
+            self.checksum_seen = true;
+        }
+        parsed
+    }
+
     fn nmea(&mut self, text: &str, t_log: Option<f64>) -> Result<(), RejectReason> {
-        let s = parse_sentence_with(text, self.accept_no_checksum)?;
+        let s = match self.parse_nmea(text) {
+            Ok(s) => s,
+            Err(RejectReason::OutOfRange) => {
+                // A sentence of the receiver's cycle with a bad value: the cycle still
+                // counts it (it may be the one that ends it).
+                if let Some(kind) = text.get(3..6) {
+                    self.with_epochs(|e, mut out| e.rejected_sentence(kind, &mut out));
+                }
+                return Err(RejectReason::OutOfRange);
+            }
+            Err(e) => return Err(e),
+        };
+        if let Some(t) = t_log {
+            // An NMEA epoch whose cycle end is overdue goes first.
+            self.tick(t);
+        }
         if let Sentence::Heading(h) = s {
             let t = t_log
                 .or_else(|| self.epochs.current_t_s())
@@ -427,19 +466,33 @@ impl Core {
         Ok(())
     }
 
-    fn finish(&mut self) {
+    /// Runs `f` on the epoch assembler, queueing the fixes it hands on.
+    fn with_epochs(&mut self, f: impl FnOnce(&mut EpochAssembler, &mut dyn FnMut(GnssFix))) {
         let queue = &mut self.queue;
         let epochs_out = &mut self.stats.epochs;
-        self.epochs.finish(&mut |f| {
+        f(&mut self.epochs, &mut |fix| {
             *epochs_out = epochs_out.saturating_add(1);
-            queue.push_back(Event::Record(Record::Fix(f)));
+            queue.push_back(Event::Record(Record::Fix(fix)));
         });
+    }
+
+    /// The logger's clock reached `t` (the crate's own log): the epoch assembler's timeout.
+    #[inline]
+    fn tick(&mut self, t: f64) {
+        if self.epochs.deadline().is_some_and(|d| t > d) {
+            self.with_epochs(|e, mut out| e.tick(t, &mut out));
+        }
+    }
+
+    fn finish(&mut self) {
+        self.with_epochs(|e, mut out| e.finish(&mut out));
     }
 }
 
 /// A streaming reader over any [`Read`]. Memory is bounded: a 64 KiB read buffer, an
-/// 8 KiB line buffer ([`MAX_LINE`]; 1 KiB lines except in CSV), one epoch in progress and
-/// at most [`HOLD_EPOCHS`](super::epoch::HOLD_EPOCHS) epochs waiting for a date.
+/// 8 KiB line buffer ([`MAX_LINE`]; 1 KiB lines except in CSV), one epoch in progress, the
+/// last one handed on, and at most [`HOLD_EPOCHS`](super::epoch::HOLD_EPOCHS) epochs
+/// waiting for a date.
 pub struct Reader<R: Read> {
     src: R,
     buf: Vec<u8>,
@@ -480,6 +533,7 @@ impl<R: Read> Reader<R> {
                 csv: CsvState::new(opts.csv.clone()),
                 fatal: None,
                 accept_no_checksum: opts.accept_no_checksum,
+                checksum_seen: false,
             },
         }
     }
@@ -590,6 +644,12 @@ impl<R: Read> Reader<R> {
                 None => return Ok(None),
             }
         }
+    }
+
+    /// How NMEA epochs were closed (at the receiver's cycle end, by the timeout, by the next
+    /// epoch) and how many sentences came after their epoch was handed on.
+    pub fn cycle_stats(&self) -> &super::epoch::CycleStats {
+        &self.core.epochs.cycle
     }
 
     /// Consumes the reader, returning its counters.
