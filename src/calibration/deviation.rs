@@ -1,50 +1,14 @@
-//! Compass deviation from GNSS course: the classic curve a ship's compass adjuster uses,
-//!
-//! ```text
-//! δ(ψ) = A + B·sin ψ + C·cos ψ + D·sin 2ψ + E·cos 2ψ        corrected = ψ + δ(ψ)
-//! ```
-//!
-//! with ψ the compass (magnetic) heading and δ = reference − compass; and a 16-sector table of
-//! mean deviations. The reference is the GNSS course turned magnetic with the declination,
-//! taken only while moving straight at speed ([`DeviationGate`], the policy, kept apart from
-//! the fit).
+//! Compass deviation from GNSS course: the fit of the curve ([`DeviationCurve`], which the
+//! compass applies) and a 16-sector table of mean deviations, with ψ the compass (magnetic)
+//! heading and δ = reference − compass. The reference is the GNSS course turned magnetic
+//! with the declination, taken only while moving straight at speed ([`DeviationGate`], the
+//! policy, kept apart from the fit).
 
 use super::error::CalibrationError;
 use crate::angle::{diff_deg, wrap_deg_360};
+use crate::compass::DeviationCurve;
 use crate::math::{atan2, cos, sin, sqrt};
 use nalgebra::{SMatrix, SVector};
-
-/// The deviation curve's coefficients, degrees.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct DeviationCurve {
-    /// A: constant (index error, mounting yaw).
-    pub a_deg: f64,
-    /// B: coefficient of sin ψ (fore-aft hard iron).
-    pub b_deg: f64,
-    /// C: coefficient of cos ψ (athwartships hard iron).
-    pub c_deg: f64,
-    /// D: coefficient of sin 2ψ (soft iron).
-    pub d_deg: f64,
-    /// E: coefficient of cos 2ψ (soft iron).
-    pub e_deg: f64,
-}
-
-impl DeviationCurve {
-    /// δ(ψ), degrees.
-    pub fn deviation_deg(&self, compass_deg: f64) -> f64 {
-        let p = compass_deg.to_radians();
-        self.a_deg
-            + self.b_deg * sin(p)
-            + self.c_deg * cos(p)
-            + self.d_deg * sin(2.0 * p)
-            + self.e_deg * cos(2.0 * p)
-    }
-
-    /// The corrected heading ψ + δ(ψ), `[0, 360)` degrees.
-    pub fn apply(&self, compass_deg: f64) -> f64 {
-        wrap_deg_360(compass_deg + self.deviation_deg(compass_deg))
-    }
-}
 
 /// Mean deviation per 22.5° sector of compass heading (sector k centred on k·22.5°), degrees;
 /// `None` where no data fell.

@@ -7,9 +7,9 @@
 //! the model's field at a place, else `"input"`); `report`; `deviation` when a course-based
 //! deviation curve was fitted; `place` when one was given.
 
-use super::deviation::{DeviationCurve, DeviationStats, SectorTable};
+use super::deviation::{DeviationStats, SectorTable};
 use super::fit::{Calibration, Method};
-use crate::compass::IronCorrection;
+use crate::compass::{DeviationCurve, IronCorrection};
 use serde::{Deserialize, Serialize};
 
 /// The paper's figures in its own convention (X = Xsf·Xreading + Xoff).
@@ -208,11 +208,8 @@ impl CalibrationFile {
         if !f.correction().is_finite() {
             return Err(FileError::Invalid("non-finite hard or soft iron".into()));
         }
-        if let Some(d) = &f.deviation {
-            let v = [d.a_deg, d.b_deg, d.c_deg, d.d_deg, d.e_deg];
-            if v.iter().any(|x| !x.is_finite()) {
-                return Err(FileError::Invalid("non-finite deviation curve".into()));
-            }
+        if f.deviation_curve().is_some_and(|c| !c.is_finite()) {
+            return Err(FileError::Invalid("non-finite deviation curve".into()));
         }
         Ok(f)
     }

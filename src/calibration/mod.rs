@@ -1,6 +1,6 @@
 //! Magnetometer calibration for vehicles: the paper's min/max, 2-D ellipse, 3-D sphere and
-//! ellipsoid fits with an automatic choice and a quality report; the compass deviation curve
-//! from GNSS course; online hard-iron tracking and disturbance detection; the calibration
+//! ellipsoid fits with an automatic choice and a quality report; the fit of the compass
+//! deviation curve from GNSS course; online hard-iron tracking and disturbance detection; the calibration
 //! file (std).
 //!
 //! Every fit produces the one correction type of the compass,
@@ -24,7 +24,7 @@ pub mod unit_fit;
 #[cfg(test)]
 mod tests;
 
-pub use deviation::{DeviationCurve, DeviationFit, SectorTable};
+pub use deviation::{DeviationFit, SectorTable};
 pub use error::CalibrationError;
 pub use fit::{Calibration, FitSettings, Method, fit, fit_auto};
 pub use online::{OnlineCalibrator, OnlineOutcome, OnlineSettings};

@@ -6,6 +6,7 @@
 //! (the iron tilts with the vehicle); see [`iron`](super::iron).
 
 use super::declination::{Declination, ExpectedField};
+use super::deviation::DeviationCurve;
 use super::error::CompassError;
 use super::flags::CompassFlags;
 use super::heading::{MagneticHeading, TrueHeading};
@@ -21,10 +22,10 @@ pub struct CompassConfig {
     /// Default: identity.
     pub iron: IronCorrection,
     /// Compass deviation curve from a course-aided calibration
-    /// ([`DeviationCurve`](crate::calibration::DeviationCurve)), applied to the magnetic
+    /// ([`DeviationCurve`]), applied to the magnetic
     /// heading after levelling: `ψ + δ(ψ)`. It must have been fitted on headings from the
     /// same iron correction. Default: `None`.
-    pub deviation: Option<crate::calibration::DeviationCurve>,
+    pub deviation: Option<DeviationCurve>,
     /// Declination for true heading. When `None`, the declination of `expected` is used;
     /// when both are `None`, no true heading is reported. Default: `None`.
     pub declination: Option<Declination>,
@@ -213,14 +214,11 @@ impl Compass {
         if let Some(e) = &cfg.expected {
             check_expected(e)?;
         }
-        if let Some(d) = &cfg.deviation {
-            let v = [d.a_deg, d.b_deg, d.c_deg, d.d_deg, d.e_deg];
-            if v.iter().any(|x| !x.is_finite()) {
-                return Err(CompassError::InvalidConfig {
-                    what: "deviation",
-                    value: f64::NAN,
-                });
-            }
+        if cfg.deviation.is_some_and(|d| !d.is_finite()) {
+            return Err(CompassError::InvalidConfig {
+                what: "deviation",
+                value: f64::NAN,
+            });
         }
         positive("gravity_mps2", cfg.gravity_mps2)?;
         positive("accel_tolerance_mps2", cfg.accel_tolerance_mps2)?;
@@ -607,7 +605,7 @@ mod tests {
 
     #[test]
     fn deviation_curve_is_applied_to_the_magnetic_heading() {
-        let dev = crate::calibration::DeviationCurve {
+        let dev = DeviationCurve {
             a_deg: 2.0,
             b_deg: 1.0,
             ..Default::default()
@@ -622,7 +620,7 @@ mod tests {
             .read(m, Some(accel_at(90.0, Tilt::LEVEL)), None)
             .unwrap();
         assert!((r.magnetic.unwrap().deg() - 93.0).abs() < 1e-9);
-        let bad = crate::calibration::DeviationCurve {
+        let bad = DeviationCurve {
             a_deg: f64::NAN,
             ..Default::default()
         };

@@ -2,12 +2,13 @@
 //!
 //! One file per concept: [`eight_point`](mod@eight_point) (comparators, no trigonometry), [`heading`]
 //! (eq. 3 and the magnetic/true heading types), [`tilt`] (eq. 4 and the vector form),
-//! [`iron`] (eqs. 5–7 and the correction `m = S·(raw − h)`), [`declination`] (the World
-//! Magnetic Model), [`requirement`] (sensor sensitivity), and [`chain`] (the [`Compass`]).
+//! [`iron`] (eqs. 5–7 and the correction `m = S·(raw − h)`), [`deviation`] (the curve
+//! `ψ + δ(ψ)` left after the iron correction), [`declination`] (the World Magnetic Model), [`requirement`] (sensor sensitivity), and [`chain`] (the [`Compass`]).
 //! Frames and signs: [conventions](crate::conventions).
 
 pub mod chain;
 pub mod declination;
+pub mod deviation;
 pub mod eight_point;
 pub mod error;
 pub mod flags;
@@ -20,6 +21,7 @@ pub use chain::{Compass, CompassConfig, CompassHeading, CompassReading};
 pub use declination::{
     Declination, DeclinationError, DeclinationSource, ExpectedField, wmm_declination, wmm_field,
 };
+pub use deviation::DeviationCurve;
 pub use eight_point::{AxisLevel, Point8, eight_point};
 pub use error::CompassError;
 pub use flags::CompassFlags;
