@@ -5,7 +5,8 @@
 //! overrides the correlation time of the simulated GNSS error, default 60 s).
 
 use deadreckon::compass::CompassConfig;
-use deadreckon::drift::{self, DriftConfig, Method};
+use deadreckon::drift::{self, DriftConfig};
+use deadreckon::filter::Method;
 use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 

@@ -14,7 +14,7 @@
 
 use deadreckon::angle::diff_deg;
 use deadreckon::calibration::deviation::{DeviationFit, DeviationGate};
-use deadreckon::calibration::{FitSettings, Method, fit};
+use deadreckon::calibration::{FitMethod, FitSettings, fit};
 use std::path::PathBuf;
 
 fn data_dir() -> PathBuf {
@@ -63,7 +63,7 @@ fn cloudpose_deviation_curve_reduces_heading_error() {
             ]))
         })
         .collect();
-    let refused = fit(&raw, Method::Ellipse, None, &FitSettings::default());
+    let refused = fit(&raw, FitMethod::Ellipse, None, &FitSettings::default());
     println!(
         "cloudpose: 2-D iron fit on the raw field of {} samples: {refused:?}",
         raw.len()

@@ -2,7 +2,8 @@
 //! Checks relations that must hold on any honest drive, not tuned figures.
 
 use deadreckon::compass::CompassConfig;
-use deadreckon::drift::{self, DriftConfig, Method, report};
+use deadreckon::drift::{self, DriftConfig, report};
+use deadreckon::filter::Method;
 use deadreckon::log::Record;
 use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::{Scenario, SimConfig, simulate};

@@ -8,7 +8,7 @@
 //! deviation curve was fitted; `place` when one was given.
 
 use super::deviation::{DeviationStats, SectorTable};
-use super::fit::{Calibration, Method};
+use super::fit::{Calibration, FitMethod};
 use crate::compass::{DeviationCurve, IronCorrection};
 use serde::{Deserialize, Serialize};
 
@@ -93,7 +93,7 @@ pub struct PlaceJson {
 /// The calibration file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CalibrationFile {
-    /// The method's name ([`Method::name`]).
+    /// The method's name ([`FitMethod::name`]).
     pub method: String,
     /// h, input unit.
     pub hard_iron: [f64; 3],
@@ -202,7 +202,7 @@ impl CalibrationFile {
     /// unknown method.
     pub fn from_json(text: &str) -> Result<Self, FileError> {
         let f: CalibrationFile = serde_json::from_str(text).map_err(FileError::Parse)?;
-        if Method::from_name(&f.method).is_none() {
+        if FitMethod::from_name(&f.method).is_none() {
             return Err(FileError::Invalid(format!("unknown method '{}'", f.method)));
         }
         if !f.correction().is_finite() {

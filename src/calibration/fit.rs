@@ -12,7 +12,7 @@ use crate::compass::{ExpectedField, IronCorrection, MinMax, PaperCalibration};
 
 /// A calibration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Method {
+pub enum FitMethod {
     /// AN-203's min/max (eqs. 5–7): axis-aligned ellipse, level circle.
     MinMax,
     /// General conic: rotated ellipse, level circle.
@@ -25,26 +25,26 @@ pub enum Method {
     Ellipsoid,
 }
 
-impl Method {
+impl FitMethod {
     /// The name used on the command line and in the calibration file.
     pub fn name(self) -> &'static str {
         match self {
-            Method::MinMax => "minmax",
-            Method::Ellipse => "ellipse",
-            Method::Sphere => "sphere",
-            Method::EllipsoidDiagonal => "ellipsoid_diagonal",
-            Method::Ellipsoid => "ellipsoid",
+            FitMethod::MinMax => "minmax",
+            FitMethod::Ellipse => "ellipse",
+            FitMethod::Sphere => "sphere",
+            FitMethod::EllipsoidDiagonal => "ellipsoid_diagonal",
+            FitMethod::Ellipsoid => "ellipsoid",
         }
     }
 
-    /// Parses a name written by [`Method::name`].
-    pub fn from_name(s: &str) -> Option<Method> {
+    /// Parses a name written by [`FitMethod::name`].
+    pub fn from_name(s: &str) -> Option<FitMethod> {
         Some(match s {
-            "minmax" => Method::MinMax,
-            "ellipse" => Method::Ellipse,
-            "sphere" => Method::Sphere,
-            "ellipsoid_diagonal" => Method::EllipsoidDiagonal,
-            "ellipsoid" => Method::Ellipsoid,
+            "minmax" => FitMethod::MinMax,
+            "ellipse" => FitMethod::Ellipse,
+            "sphere" => FitMethod::Sphere,
+            "ellipsoid_diagonal" => FitMethod::EllipsoidDiagonal,
+            "ellipsoid" => FitMethod::Ellipsoid,
             _ => return None,
         })
     }
@@ -52,7 +52,7 @@ impl Method {
     /// 2 for the horizontal (level-circle) methods, 3 for the others.
     pub fn dims(self) -> usize {
         match self {
-            Method::MinMax | Method::Ellipse => 2,
+            FitMethod::MinMax | FitMethod::Ellipse => 2,
             _ => 3,
         }
     }
@@ -62,11 +62,11 @@ impl Method {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Calibration {
     /// The method that produced it.
-    pub method: Method,
+    pub method: FitMethod,
     /// `m = S·(raw − h)`, scaled so that |m| is the model's field at the place (µT) when a
     /// place was given, else the fitted mean radius (input unit).
     pub correction: IronCorrection,
-    /// The paper's own figures, for [`Method::MinMax`].
+    /// The paper's own figures, for [`FitMethod::MinMax`].
     pub paper: Option<PaperCalibration>,
     /// Quality.
     pub report: CalibrationReport,
@@ -145,7 +145,7 @@ fn unit_minmax(samples: &[[f64; 3]]) -> Result<(UnitFit, PaperCalibration), Cali
 /// Scales a unit fit to the place (or its own radius) and writes the report.
 fn finish(
     samples: &[[f64; 3]],
-    method: Method,
+    method: FitMethod,
     u: &UnitFit,
     paper: Option<PaperCalibration>,
     place: Option<&ExpectedField>,
@@ -229,19 +229,19 @@ fn finish(
 /// data cover fewer than `settings.min_sectors_8` sectors or fit no circle.
 pub fn fit(
     samples: &[[f64; 3]],
-    method: Method,
+    method: FitMethod,
     place: Option<&ExpectedField>,
     settings: &FitSettings,
 ) -> Result<Calibration, CalibrationError> {
     let (paper, u) = match method {
-        Method::MinMax => {
+        FitMethod::MinMax => {
             let (u, p) = unit_minmax(samples)?;
             (Some(p), u)
         }
-        Method::Ellipse => (None, fit_ellipse(samples)?),
-        Method::Sphere => (None, fit_sphere(samples)?),
-        Method::EllipsoidDiagonal => (None, fit_ellipsoid(samples, SoftIron::Diagonal)?),
-        Method::Ellipsoid => (None, fit_ellipsoid(samples, SoftIron::Full)?),
+        FitMethod::Ellipse => (None, fit_ellipse(samples)?),
+        FitMethod::Sphere => (None, fit_sphere(samples)?),
+        FitMethod::EllipsoidDiagonal => (None, fit_ellipsoid(samples, SoftIron::Diagonal)?),
+        FitMethod::Ellipsoid => (None, fit_ellipsoid(samples, SoftIron::Full)?),
     };
     finish(samples, method, &u, paper, place, settings)
 }
@@ -260,12 +260,12 @@ pub fn fit_auto(
     place: Option<&ExpectedField>,
     settings: &FitSettings,
 ) -> Result<Calibration, CalibrationError> {
-    let sphere = fit(samples, Method::Sphere, place, settings);
+    let sphere = fit(samples, FitMethod::Sphere, place, settings);
     let three_d =
         matches!(&sphere, Ok(c) if c.report.direction_ratio >= settings.min_direction_ratio_3d);
     if three_d {
         let mut best = sphere?;
-        for m in [Method::EllipsoidDiagonal, Method::Ellipsoid] {
+        for m in [FitMethod::EllipsoidDiagonal, FitMethod::Ellipsoid] {
             if let Ok(c) = fit(samples, m, place, settings) {
                 if c.report.residual_after_pct
                     < settings.richer_gain * best.report.residual_after_pct
@@ -276,9 +276,9 @@ pub fn fit_auto(
         }
         return Ok(best);
     }
-    match fit(samples, Method::Ellipse, place, settings) {
+    match fit(samples, FitMethod::Ellipse, place, settings) {
         Ok(c) => Ok(c),
-        Err(e) => fit(samples, Method::MinMax, place, settings).map_err(|_| e),
+        Err(e) => fit(samples, FitMethod::MinMax, place, settings).map_err(|_| e),
     }
 }
 

@@ -26,6 +26,6 @@ mod tests;
 
 pub use deviation::{DeviationFit, SectorTable};
 pub use error::CalibrationError;
-pub use fit::{Calibration, FitSettings, Method, fit, fit_auto};
+pub use fit::{Calibration, FitMethod, FitSettings, fit, fit_auto};
 pub use online::{OnlineCalibrator, OnlineOutcome, OnlineSettings};
 pub use report::CalibrationReport;

@@ -137,8 +137,8 @@ fn level_circle_ellipse_beats_min_max() {
     let data = level_circle(&iron, &mut rng, 720);
     let p = place();
     let s = FitSettings::default();
-    let e = fit(&data, Method::Ellipse, Some(&p), &s).unwrap();
-    let m = fit(&data, Method::MinMax, Some(&p), &s).unwrap();
+    let e = fit(&data, FitMethod::Ellipse, Some(&p), &s).unwrap();
+    let m = fit(&data, FitMethod::MinMax, Some(&p), &s).unwrap();
     let (he, hm) = (
         h_error(&e.correction, &iron.h, 2),
         h_error(&m.correction, &iron.h, 2),
@@ -177,7 +177,7 @@ fn level_circle_ellipse_beats_min_max() {
     assert!((e.correction.hard_iron[2] - iron.h[2]).abs() < 0.15 * F_UT);
     assert_eq!(
         fit_auto(&data, Some(&p), &s).unwrap().method,
-        Method::Ellipse
+        FitMethod::Ellipse
     );
     let paper = m.paper.unwrap();
     assert!(paper.xsf >= 1.0 && paper.ysf >= 1.0);
@@ -190,12 +190,12 @@ fn tumbled_ellipsoid_recovers_hard_and_soft_iron() {
     let data = tumbled(&iron, &mut rng, 1000);
     let p = place();
     let s = FitSettings::default();
-    let c = fit(&data, Method::Ellipsoid, Some(&p), &s).unwrap();
+    let c = fit(&data, FitMethod::Ellipsoid, Some(&p), &s).unwrap();
     let he = h_error(&c.correction, &iron.h, 3);
     let se = s_error(&c.correction, &iron.s_true(), false);
     let re = heading_rmse(&c.correction, &iron, &mut rng);
-    let sp = fit(&data, Method::Sphere, Some(&p), &s).unwrap();
-    let dg = fit(&data, Method::EllipsoidDiagonal, Some(&p), &s).unwrap();
+    let sp = fit(&data, FitMethod::Sphere, Some(&p), &s).unwrap();
+    let dg = fit(&data, FitMethod::EllipsoidDiagonal, Some(&p), &s).unwrap();
     println!(
         "3-D tumbled, |h| = 2F, 30 % / 15°+10° soft iron, 0.2 µT noise:\n  ellipsoid: h error {:.3} % of F, S error {:.3} %, heading RMSE {re:.3}°, |B| spread {:.2} % -> {:.3} %, eigenvalue ratio {:.3}\n  diagonal: residual {:.3} %, heading RMSE {:.3}°; sphere: residual {:.3} %, heading RMSE {:.3}°",
         100.0 * he / F_UT,
@@ -216,11 +216,11 @@ fn tumbled_ellipsoid_recovers_hard_and_soft_iron() {
     assert!(sp.report.residual_after_pct > 5.0 * c.report.residual_after_pct);
     assert_eq!(
         fit_auto(&data, Some(&p), &s).unwrap().method,
-        Method::Ellipsoid
+        FitMethod::Ellipsoid
     );
     // the paper's method on the same 3-D data (it only sees x–y extremes)
     // (fit() refuses it: the residual gate sees that no circle was fitted)
-    let refused = fit(&data, Method::MinMax, Some(&p), &s);
+    let refused = fit(&data, FitMethod::MinMax, Some(&p), &s);
     assert!(refused.is_err());
     let mm = crate::compass::MinMax::from_samples(data.iter().map(|p| (p[0], p[1]))).unwrap();
     let paper = crate::compass::PaperCalibration::from_min_max(&mm).unwrap();
@@ -266,7 +266,7 @@ fn auto_prefers_the_simplest_model_that_fits() {
     };
     let data = tumbled(&iron, &mut rng, 500);
     let c = fit_auto(&data, None, &FitSettings::default()).unwrap();
-    assert_eq!(c.method, Method::Sphere);
+    assert_eq!(c.method, FitMethod::Sphere);
     assert!(h_error(&c.correction, &iron.h, 3) < 0.005 * F_UT);
     // no place: scaled to the fitted radius, in the input unit
     assert!((c.report.fitted_field_ut - F_UT).abs() < 0.2);
@@ -277,11 +277,11 @@ fn auto_prefers_the_simplest_model_that_fits() {
 fn degenerate_data_are_errors_not_nan() {
     let s = FitSettings::default();
     for m in [
-        Method::MinMax,
-        Method::Ellipse,
-        Method::Sphere,
-        Method::EllipsoidDiagonal,
-        Method::Ellipsoid,
+        FitMethod::MinMax,
+        FitMethod::Ellipse,
+        FitMethod::Sphere,
+        FitMethod::EllipsoidDiagonal,
+        FitMethod::Ellipsoid,
     ] {
         // too few
         assert!(
@@ -324,14 +324,14 @@ fn degenerate_data_are_errors_not_nan() {
         })
         .collect();
     assert!(matches!(
-        fit(&hyp, Method::Ellipse, None, &s),
+        fit(&hyp, FitMethod::Ellipse, None, &s),
         Err(CalibrationError::NotPositiveDefinite { .. })
             | Err(CalibrationError::SingleHeading { .. })
             | Err(CalibrationError::PoorFit { .. })
     ));
     // level-only data give no 3-D ellipsoid
     let flat = level_circle(&Iron::new(false), &mut ChaCha8Rng::seed_from_u64(3), 200);
-    assert!(fit(&flat, Method::Ellipsoid, None, &s).is_err());
+    assert!(fit(&flat, FitMethod::Ellipsoid, None, &s).is_err());
 }
 
 #[test]
@@ -341,7 +341,7 @@ fn online_tracks_hard_iron_drift_and_flags_disturbance() {
     let p = place();
     let cal = fit(
         &level_circle(&iron, &mut rng, 720),
-        Method::Ellipse,
+        FitMethod::Ellipse,
         Some(&p),
         &FitSettings::default(),
     )

@@ -8,7 +8,7 @@ use chrono::NaiveDate;
 use clap::Args;
 use deadreckon::calibration::deviation::{DeviationFit, DeviationGate};
 use deadreckon::calibration::file::{CalibrationFile, PlaceJson};
-use deadreckon::calibration::{Calibration, FitSettings, Method, fit, fit_auto};
+use deadreckon::calibration::{Calibration, FitMethod, FitSettings, fit, fit_auto};
 use deadreckon::compass::tilt::{Tilt, level_field, tilt_from_accel};
 use deadreckon::compass::{ExpectedField, wmm_declination, wmm_field};
 use deadreckon::log::{Format, ReadOptions, Record};
@@ -271,7 +271,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
     let cal = match a.method.as_str() {
         "auto" => fit_auto(&samples, expected, &settings),
         name => {
-            let m = Method::from_name(name)
+            let m = FitMethod::from_name(name)
                 .ok_or_else(|| CliError::Usage(format!("--method {name}: unknown")))?;
             fit(&samples, m, expected, &settings)
         }

@@ -14,11 +14,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
 use super::input::{InputArgs, read_records};
-use deadreckon::calibration::{FitSettings, Method as FitMethod, fit, fit_auto};
+use deadreckon::calibration::{FitMethod, FitSettings, fit, fit_auto};
 use deadreckon::compass::{CompassConfig, IronCorrection, wmm_field};
-use deadreckon::drift::{self, DriftConfig, Method, plot, report};
-use deadreckon::filter::FusionSettings;
+use deadreckon::drift::{self, DriftConfig, plot, report};
 use deadreckon::filter::methods::METHODS;
+use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::Record;
 use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::{SimDrive, simulate};

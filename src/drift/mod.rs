@@ -16,6 +16,6 @@ pub mod run;
 pub use metrics::{ERR_AT_S, Epoch, OutageScore, Summary};
 pub use outage::{OutageConfig, Window};
 pub use run::{
-    DriftConfig, DriftError, DriftResult, LengthResult, Method, MethodResult, ReferenceKind,
+    DriftConfig, DriftError, DriftResult, LengthResult, MethodResult, ReferenceKind,
     err_at_tolerance, pool, run,
 };

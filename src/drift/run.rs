@@ -7,8 +7,7 @@
 use super::metrics::{ERR_AT_S, Epoch, OutageScore, Summary, summarize};
 use super::outage::{Motion, OutageConfig, Window, plan};
 use crate::angle::diff_deg;
-pub use crate::filter::Method;
-use crate::filter::{AnyNavigator, FusionSettings};
+use crate::filter::{AnyNavigator, FusionSettings, Method};
 use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;
 use crate::pipeline::{DeadReckoner, Never, PipelineConfig, Sample, Schedule, Times};

@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use deadreckon::drift::{self, DriftConfig, DriftResult, Method, ReferenceKind, report};
+use deadreckon::drift::{self, DriftConfig, DriftResult, ReferenceKind, report};
+use deadreckon::filter::Method;
 use deadreckon::log::Record;
 use deadreckon::pipeline::PipelineConfig;
 
