@@ -35,6 +35,9 @@ impl SectorTable {
     }
 }
 
+/// Fewest (compass, reference) pairs a deviation fit takes.
+pub const MIN_DEVIATION_PAIRS: usize = 10;
+
 /// When a (compass, course) pair may enter the fit: moving and going straight.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DeviationGate {
@@ -184,13 +187,13 @@ impl DeviationFit {
     /// fitted; with less only the constant A (the rest would be extrapolation).
     ///
     /// # Errors
-    /// [`CalibrationError::TooFewSamples`] below 10 pairs; [`CalibrationError::Collinear`]
+    /// [`CalibrationError::TooFewSamples`] below [`MIN_DEVIATION_PAIRS`] pairs; [`CalibrationError::Collinear`]
     /// when the five-term system is singular.
     pub fn solve(&self) -> Result<(DeviationCurve, SectorTable), CalibrationError> {
-        if self.n < 10 {
+        if self.n < MIN_DEVIATION_PAIRS {
             return Err(CalibrationError::TooFewSamples {
                 got: self.n,
-                need: 10,
+                need: MIN_DEVIATION_PAIRS,
             });
         }
         let curve = if self.coverage_8() >= 5 {

@@ -9,7 +9,7 @@
 
 use super::deviation::{DeviationStats, SectorTable};
 use super::fit::{Calibration, FitMethod};
-use crate::compass::{DeviationCurve, IronCorrection};
+use crate::compass::{CompassConfig, DeviationCurve, IronCorrection};
 use serde::{Deserialize, Serialize};
 
 /// The paper's figures in its own convention (X = Xsf·Xreading + Xoff).
@@ -241,5 +241,94 @@ impl CalibrationFile {
     /// Whether the correction outputs µT (scaled to the model's field at a place).
     pub fn is_ut(&self) -> bool {
         self.unit == "uT"
+    }
+
+    /// Sets a compass up with this file: its iron correction, its deviation curve (none when
+    /// the file has none), and the field-magnitude check when the correction outputs µT
+    /// (otherwise only the unit-free checks run).
+    pub fn apply_to(&self, compass: &mut CompassConfig) {
+        compass.iron = self.correction();
+        compass.deviation = self.deviation_curve();
+        compass.check_field_magnitude = self.is_ut();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::{FitSettings, fit};
+
+    /// A level circle of radius 20 around a hard iron of (3, −1, 0), one reading a degree.
+    fn circle() -> Vec<[f64; 3]> {
+        (0..360)
+            .map(|k| {
+                let a = (k as f64).to_radians();
+                [3.0 + 20.0 * a.cos(), -1.0 + 20.0 * a.sin(), 30.0]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_file_round_trips_and_sets_a_compass_up() {
+        let cal = fit(&circle(), FitMethod::Ellipse, None, &FitSettings::default()).unwrap();
+        let curve = DeviationCurve {
+            a_deg: 1.5,
+            c_deg: -0.5,
+            ..DeviationCurve::default()
+        };
+        let stats = DeviationStats {
+            samples: 40,
+            coverage_8: 8,
+            rms_before_deg: 2.0,
+            rms_after_deg: 0.5,
+            rms_after_table_deg: 0.6,
+            full_curve: true,
+        };
+        let dev = (curve, SectorTable::default(), stats);
+        let file = CalibrationFile::new(&cal, Some(dev), None);
+        let back = CalibrationFile::from_json(&file.to_json()).unwrap();
+        assert_eq!(back.method, "ellipse");
+        let (h0, h1) = (file.correction().hard_iron, back.correction().hard_iron);
+        assert!(
+            (0..3).all(|k| (h0[k] - h1[k]).abs() < 1e-12),
+            "{h0:?} {h1:?}"
+        );
+        assert_eq!(back.deviation_curve(), Some(curve));
+        assert!(!back.is_ut());
+
+        let mut compass = CompassConfig::default();
+        back.apply_to(&mut compass);
+        assert_eq!(compass.iron, back.correction());
+        assert_eq!(compass.deviation, Some(curve));
+        assert!(!compass.check_field_magnitude);
+
+        // A µT file without a deviation curve clears a curve set before and turns the
+        // magnitude check on.
+        let ut = CalibrationFile {
+            unit: "uT".into(),
+            deviation: None,
+            ..file
+        };
+        ut.apply_to(&mut compass);
+        assert_eq!(compass.deviation, None);
+        assert!(compass.check_field_magnitude);
+    }
+
+    #[test]
+    fn bad_files_are_refused() {
+        let cal = fit(&circle(), FitMethod::Ellipse, None, &FitSettings::default()).unwrap();
+        let file = CalibrationFile::new(&cal, None, None);
+        let unknown = CalibrationFile {
+            method: "magic".into(),
+            ..file.clone()
+        };
+        assert!(matches!(
+            CalibrationFile::from_json(&unknown.to_json()),
+            Err(FileError::Invalid(_))
+        ));
+        assert!(matches!(
+            CalibrationFile::from_json("{"),
+            Err(FileError::Parse(_))
+        ));
     }
 }

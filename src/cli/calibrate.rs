@@ -6,12 +6,13 @@ use super::heading::{emit, parse_date, parse_finite};
 use super::input::{Source, read_records};
 use chrono::NaiveDate;
 use clap::Args;
-use deadreckon::calibration::deviation::{DeviationFit, DeviationGate};
 use deadreckon::calibration::file::{CalibrationFile, PlaceJson};
-use deadreckon::calibration::{Calibration, FitMethod, FitSettings, fit, fit_auto};
-use deadreckon::compass::tilt::{Tilt, level_field, tilt_from_accel};
-use deadreckon::compass::{ExpectedField, wmm_declination, wmm_field};
-use deadreckon::log::{Format, ReadOptions, Record};
+use deadreckon::calibration::samples::{CalibrationSamples, looks_like_xyz, parse_xyz};
+use deadreckon::calibration::{
+    DeviationFit, DeviationGate, FitMethod, FitSettings, MIN_DEVIATION_PAIRS, fit, fit_auto,
+};
+use deadreckon::compass::{ExpectedField, wmm_field};
+use deadreckon::log::{Format, ReadOptions};
 use std::io;
 
 /// Arguments of `deadreckon calibrate`.
@@ -60,40 +61,6 @@ pub struct CalibrateArgs {
     pub min_speed_mps: f64,
 }
 
-/// The samples a log gives the calibration.
-#[derive(Debug, Default)]
-pub struct CalData {
-    /// (t, mag) in the body frame, input unit.
-    pub mag: Vec<(f64, [f64; 3])>,
-    /// (t, accel) m/s².
-    pub acc: Vec<(f64, [f64; 3])>,
-    /// GNSS epochs.
-    pub fixes: Vec<deadreckon::gnss::GnssFix>,
-}
-
-/// Plain `x y z` lines (whitespace or comma separated, `#` comments): a raw magnetometer dump.
-/// Returns `None` when any non-comment line is not three numbers.
-pub fn parse_xyz(text: &str) -> Option<Vec<[f64; 3]>> {
-    let mut out = Vec::new();
-    for line in text.lines() {
-        let l = line.trim();
-        if l.is_empty() || l.starts_with('#') {
-            continue;
-        }
-        let v: Vec<f64> = l
-            .split(|c: char| c.is_whitespace() || c == ',')
-            .filter(|s| !s.is_empty())
-            .map(|s| s.parse::<f64>())
-            .collect::<Result<_, _>>()
-            .ok()?;
-        if v.len() != 3 {
-            return None;
-        }
-        out.push([v[0], v[1], v[2]]);
-    }
-    Some(out)
-}
-
 fn read_options(a: &CalibrateArgs) -> Result<ReadOptions, CliError> {
     let mut o = ReadOptions {
         format: a.format.parse::<Format>().map_err(CliError::Usage)?,
@@ -112,7 +79,7 @@ fn read_options(a: &CalibrateArgs) -> Result<ReadOptions, CliError> {
 }
 
 /// Reads the input: through `crate::log`, or as a plain `x y z` dump.
-fn read_input(a: &CalibrateArgs) -> Result<CalData, CliError> {
+fn read_input(a: &CalibrateArgs) -> Result<CalibrationSamples, CliError> {
     let o = read_options(a)?;
     let records = match Source::open(&a.input)? {
         Source::Dir(_) => read_records(&a.input, &o)?.0,
@@ -131,23 +98,13 @@ fn read_input(a: &CalibrateArgs) -> Result<CalData, CliError> {
                 let n = (&f).read(&mut buf).unwrap_or(0);
                 head.push_str(&String::from_utf8_lossy(&buf[..n]));
             }
-            let first_lines: String = head.lines().take(5).collect::<Vec<_>>().join("\n");
-            let looks_xyz =
-                a.format == "auto" && parse_xyz(&first_lines).is_some_and(|v| !v.is_empty());
-            if looks_xyz {
+            if a.format == "auto" && looks_like_xyz(&head) {
                 let text = std::fs::read_to_string(&a.input)
                     .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?;
                 let xyz = parse_xyz(&text).ok_or_else(|| {
                     CliError::Usage(format!("{}: a line is not three numbers x y z", a.input))
                 })?;
-                return Ok(CalData {
-                    mag: xyz
-                        .into_iter()
-                        .enumerate()
-                        .map(|(i, m)| (i as f64, m))
-                        .collect(),
-                    ..CalData::default()
-                });
+                return Ok(CalibrationSamples::from_mag(xyz));
             }
             let f = std::fs::File::open(&a.input)
                 .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?;
@@ -156,82 +113,7 @@ fn read_input(a: &CalibrateArgs) -> Result<CalData, CliError> {
                 .0
         }
     };
-    let mut d = CalData::default();
-    for r in records {
-        match r {
-            Record::Mag { t_s, ut } => d.mag.push((t_s, ut)),
-            Record::Acc { t_s, mps2 } => d.acc.push((t_s, mps2)),
-            Record::Fix(f) => d.fixes.push(f),
-            _ => {}
-        }
-    }
-    d.mag.sort_by(|x, y| x.0.total_cmp(&y.0));
-    d.acc.sort_by(|x, y| x.0.total_cmp(&y.0));
-    d.fixes.sort_by(|x, y| x.t_s.total_cmp(&y.t_s));
-    Ok(d)
-}
-
-/// The sample of a time-sorted series nearest to `t`, within `max_dt_s`.
-fn nearest(series: &[(f64, [f64; 3])], t: f64, max_dt_s: f64) -> Option<[f64; 3]> {
-    let i = series.partition_point(|(ts, _)| *ts < t);
-    [i.checked_sub(1), Some(i)]
-        .into_iter()
-        .flatten()
-        .filter_map(|k| series.get(k))
-        .filter(|(ts, _)| (ts - t).abs() <= max_dt_s)
-        .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
-        .map(|(_, v)| *v)
-}
-
-/// Pairs of (compass heading with the fitted correction, GNSS course made magnetic) while
-/// moving straight, and the deviation fit over them.
-pub fn deviation_pairs(
-    d: &CalData,
-    cal: &Calibration,
-    gate: &DeviationGate,
-    date: Option<NaiveDate>,
-) -> Vec<(f64, f64)> {
-    let mut pairs = Vec::new();
-    let mut prev: Option<(f64, f64)> = None;
-    for f in &d.fixes {
-        let (Some(course), Some(speed)) = (f.course_deg, f.speed_mps) else {
-            prev = None;
-            continue;
-        };
-        let rate = match prev {
-            Some((t0, c0)) if f.t_s > t0 => deadreckon::angle::diff_deg(course, c0) / (f.t_s - t0),
-            _ => f64::INFINITY,
-        };
-        prev = Some((f.t_s, course));
-        if !gate.accept(speed, rate) {
-            continue;
-        }
-        // The model's declination at the fix; else the receiver's magnetic variation.
-        let decl_deg = f
-            .utc
-            .map(|u| u.date_naive())
-            .or(date)
-            .and_then(|day| wmm_declination(f.lat_deg, f.lon_deg, f.alt_m.unwrap_or(0.0), day).ok())
-            .map(|d| d.deg())
-            .or(f.mag_var_deg.filter(|v| v.is_finite()));
-        let Some(decl_deg) = decl_deg else {
-            continue;
-        };
-        let Some(m) = nearest(&d.mag, f.t_s, 0.5) else {
-            continue;
-        };
-        let tilt = nearest(&d.acc, f.t_s, 0.5)
-            .and_then(|a| tilt_from_accel(a).ok())
-            .unwrap_or(Tilt::LEVEL);
-        let lv = level_field(cal.correction.apply(m), tilt);
-        if lv[0] == 0.0 && lv[1] == 0.0 {
-            continue;
-        }
-        let compass = deadreckon::angle::wrap_deg_360((-lv[1]).atan2(lv[0]).to_degrees());
-        let reference = deadreckon::angle::wrap_deg_360(course - decl_deg);
-        pairs.push((compass, reference));
-    }
-    pairs
+    Ok(CalibrationSamples::from_records(records))
 }
 
 fn usage<E: std::fmt::Display>(e: E) -> CliError {
@@ -247,9 +129,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
             a.input
         )));
     }
-    let date = a
-        .date
-        .or_else(|| d.fixes.iter().find_map(|f| f.utc.map(|u| u.date_naive())));
+    let date = a.date.or_else(|| d.first_fix_date());
     let place: Option<(ExpectedField, PlaceJson)> = match (a.lat, a.lon) {
         (Some(lat), Some(lon)) => {
             let day = date.unwrap_or_else(super::heading::today_utc);
@@ -265,7 +145,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
         }
         _ => None,
     };
-    let samples: Vec<[f64; 3]> = d.mag.iter().map(|(_, m)| *m).collect();
+    let samples = d.mag_readings();
     let settings = FitSettings::default();
     let expected = place.as_ref().map(|(e, _)| e);
     let cal = match a.method.as_str() {
@@ -282,12 +162,8 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
         min_speed_mps: a.min_speed_mps,
         ..DeviationGate::default()
     };
-    let pairs = deviation_pairs(&d, &cal, &gate, date);
-    let deviation = if pairs.len() >= 10 {
-        DeviationFit::fit_pairs(pairs.iter().copied()).ok()
-    } else {
-        None
-    };
+    let pairs: Vec<(f64, f64)> = d.deviation_pairs(cal.correction, gate, date).collect();
+    let deviation = DeviationFit::fit_pairs(pairs.iter().copied()).ok();
     let file = CalibrationFile::new(&cal, deviation, place.as_ref().map(|(_, p)| p.clone()));
     let text = file.to_json();
     if let Some(path) = &a.out {
@@ -384,7 +260,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
         None => {
             let _ = writeln!(
                 out,
-                "deviation:    none ({} course pairs while moving straight with a known declination; need 10)",
+                "deviation:    none ({} course pairs while moving straight with a known declination; need {MIN_DEVIATION_PAIRS})",
                 pairs.len()
             );
         }
@@ -397,10 +273,7 @@ pub fn pipeline_with_cal(
     path: &str,
     mut cfg: deadreckon::pipeline::PipelineConfig,
 ) -> Result<deadreckon::pipeline::PipelineConfig, CliError> {
-    let f = load(path)?;
-    cfg.compass.iron = f.correction();
-    cfg.compass.deviation = f.deviation_curve();
-    cfg.compass.check_field_magnitude = f.is_ut();
+    load(path)?.apply_to(&mut cfg.compass);
     Ok(cfg)
 }
 

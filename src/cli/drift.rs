@@ -14,54 +14,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
 use super::input::{InputArgs, read_records};
-use deadreckon::calibration::{FitMethod, FitSettings, fit, fit_auto};
-use deadreckon::compass::{CompassConfig, IronCorrection, wmm_field};
 use deadreckon::drift::{self, DriftConfig, plot, report};
 use deadreckon::filter::methods::METHODS;
 use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::Record;
 use deadreckon::pipeline::PipelineConfig;
-use deadreckon::sim::{SimDrive, simulate};
-
-/// The simulated drive's calibration is fitted on its first this many seconds.
-const CAL_FIT_S: f64 = 180.0;
-
-/// The compass calibration a user would get for drive `d`, the paper's way: a 2-D ellipse
-/// fit (scaled to the WMM field at the start) on its first [`CAL_FIT_S`] — the mixed drive's
-/// car-park circles — else `calibrate`'s automatic choice on the whole drive. Returns the
-/// correction and whether it is in µT.
-///
-/// Not the automatic choice on the first minutes: there it takes the little tilt of a
-/// car park for 3-D coverage and picks ellipsoid fits whose z hard iron is tens of µT off.
-fn fitted_calibration(d: &SimDrive) -> Result<(IronCorrection, bool), CliError> {
-    let o = &d.config.origin;
-    let expected = wmm_field(
-        o.lat_deg,
-        o.lon_deg,
-        o.height_m,
-        d.config.start_utc.date_naive(),
-    )
-    .map_err(|e| CliError::Usage(format!("simulated drive: {e}")))?;
-    let mag = |until_s: f64| -> Vec<[f64; 3]> {
-        d.records
-            .iter()
-            .filter_map(|r| match r {
-                Record::Mag { t_s, ut } if *t_s <= until_s => Some(*ut),
-                _ => None,
-            })
-            .collect()
-    };
-    let settings = FitSettings::default();
-    let cal = fit(
-        &mag(CAL_FIT_S),
-        FitMethod::Ellipse,
-        Some(&expected),
-        &settings,
-    )
-    .or_else(|_| fit_auto(&mag(f64::INFINITY), Some(&expected), &settings))
-    .map_err(|e| CliError::Usage(format!("calibrating the simulated drive: {e}")))?;
-    Ok((cal.correction, cal.scaled_to_place))
-}
+use deadreckon::sim::{SimCalibration, simulate};
 
 /// Arguments of `drift`.
 #[derive(Args, Debug)]
@@ -209,19 +167,16 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
     for k in 0..u64::from(a.drives) {
         let seed = a.seed.wrapping_add(k);
         let d = simulate(scenario, &cfg, seed).map_err(|e| CliError::Usage(e.to_string()))?;
-        // The vehicle's compass is calibrated, by a fit or exactly; the board's small
-        // mounting misalignment stays uncorrected either way.
-        let (iron, in_ut) = if a.sim_cal == "exact" {
-            (d.exact_iron_correction(), true)
+        let how = if a.sim_cal == "exact" {
+            SimCalibration::Exact
         } else {
-            fitted_calibration(&d)?
+            SimCalibration::Fitted
         };
+        let compass = d
+            .compass_config(how)
+            .map_err(|e| CliError::Usage(e.to_string()))?;
         let mut pcfg = PipelineConfig {
-            compass: CompassConfig {
-                iron,
-                check_field_magnitude: in_ut,
-                ..CompassConfig::default()
-            },
+            compass,
             reorder_window_s: a.reorder_window_s,
             ..PipelineConfig::default()
         };

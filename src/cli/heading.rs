@@ -123,10 +123,7 @@ pub fn run(a: &HeadingArgs) -> Result<(), CliError> {
         ..CompassConfig::default()
     };
     if let Some(path) = &a.cal {
-        let f = super::calibrate::load(path)?;
-        cfg.iron = f.correction();
-        cfg.deviation = f.deviation_curve();
-        cfg.check_field_magnitude = f.is_ut();
+        super::calibrate::load(path)?.apply_to(&mut cfg);
     }
     let mut model = None;
     if let Some(d) = a.declination {

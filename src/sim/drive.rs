@@ -1,5 +1,7 @@
 //! A whole simulated drive: road, trajectory, every sensor, as time-ordered records.
 
+use crate::calibration::{Calibration, CalibrationError, FitMethod, FitSettings, fit, fit_auto};
+use crate::compass::{CompassConfig, DeclinationError, IronCorrection, wmm_field};
 use crate::geodesy::{Geodetic, LocalFrame};
 use crate::log::{Record, Truth};
 use crate::sim::sensors::{
@@ -7,6 +9,7 @@ use crate::sim::sensors::{
     normal_gravity_mps2, stream,
 };
 use crate::sim::{Scenario, SimConfig, SimError, Trajectory, trajectory};
+use core::fmt;
 
 /// Random stream ids, one per consumer of randomness.
 mod streams {
@@ -59,7 +62,7 @@ impl SimDrive {
     /// The hard- and soft-iron correction that undoes this drive's magnetometer model
     /// exactly, `m = S⁻¹·(raw − h)`: what a perfect calibration of the vehicle would give.
     /// The board's small mounting misalignment is not part of it.
-    pub fn exact_iron_correction(&self) -> crate::compass::IronCorrection {
+    pub fn exact_iron_correction(&self) -> IronCorrection {
         let s = crate::sim::sensors::m3(&self.config.mag.soft_iron)
             .try_inverse()
             .unwrap_or_else(nalgebra::Matrix3::identity);
@@ -69,10 +72,76 @@ impl SimDrive {
                 *v = s[(r, c)];
             }
         }
-        crate::compass::IronCorrection {
+        IronCorrection {
             soft_iron,
             hard_iron: self.config.mag.hard_iron_ut,
         }
+    }
+
+    /// The compass calibration a user would get for this drive, the paper's way: a 2-D
+    /// ellipse fit (scaled to the World Magnetic Model's field at the start) on its first
+    /// [`CAL_FIT_S`] of magnetometer samples — the mixed drive's car-park circles — else the
+    /// automatic choice ([`fit_auto`]) on the whole drive.
+    ///
+    /// Not the automatic choice on the first minutes: there it takes the little tilt of a
+    /// car park for 3-D coverage and picks ellipsoid fits whose z hard iron is tens of µT
+    /// off.
+    ///
+    /// # Errors
+    /// [`SimCalibrationError::Model`] when the model has no field at the start,
+    /// [`SimCalibrationError::Fit`] with the whole drive's fit error when neither fit
+    /// succeeds.
+    pub fn fitted_calibration(&self) -> Result<Calibration, SimCalibrationError> {
+        let o = &self.config.origin;
+        let expected = wmm_field(
+            o.lat_deg,
+            o.lon_deg,
+            o.height_m,
+            self.config.start_utc.date_naive(),
+        )
+        .map_err(SimCalibrationError::Model)?;
+        let mag = |until_s: f64| -> Vec<[f64; 3]> {
+            self.records
+                .iter()
+                .filter_map(|r| match r {
+                    Record::Mag { t_s, ut } if *t_s <= until_s => Some(*ut),
+                    _ => None,
+                })
+                .collect()
+        };
+        let settings = FitSettings::default();
+        fit(
+            &mag(CAL_FIT_S),
+            FitMethod::Ellipse,
+            Some(&expected),
+            &settings,
+        )
+        .or_else(|_| fit_auto(&mag(f64::INFINITY), Some(&expected), &settings))
+        .map_err(SimCalibrationError::Fit)
+    }
+
+    /// The compass settings of this drive's vehicle, calibrated as `how` says; the board's
+    /// small mounting misalignment stays uncorrected either way. The field magnitude is
+    /// checked when the correction outputs µT (always for [`SimCalibration::Exact`]).
+    ///
+    /// # Errors
+    /// As [`SimDrive::fitted_calibration`], for [`SimCalibration::Fitted`].
+    pub fn compass_config(
+        &self,
+        how: SimCalibration,
+    ) -> Result<CompassConfig, SimCalibrationError> {
+        let (iron, in_ut) = match how {
+            SimCalibration::Exact => (self.exact_iron_correction(), true),
+            SimCalibration::Fitted => {
+                let cal = self.fitted_calibration()?;
+                (cal.correction, cal.scaled_to_place)
+            }
+        };
+        Ok(CompassConfig {
+            iron,
+            check_field_magnitude: in_ut,
+            ..CompassConfig::default()
+        })
     }
 
     /// Magnitude of the external magnetic anomaly (tunnels, bridges, buildings, trucks) the
@@ -82,6 +151,38 @@ impl SimDrive {
         (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
     }
 }
+
+/// [`SimDrive::fitted_calibration`] fits on the drive's first this many seconds, s.
+pub const CAL_FIT_S: f64 = 180.0;
+
+/// How a simulated vehicle's compass is calibrated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SimCalibration {
+    /// Fitted on the drive's own samples, as a user would ([`SimDrive::fitted_calibration`]).
+    Fitted,
+    /// The simulator's own iron, a perfect calibration ([`SimDrive::exact_iron_correction`]).
+    Exact,
+}
+
+/// Why a simulated drive's compass could not be calibrated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SimCalibrationError {
+    /// The World Magnetic Model has no field at the drive's start.
+    Model(DeclinationError),
+    /// No fit succeeded.
+    Fit(CalibrationError),
+}
+
+impl fmt::Display for SimCalibrationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimCalibrationError::Model(e) => write!(f, "simulated drive: {e}"),
+            SimCalibrationError::Fit(e) => write!(f, "calibrating the simulated drive: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SimCalibrationError {}
 
 fn round_us(t: f64) -> f64 {
     (t * 1e6).round() / 1e6
@@ -219,6 +320,50 @@ mod tests {
             duration_s: 120.0,
             ..SimConfig::default()
         }
+    }
+
+    fn minutes(m: f64) -> SimConfig {
+        SimConfig {
+            duration_s: m * 60.0,
+            ..SimConfig::default()
+        }
+    }
+
+    #[test]
+    fn the_mixed_drive_is_calibrated_on_its_car_park_circles() {
+        let d = simulate(Scenario::Mixed, &minutes(4.0), 1).unwrap();
+        let cal = d.fitted_calibration().unwrap();
+        assert_eq!(cal.method, FitMethod::Ellipse);
+        assert!(cal.scaled_to_place);
+        // The 2-D fit finds the horizontal hard iron (the vertical one it leaves at 0).
+        let want = d.config.mag.hard_iron_ut;
+        let got = cal.correction.hard_iron;
+        for k in 0..2 {
+            assert!((got[k] - want[k]).abs() < 2.0, "{got:?} vs {want:?}");
+        }
+        let fitted = d.compass_config(SimCalibration::Fitted).unwrap();
+        assert_eq!(fitted.iron, cal.correction);
+        assert!(fitted.check_field_magnitude);
+        assert_eq!(fitted.deviation, None);
+        let exact = d.compass_config(SimCalibration::Exact).unwrap();
+        assert_eq!(exact.iron, d.exact_iron_correction());
+        assert!(exact.check_field_magnitude);
+    }
+
+    #[test]
+    fn a_drive_without_circles_cannot_be_fitted_and_says_so() {
+        // Seed 2's road has no full turn in its first minutes, nor in the whole drive.
+        let d = simulate(Scenario::Highway, &minutes(4.0), 2).unwrap();
+        let e = d.fitted_calibration().unwrap_err();
+        assert!(matches!(e, SimCalibrationError::Fit(_)), "{e:?}");
+        assert!(
+            e.to_string()
+                .starts_with("calibrating the simulated drive: "),
+            "{e}"
+        );
+        assert!(d.compass_config(SimCalibration::Fitted).is_err());
+        // The exact calibration needs no fit.
+        assert!(d.compass_config(SimCalibration::Exact).is_ok());
     }
 
     #[test]

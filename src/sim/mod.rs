@@ -28,7 +28,7 @@ pub use config::{
     AccConfig, GnssConfig, GyroConfig, MAX_DURATION_S, MagConfig, MountConfig, SimConfig,
     SpeedConfig, VehicleConfig,
 };
-pub use drive::{SimDrive, simulate};
+pub use drive::{CAL_FIT_S, SimCalibration, SimCalibrationError, SimDrive, simulate};
 pub use scenario::{Scenario, UnknownScenario};
 pub use trajectory::{Env, Segment, Shape, Trajectory, TruthState};
 
