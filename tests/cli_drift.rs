@@ -32,9 +32,12 @@ fn simulate_writes_the_own_log_format_deterministically() {
     assert_eq!(text.lines().filter(|l| l.contains(",TRUTH,")).count(), 601);
     let bad = bin().args(["simulate", "moon"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&bad.stderr).contains("city highway hills tunnel canyon mixed")
-    );
+    // One line naming every scenario.
+    let msg = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    for name in ["city", "highway", "hills", "tunnel", "canyon", "mixed"] {
+        assert!(msg.contains(name), "{name}: {msg}");
+    }
 }
 
 #[test]

@@ -65,9 +65,8 @@ impl CalibrationSamples {
             .find_map(|f| f.utc.map(|u| u.date_naive()))
     }
 
-    /// The (compass, reference) pairs for a deviation fit: see
-    /// [`DeviationPairs`](super::pairs::DeviationPairs). `date` is the day for fixes without
-    /// a UTC date.
+    /// The (compass, reference) pairs for a deviation fit: see [`DeviationPairs`]. `date` is
+    /// the day for fixes without a UTC date.
     pub fn deviation_pairs(
         &self,
         correction: IronCorrection,

@@ -1,43 +1,46 @@
 //! `deadreckon calibrate FILE`: hard/soft-iron fit from MAG records, deviation curve from
 //! FIX (or NMEA) course while driving straight, the calibration file, and an SVG plot.
 
-use super::CliError;
-use super::heading::{emit, parse_date, parse_finite};
+use super::args::{FitMethodArg, FormatArg, InputArgs, PlaceArgs, parse_finite};
+use super::calibrate_plot;
+use super::config::today_utc;
+use super::error::CliError;
 use super::input::{Source, read_records};
-use chrono::NaiveDate;
+use super::output::emit;
 use clap::Args;
 use deadreckon::calibration::file::{CalibrationFile, PlaceJson};
 use deadreckon::calibration::samples::{CalibrationSamples, looks_like_xyz, parse_xyz};
 use deadreckon::calibration::{
-    DeviationFit, DeviationGate, FitMethod, FitSettings, MIN_DEVIATION_PAIRS, fit, fit_auto,
+    DeviationFit, DeviationGate, FitSettings, MIN_DEVIATION_PAIRS, fit, fit_auto,
 };
 use deadreckon::compass::{ExpectedField, wmm_field};
-use deadreckon::log::{Format, ReadOptions};
 use std::io;
 
 /// Arguments of `deadreckon calibrate`.
+///
+/// The shared `--lat/--lon`, `--date` and `--format` say what they mean here; `--date` is
+/// listed after `--lon`, where it has always been: flattened options are numbered in field
+/// order (`--method` 0, `--lat` 1, `--lon` 2, `--out` 3, ...) and ties sort by name.
 #[derive(Args, Debug)]
+#[command(
+    mut_arg("lat", |a| a.help(
+        "Latitude of the calibration place, degrees: scales the result to the model's field \
+         (µT) and checks it")),
+    mut_arg("lon", |a| a.help("Longitude, degrees")),
+    mut_arg("date", |a| a.value_name("YYYY-MM-DD").display_order(3).help(
+        "Date of the drive, YYYY-MM-DD: for the model, and for logs whose sentences carry \
+         no date. Default: the first fix's UTC date, else today")),
+    mut_arg("format", |a| a.help("Input format of the log")),
+)]
 pub struct CalibrateArgs {
     /// Log to calibrate from (any reader format; `-` for stdin; a directory of per-sensor
     /// files), or a plain text file of `x y z` magnetometer readings, one a line.
     pub input: String,
     /// Fit method.
-    #[arg(long, default_value = "auto",
-          value_parser = ["auto", "minmax", "ellipse", "sphere", "ellipsoid", "ellipsoid_diagonal"])]
-    pub method: String,
-    /// Latitude of the calibration place, degrees: scales the result to the model's field
-    /// (µT) and checks it.
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = parse_finite,
-          requires = "lon")]
-    pub lat: Option<f64>,
-    /// Longitude, degrees.
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = parse_finite,
-          requires = "lat")]
-    pub lon: Option<f64>,
-    /// Date of the drive, YYYY-MM-DD: for the model, and for logs whose sentences carry no
-    /// date. Default: the first fix's UTC date, else today.
-    #[arg(long, value_name = "YYYY-MM-DD", value_parser = parse_date)]
-    pub date: Option<NaiveDate>,
+    #[arg(long, value_enum, default_value_t = FitMethodArg::Auto)]
+    pub method: FitMethodArg,
+    #[command(flatten)]
+    pub place: PlaceArgs,
     /// Write the calibration file here (JSON).
     #[arg(long, value_name = "FILE")]
     pub out: Option<String>,
@@ -47,40 +50,16 @@ pub struct CalibrateArgs {
     /// Print the calibration file's content on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Input format of the log.
-    #[arg(long, default_value = "auto", value_parser = ["auto", "nmea", "log", "gnsslogger", "csv"])]
-    pub format: String,
-    /// CSV column mapping: `key=column[*scale],...`, or `@FILE` with one pair a line.
-    #[arg(long)]
-    pub map: Option<String>,
-    /// Sensor mounting: an axis remap (`x=-z,y=x,z=-y`) or `rpy=ROLL,PITCH,YAW` degrees.
-    #[arg(long, allow_hyphen_values = true)]
-    pub mount: Option<String>,
+    #[command(flatten)]
+    pub read: InputArgs,
     /// Slowest speed for a course-based deviation pair, m/s.
     #[arg(long, default_value_t = 5.0, value_parser = parse_finite)]
     pub min_speed_mps: f64,
 }
 
-fn read_options(a: &CalibrateArgs) -> Result<ReadOptions, CliError> {
-    let mut o = ReadOptions {
-        format: a.format.parse::<Format>().map_err(CliError::Usage)?,
-        ..Default::default()
-    };
-    if let Some(d) = a.date {
-        o.epoch.time.date = Some(d);
-    }
-    if let Some(m) = &a.mount {
-        o.mount = super::input::parse_mount(m)?;
-    }
-    if let Some(m) = &a.map {
-        o.csv = Some(super::input::parse_map(m)?);
-    }
-    Ok(o)
-}
-
 /// Reads the input: through `crate::log`, or as a plain `x y z` dump.
 fn read_input(a: &CalibrateArgs) -> Result<CalibrationSamples, CliError> {
-    let o = read_options(a)?;
+    let o = a.read.read_options()?;
     let records = match Source::open(&a.input)? {
         Source::Dir(_) => read_records(&a.input, &o)?.0,
         Source::Stdin => {
@@ -98,7 +77,7 @@ fn read_input(a: &CalibrateArgs) -> Result<CalibrationSamples, CliError> {
                 let n = (&f).read(&mut buf).unwrap_or(0);
                 head.push_str(&String::from_utf8_lossy(&buf[..n]));
             }
-            if a.format == "auto" && looks_like_xyz(&head) {
+            if a.read.format == FormatArg::Auto && looks_like_xyz(&head) {
                 let text = std::fs::read_to_string(&a.input)
                     .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?;
                 let xyz = parse_xyz(&text).ok_or_else(|| {
@@ -129,10 +108,10 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
             a.input
         )));
     }
-    let date = a.date.or_else(|| d.first_fix_date());
-    let place: Option<(ExpectedField, PlaceJson)> = match (a.lat, a.lon) {
-        (Some(lat), Some(lon)) => {
-            let day = date.unwrap_or_else(super::heading::today_utc);
+    let date = a.read.date.or_else(|| d.first_fix_date());
+    let place: Option<(ExpectedField, PlaceJson)> = match a.place.lat_lon() {
+        Some((lat, lon)) => {
+            let day = date.unwrap_or_else(today_utc);
             let e = wmm_field(lat, lon, 0.0, day).map_err(usage)?;
             Some((
                 e,
@@ -143,18 +122,14 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
                 },
             ))
         }
-        _ => None,
+        None => None,
     };
     let samples = d.mag_readings();
     let settings = FitSettings::default();
     let expected = place.as_ref().map(|(e, _)| e);
-    let cal = match a.method.as_str() {
-        "auto" => fit_auto(&samples, expected, &settings),
-        name => {
-            let m = FitMethod::from_name(name)
-                .ok_or_else(|| CliError::Usage(format!("--method {name}: unknown")))?;
-            fit(&samples, m, expected, &settings)
-        }
+    let cal = match a.method.fit_method() {
+        None => fit_auto(&samples, expected, &settings),
+        Some(m) => fit(&samples, m, expected, &settings),
     }
     .map_err(|e| CliError::Usage(format!("{}: {e}", a.input)))?;
 
@@ -171,7 +146,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::Io(format!("{path}: {e}")))?;
     }
     if let Some(path) = &a.plot {
-        super::calibrate_plot::plot(path, &samples, &cal)
+        calibrate_plot::plot(path, &samples, &cal)
             .map_err(|e| CliError::Io(format!("{path}: {e}")))?;
     }
     if a.json {
@@ -266,20 +241,4 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
         }
     }
     emit(&out)
-}
-
-/// Pipeline settings with a calibration file's correction and deviation curve.
-pub fn pipeline_with_cal(
-    path: &str,
-    mut cfg: deadreckon::pipeline::PipelineConfig,
-) -> Result<deadreckon::pipeline::PipelineConfig, CliError> {
-    load(path)?.apply_to(&mut cfg.compass);
-    Ok(cfg)
-}
-
-/// Reads and validates a calibration file.
-pub fn load(path: &str) -> Result<CalibrationFile, CliError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| CliError::Io(format!("--cal {path}: {e}")))?;
-    CalibrationFile::from_json(&text).map_err(|e| CliError::Usage(format!("--cal {path}: {e}")))
 }

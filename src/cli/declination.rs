@@ -1,7 +1,9 @@
 //! `deadreckon declination`: the World Magnetic Model at a place and date.
 
-use super::CliError;
-use super::heading::{emit, expected_at, parse_date, parse_finite};
+use super::args::{parse_date, parse_finite};
+use super::config::expected_at;
+use super::error::CliError;
+use super::output::emit;
 use chrono::NaiveDate;
 use clap::Args;
 use std::fmt::Write as _;

@@ -12,14 +12,18 @@ use std::path::PathBuf;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::CliError;
-use super::input::{InputArgs, read_records};
+use super::args::{
+    InputArgs, NameList, NameListParser, NavigatorArg, ScenarioArg, SimCalArg, Trimmed, YawSource,
+    value_name,
+};
+use super::config::{pipeline_config, sim_config};
+use super::error::CliError;
+use super::input::read_records;
 use deadreckon::drift::{self, DriftConfig, plot, report};
-use deadreckon::filter::methods::METHODS;
 use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::Record;
 use deadreckon::pipeline::PipelineConfig;
-use deadreckon::sim::{SimCalibration, simulate};
+use deadreckon::sim::{Scenario, simulate};
 
 /// Arguments of `drift`.
 #[derive(Args, Debug)]
@@ -39,8 +43,9 @@ pub struct DriftArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Methods to compare, comma-separated (default: all available).
-    #[arg(long)]
-    pub methods: Option<String>,
+    #[arg(long, value_parser = NameListParser::<NavigatorArg>::new(), ignore_case = true,
+          hide_possible_values = true)]
+    pub methods: Option<NameList<NavigatorArg>>,
     /// Write the figures as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -51,8 +56,9 @@ pub struct DriftArgs {
     #[arg(long)]
     pub cal: Option<String>,
     /// Scenario of the simulated drive (without FILE).
-    #[arg(long, default_value = "mixed")]
-    pub scenario: String,
+    #[arg(long, default_value = "mixed", value_parser = Trimmed::<ScenarioArg>::new(),
+          ignore_case = true, hide_possible_values = true)]
+    pub scenario: ScenarioArg,
     /// Length of the simulated drive, minutes (without FILE).
     #[arg(long, default_value_t = 30.0)]
     pub minutes: f64,
@@ -63,8 +69,8 @@ pub struct DriftArgs {
     /// the drive's first 3 minutes, the mixed drive's car-park circles; `calibrate`'s
     /// automatic fit on the whole drive if those do not suffice) or `exact` (the simulator's
     /// own iron, a perfect calibration).
-    #[arg(long, default_value = "fitted", value_parser = ["fitted", "exact"])]
-    pub sim_cal: String,
+    #[arg(long, value_enum, default_value_t = SimCalArg::Fitted)]
+    pub sim_cal: SimCalArg,
     /// Pool this many simulated drives (seeds SEED, SEED+1, ...) for more outages (without
     /// FILE).
     #[arg(long, default_value_t = 1)]
@@ -72,8 +78,8 @@ pub struct DriftArgs {
     /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
     /// the accelerometer's `gravity` direction (any sensor orientation). Default: the
     /// pipeline's default.
-    #[arg(long, value_parser = ["z", "gravity"])]
-    pub yaw_source: Option<String>,
+    #[arg(long, value_enum)]
+    pub yaw_source: Option<YawSource>,
     /// The receiver's latency for the fusion filter (a fix stamped t describes the position
     /// at t − latency), s. Default: the simulator's receiver latency for simulated drives
     /// (0.15 s), 0 for a log FILE (receiver epoch times).
@@ -109,31 +115,18 @@ fn parse_outages(s: &str) -> Result<Vec<f64>, CliError> {
     Ok(out)
 }
 
-fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
-    let names: Vec<String> = match s {
-        Some(s) => s
-            .split(',')
-            .map(|x| x.trim().to_ascii_lowercase())
-            .filter(|x| !x.is_empty())
-            .collect(),
-        None => METHODS.iter().map(|s| s.to_string()).collect(),
+/// The methods `--methods` names, each once, in its order; all of them without it.
+fn methods(given: Option<&[NavigatorArg]>) -> Vec<Method> {
+    let Some(given) = given else {
+        return Method::ALL.to_vec();
     };
     let mut out: Vec<Method> = Vec::new();
-    for n in &names {
-        let m = Method::from_name(n).ok_or_else(|| {
-            CliError::Usage(format!(
-                "--methods: unknown method {n:?} (available: {})",
-                METHODS.join(",")
-            ))
-        })?;
+    for m in given.iter().map(|&m| Method::from(m)) {
         if !out.contains(&m) {
             out.push(m);
         }
     }
-    if out.is_empty() {
-        return Err(CliError::Usage("--methods: none given".into()));
-    }
-    Ok(out)
+    out
 }
 
 /// The drives to benchmark on, and a line saying what they are.
@@ -142,7 +135,7 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
         let o = a.read.read_options()?;
         let (records, stats) = read_records(file, &o)?;
         eprintln!("{}", stats.summary_line());
-        let mut cfg = super::replay::pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
+        let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
         cfg.reorder_window_s = a.reorder_window_s;
         if a.drives != 1 {
             return Err(CliError::Usage(
@@ -162,31 +155,28 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             a.drives
         )));
     }
-    let (scenario, cfg) = super::simulate::scenario_config(&a.scenario, a.minutes, a.gnss_hz)?;
+    let scenario = Scenario::from(a.scenario);
+    let cfg = sim_config(a.minutes, a.gnss_hz)?;
+    let sim_cal = value_name(&a.sim_cal);
     let mut drives = Vec::new();
     for k in 0..u64::from(a.drives) {
         let seed = a.seed.wrapping_add(k);
         let d = simulate(scenario, &cfg, seed).map_err(|e| CliError::Usage(e.to_string()))?;
-        let how = if a.sim_cal == "exact" {
-            SimCalibration::Exact
-        } else {
-            SimCalibration::Fitted
-        };
         let compass = d
-            .compass_config(how)
+            .compass_config(a.sim_cal.into())
             .map_err(|e| CliError::Usage(e.to_string()))?;
         let mut pcfg = PipelineConfig {
             compass,
             reorder_window_s: a.reorder_window_s,
             ..PipelineConfig::default()
         };
-        super::replay::apply_yaw_source(&mut pcfg, a.yaw_source.as_deref());
+        YawSource::apply(a.yaw_source, &mut pcfg);
         drives.push((d.records, pcfg));
     }
     let what = if a.drives == 1 {
         format!(
             "simulated {scenario} drive, {} min, seed {}, {} compass calibration",
-            a.minutes, a.seed, a.sim_cal
+            a.minutes, a.seed, sim_cal
         )
     } else {
         format!(
@@ -195,7 +185,7 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             a.minutes,
             a.seed,
             a.seed.wrapping_add(u64::from(a.drives) - 1),
-            a.sim_cal
+            sim_cal
         )
     };
     Ok((drives, what))
@@ -222,7 +212,7 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
     settings
         .validate()
         .map_err(|e| CliError::Usage(format!("--gnss-latency-s {latency_s}: {e}")))?;
-    let methods = parse_methods(a.methods.as_deref())?;
+    let methods = methods(a.methods.as_ref().map(|l| l.0.as_slice()));
     let (drives, what) = load(a)?;
     let bar = io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(1);
@@ -306,10 +296,13 @@ mod tests {
     }
 
     #[test]
-    fn methods_parse() {
-        let m = parse_methods(Some("paper,hold")).unwrap();
+    fn methods_are_each_taken_once_and_all_by_default() {
+        let m = methods(Some(&[
+            NavigatorArg::Paper,
+            NavigatorArg::Hold,
+            NavigatorArg::Paper,
+        ]));
         assert_eq!(m, [Method::Paper, Method::Hold]);
-        assert!(parse_methods(Some("magic")).is_err());
-        assert_eq!(parse_methods(None).unwrap().len(), METHODS.len());
+        assert_eq!(methods(None), Method::ALL);
     }
 }

@@ -1,8 +1,9 @@
 //! `deadreckon fixes FILE|- [--format auto|nmea|log|gnsslogger|csv] [--date YYYY-MM-DD] [--json]`:
 //! one row per GNSS epoch on stdout, a summary of the accounting as the last stderr line.
 
-use super::CliError;
-use super::input::InputArgs;
+use super::args::InputArgs;
+use super::error::CliError;
+use super::input::read_records;
 use clap::Args;
 use deadreckon::gnss::GnssFix;
 use deadreckon::log::{ReadOptions, Reader, Record, Stats};
@@ -196,7 +197,7 @@ pub fn run(a: FixesArgs) -> Result<(), CliError> {
         stream(io::stdin().lock(), &o, &mut out, a.json, true)?
     } else if Path::new(&a.input).is_dir() {
         // Several files (one per sensor): read each, merge the epochs by time.
-        let (recs, stats) = super::input::read_records(&a.input, &o)?;
+        let (recs, stats) = read_records(&a.input, &o)?;
         let all: Vec<GnssFix> = recs
             .into_iter()
             .filter_map(|r| match r {

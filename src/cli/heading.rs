@@ -1,9 +1,12 @@
 //! `deadreckon heading`: one compass reading from the command line.
 
-use super::CliError;
+use super::args::{PlaceArgs, parse_date, parse_finite, parse_vec3};
+use super::config::{expected_at, load_cal};
+use super::error::CliError;
+use super::output::emit;
 use chrono::NaiveDate;
 use clap::Args;
-use deadreckon::compass::{Compass, CompassConfig, Declination, ExpectedField, Point8, wmm_field};
+use deadreckon::compass::{Compass, CompassConfig, Declination, Point8};
 use std::fmt::Write as _;
 
 /// Arguments of `deadreckon heading`.
@@ -21,14 +24,8 @@ pub struct HeadingArgs {
     #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = parse_finite,
           conflicts_with_all = ["lat", "lon"])]
     pub declination: Option<f64>,
-    /// Latitude, degrees (WGS84), for the declination from the World Magnetic Model.
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = parse_finite,
-          requires = "lon")]
-    pub lat: Option<f64>,
-    /// Longitude, degrees (WGS84).
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = parse_finite,
-          requires = "lat")]
-    pub lon: Option<f64>,
+    #[command(flatten)]
+    pub place: PlaceArgs,
     /// Height above the WGS84 ellipsoid, m (default 0).
     #[arg(long = "alt-m", value_name = "M", allow_hyphen_values = true,
           value_parser = parse_finite, requires = "lat")]
@@ -46,69 +43,6 @@ pub struct HeadingArgs {
     pub json: bool,
 }
 
-/// Parses `X,Y,Z` into three finite numbers.
-pub(crate) fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    if parts.len() != 3 {
-        return Err(format!(
-            "expected three comma-separated numbers X,Y,Z, got {} value(s)",
-            parts.len()
-        ));
-    }
-    let mut v = [0.0; 3];
-    for (slot, p) in v.iter_mut().zip(&parts) {
-        *slot = parse_finite(p)?;
-    }
-    Ok(v)
-}
-
-/// Parses one finite number.
-pub(crate) fn parse_finite(s: &str) -> Result<f64, String> {
-    let x: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{s}' is not a number"))?;
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(format!("'{s}' is not a finite number"))
-    }
-}
-
-/// Parses `YYYY-MM-DD`.
-pub(crate) fn parse_date(s: &str) -> Result<NaiveDate, String> {
-    NaiveDate::parse_from_str(s.trim(), "%Y-%m-%d")
-        .map_err(|_| format!("'{s}' is not a date YYYY-MM-DD"))
-}
-
-/// Today's date, UTC.
-pub(crate) fn today_utc() -> NaiveDate {
-    chrono::Utc::now().date_naive()
-}
-
-/// The expected field at the place the arguments name, as a usage error when the model
-/// refuses it (latitude 91, a date outside the model).
-pub(crate) fn expected_at(
-    lat: f64,
-    lon: f64,
-    alt_m: Option<f64>,
-    date: Option<NaiveDate>,
-) -> Result<(ExpectedField, NaiveDate), CliError> {
-    let date = date.unwrap_or_else(today_utc);
-    let e = wmm_field(lat, lon, alt_m.unwrap_or(0.0), date)
-        .map_err(|e| CliError::Usage(e.to_string()))?;
-    Ok((e, date))
-}
-
-/// Writes the whole output to stdout; a closed pipe is an I/O error, not a panic.
-pub(crate) fn emit(text: &str) -> Result<(), CliError> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    out.write_all(text.as_bytes())
-        .and_then(|()| out.flush())
-        .map_err(|e| CliError::Io(format!("cannot write to stdout: {e}")))
-}
-
 fn num(x: f64) -> serde_json::Value {
     serde_json::Number::from_f64(x)
         .map(serde_json::Value::Number)
@@ -123,13 +57,13 @@ pub fn run(a: &HeadingArgs) -> Result<(), CliError> {
         ..CompassConfig::default()
     };
     if let Some(path) = &a.cal {
-        super::calibrate::load(path)?.apply_to(&mut cfg);
+        load_cal(path)?.apply_to(&mut cfg);
     }
     let mut model = None;
     if let Some(d) = a.declination {
         cfg.declination = Some(Declination::from_deg(d));
     }
-    if let (Some(lat), Some(lon)) = (a.lat, a.lon) {
+    if let Some((lat, lon)) = a.place.lat_lon() {
         let (e, date) = expected_at(lat, lon, a.alt_m, a.date)?;
         cfg.expected = Some(e);
         model = Some((e.model, date));

@@ -1,41 +1,29 @@
-//! Command-line front end. One file per subcommand; bad arguments exit 2 with one line on
-//! stderr, unreadable input exits 1, never a panic.
+//! Command-line front end: it parses arguments and prints; the library decides. One file
+//! per subcommand; bad arguments exit 2 with one line on stderr, unreadable input exits 1,
+//! never a panic.
+//!
+//! The command files import only the shared files below them, never each other:
+//! [`args`] (shared options, value parsers, option values), [`config`] (library settings
+//! from them), [`input`] (opening `FILE|-|DIR`), [`output`] (writing stdout) and [`error`]
+//! (exit statuses). `calibrate_plot` belongs to `calibrate`, `track` to `replay`.
 
 use clap::{Parser, Subcommand};
+use error::CliError;
 
+mod args;
 mod calibrate;
 mod calibrate_plot;
+mod config;
 mod declination;
 mod drift;
+mod error;
 mod fixes;
 mod heading;
 mod input;
+mod output;
 mod replay;
 mod simulate;
 mod track;
-
-/// Errors that end a command, with the exit status they map to.
-#[derive(Debug)]
-pub enum CliError {
-    /// Bad arguments: exit status 2.
-    Usage(String),
-    /// Input could not be read, output could not be written: exit status 1.
-    Io(String),
-}
-
-impl CliError {
-    fn code(&self) -> i32 {
-        match self {
-            CliError::Usage(_) => 2,
-            CliError::Io(_) => 1,
-        }
-    }
-    fn message(&self) -> &str {
-        match self {
-            CliError::Usage(m) | CliError::Io(m) => m,
-        }
-    }
-}
 
 #[derive(Parser)]
 #[command(
@@ -103,5 +91,17 @@ pub fn main() -> i32 {
             eprintln!("deadreckon: {}", e.message());
             e.code()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_well_formed() {
+        // clap's own consistency checks (ids, `requires`, the renamed shared options).
+        Cli::command().debug_assert();
     }
 }

@@ -2,15 +2,15 @@
 //! [--method fusion|hold|cv|paper] [--out PATH.csv|PATH.geojson|PATH.gpx]`: an estimate every
 //! `--every` seconds, during outages too, as CSV on stdout.
 
-use super::CliError;
-use super::input::{InputArgs, Source};
+use super::args::{InputArgs, NavigatorArg, YawSource};
+use super::config::pipeline_config;
+use super::error::CliError;
+use super::input::Source;
 use super::track::{self, Point};
 use clap::Args;
 use deadreckon::filter::{Counters, FusionSettings, Method};
 use deadreckon::log::{Merge, Reader};
-use deadreckon::pipeline::{
-    DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, PipelineConfig, Sample,
-};
+use deadreckon::pipeline::{DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Sample};
 use deadreckon::replay::Replay;
 use std::io::{self, BufWriter, IsTerminal, Read, Write};
 
@@ -28,8 +28,8 @@ pub struct ReplayArgs {
     #[arg(long, default_value_t = 1.0)]
     pub every: f64,
     /// Navigator.
-    #[arg(long, default_value = "fusion", value_parser = ["fusion", "hold", "cv", "paper"])]
-    pub method: String,
+    #[arg(long, value_enum, default_value_t = NavigatorArg::Fusion)]
+    pub method: NavigatorArg,
     /// Also write the track: `.csv`, `.geojson` (or `.json`) or `.gpx`, by extension.
     #[arg(long)]
     pub out: Option<String>,
@@ -40,8 +40,8 @@ pub struct ReplayArgs {
     /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
     /// the accelerometer's `gravity` direction (any sensor orientation). Default: the
     /// pipeline's default.
-    #[arg(long, value_parser = ["z", "gravity"])]
-    pub yaw_source: Option<String>,
+    #[arg(long, value_enum)]
+    pub yaw_source: Option<YawSource>,
     /// How far behind the newest record a record may arrive and still be fused at its own
     /// time, s; older ones are counted `late`.
     #[arg(long, value_name = "S", default_value_t = 1.5)]
@@ -114,42 +114,18 @@ fn out_kind(path: &str) -> Result<OutKind, CliError> {
     }
 }
 
-/// Applies `--yaw-source z|gravity` (None: leave the default).
-pub fn apply_yaw_source(cfg: &mut PipelineConfig, yaw_source: Option<&str>) {
-    match yaw_source {
-        Some("gravity") => cfg.yaw_from_gravity = true,
-        Some("z") => cfg.yaw_from_gravity = false,
-        _ => {}
-    }
-}
-
-/// Builds the pipeline settings from the shared options, `--cal` and `--yaw-source`.
-pub fn pipeline_config(
-    cal: Option<&str>,
-    yaw_source: Option<&str>,
-) -> Result<PipelineConfig, CliError> {
-    let mut cfg = PipelineConfig::default();
-    apply_yaw_source(&mut cfg, yaw_source);
-    if let Some(path) = cal {
-        return super::calibrate::pipeline_with_cal(path, cfg);
-    }
-    Ok(cfg)
-}
-
 /// Runs `replay`.
 pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let grid = Grid::new(a.every).map_err(|e| CliError::Usage(format!("--every: {e}")))?;
     let kind = a.out.as_deref().map(out_kind).transpose()?;
     let o = a.read.read_options()?;
-    let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
+    let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
     cfg.reorder_window_s = a.reorder_window_s;
     let settings = FusionSettings {
         gnss_latency_s: a.gnss_latency_s,
         ..FusionSettings::default()
     };
-    let method = Method::from_name(&a.method)
-        .ok_or_else(|| CliError::Usage(format!("--method {}: unknown", a.method)))?;
-    let nav = method
+    let nav = Method::from(a.method)
         .navigator(&settings)
         .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
     let dr = DeadReckoner::with_schedule(cfg, nav, grid).map_err(dr_error)?;

@@ -7,16 +7,19 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::CliError;
+use super::args::{ScenarioArg, Trimmed};
+use super::config::sim_config;
+use super::error::CliError;
 use deadreckon::log::own::write_record;
-use deadreckon::sim::{Scenario, SimConfig, simulate};
+use deadreckon::sim::{Scenario, simulate};
 
 /// Arguments of `simulate`.
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
     /// Scenario: city highway hills tunnel canyon mixed.
-    #[arg(default_value = "mixed")]
-    pub scenario: String,
+    #[arg(default_value = "mixed", value_parser = Trimmed::<ScenarioArg>::new(), ignore_case = true,
+          hide_possible_values = true)]
+    pub scenario: ScenarioArg,
     /// Random seed (the same seed gives the same drive).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -31,32 +34,10 @@ pub struct SimulateArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The scenario and simulator settings that `SCENARIO`, `--minutes` and `--gnss-hz` name
-/// (shared by `simulate` and `drift`).
-pub fn scenario_config(
-    scenario: &str,
-    minutes: f64,
-    gnss_hz: f64,
-) -> Result<(Scenario, SimConfig), CliError> {
-    let scenario: Scenario = scenario
-        .parse()
-        .map_err(|e: deadreckon::sim::UnknownScenario| CliError::Usage(e.to_string()))?;
-    if !(minutes.is_finite() && minutes > 0.0 && minutes <= 240.0) {
-        return Err(CliError::Usage(format!(
-            "--minutes must be in (0, 240], got {minutes}"
-        )));
-    }
-    let mut cfg = SimConfig {
-        duration_s: minutes * 60.0,
-        ..SimConfig::default()
-    };
-    cfg.gnss.rate_hz = gnss_hz;
-    Ok((scenario, cfg))
-}
-
 /// Runs `simulate`.
 pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
-    let (scenario, cfg) = scenario_config(&a.scenario, a.minutes, a.gnss_hz)?;
+    let scenario = Scenario::from(a.scenario);
+    let cfg = sim_config(a.minutes, a.gnss_hz)?;
     let drive = simulate(scenario, &cfg, a.seed).map_err(|e| CliError::Usage(e.to_string()))?;
     let header = format!(
         "# deadreckon simulate {scenario} --seed {} --minutes {} --gnss-hz {}\n# origin {} {} date {}\n",
