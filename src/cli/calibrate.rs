@@ -3,7 +3,7 @@
 
 use super::args::{FitMethodArg, FormatArg, InputArgs, PlaceArgs, parse_finite};
 use super::calibrate_plot;
-use super::config::today_utc;
+use super::config::expected_at;
 use super::error::CliError;
 use super::input::{Source, read_records};
 use super::output::emit;
@@ -13,8 +13,8 @@ use deadreckon::calibration::samples::{CalibrationSamples, looks_like_xyz, parse
 use deadreckon::calibration::{
     DeviationFit, DeviationGate, FitSettings, MIN_DEVIATION_PAIRS, fit, fit_auto,
 };
-use deadreckon::compass::{ExpectedField, wmm_field};
-use std::io;
+use deadreckon::compass::ExpectedField;
+use std::io::Read as _;
 
 /// Arguments of `deadreckon calibrate`.
 ///
@@ -57,46 +57,25 @@ pub struct CalibrateArgs {
     pub min_speed_mps: f64,
 }
 
-/// Reads the input: through `crate::log`, or as a plain `x y z` dump.
+/// Reads the input: a plain `x y z` dump (recognised from its first lines when the format
+/// is `auto`), else through the reader.
 fn read_input(a: &CalibrateArgs) -> Result<CalibrationSamples, CliError> {
     let o = a.read.read_options()?;
-    let records = match Source::open(&a.input)? {
-        Source::Dir(_) => read_records(&a.input, &o)?.0,
-        Source::Stdin => {
-            deadreckon::log::read_all(io::stdin().lock(), &o)
-                .map_err(|e| CliError::Io(format!("stdin: {e}")))?
-                .0
-        }
-        Source::File(f, _) => {
-            // A plain `x y z` dump is recognised from its first lines; anything else streams
-            // through the reader.
-            let mut head = String::new();
-            {
-                use std::io::Read as _;
-                let mut buf = vec![0u8; 4096];
-                let n = (&f).read(&mut buf).unwrap_or(0);
-                head.push_str(&String::from_utf8_lossy(&buf[..n]));
-            }
-            if a.read.format == FormatArg::Auto && looks_like_xyz(&head) {
-                let text = std::fs::read_to_string(&a.input)
-                    .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?;
-                let xyz = parse_xyz(&text).ok_or_else(|| {
-                    CliError::Usage(format!("{}: a line is not three numbers x y z", a.input))
-                })?;
-                return Ok(CalibrationSamples::from_mag(xyz));
-            }
-            let f = std::fs::File::open(&a.input)
+    if let Source::File(f, _) = Source::open(&a.input)? {
+        let mut buf = vec![0u8; 4096];
+        let n = (&f).read(&mut buf).unwrap_or(0);
+        let head = String::from_utf8_lossy(&buf[..n]);
+        if a.read.format == FormatArg::Auto && looks_like_xyz(&head) {
+            let text = std::fs::read_to_string(&a.input)
                 .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?;
-            deadreckon::log::read_all(io::BufReader::with_capacity(1 << 16, f), &o)
-                .map_err(|e| CliError::Io(format!("{}: {e}", a.input)))?
-                .0
+            let xyz = parse_xyz(&text).ok_or_else(|| {
+                CliError::Usage(format!("{}: a line is not three numbers x y z", a.input))
+            })?;
+            return Ok(CalibrationSamples::from_mag(xyz));
         }
-    };
+    }
+    let (records, _) = read_records(&a.input, &o)?;
     Ok(CalibrationSamples::from_records(records))
-}
-
-fn usage<E: std::fmt::Display>(e: E) -> CliError {
-    CliError::Usage(e.to_string())
 }
 
 /// Runs `deadreckon calibrate`.
@@ -111,8 +90,7 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
     let date = a.read.date.or_else(|| d.first_fix_date());
     let place: Option<(ExpectedField, PlaceJson)> = match a.place.lat_lon() {
         Some((lat, lon)) => {
-            let day = date.unwrap_or_else(today_utc);
-            let e = wmm_field(lat, lon, 0.0, day).map_err(usage)?;
+            let (e, day) = expected_at(lat, lon, None, date)?;
             Some((
                 e,
                 PlaceJson {

@@ -10,7 +10,7 @@ use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::SimConfig;
 
 /// Today's date, UTC.
-pub fn today_utc() -> NaiveDate {
+fn today_utc() -> NaiveDate {
     chrono::Utc::now().date_naive()
 }
 
