@@ -350,7 +350,7 @@ impl InputArgs {
             o.epoch.time_reset_after = (n > 0).then_some(n);
         }
         if let Some(j) = self.time_jump_s {
-            if !(j > 0.0) {
+            if j.is_nan() || j <= 0.0 {
                 return Err(CliError::Usage(format!(
                     "--time-jump-s {j}: want a positive number of seconds (inf: off)"
                 )));
