@@ -5,11 +5,10 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use deadreckon::compass::CompassFlags;
-use deadreckon::filter::predict::{self, ProcessNoise};
-use deadreckon::filter::state::{self, Matrix, N, State, Vector};
-use deadreckon::filter::{
-    Fusion, FusionSettings, HeadingObs, Input, Navigator, update, update_gnss, update_heading,
-};
+use deadreckon::filter::ekf::predict::{self, ProcessNoise};
+use deadreckon::filter::ekf::state::{self, Matrix, N, State, Vector};
+use deadreckon::filter::ekf::{update, update_gnss, update_heading};
+use deadreckon::filter::{Fusion, FusionSettings, HeadingObs, Input, Navigator};
 use deadreckon::gnss::GnssFix;
 use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;

@@ -7,7 +7,7 @@
 //! Opt-in (`cargo test -- --ignored`; CI runs it): a minute or two of CPU.
 
 use deadreckon::compass::CompassFlags;
-use deadreckon::filter::state::is_spd;
+use deadreckon::filter::ekf::state::is_spd;
 use deadreckon::filter::{Fusion, FusionSettings, HeadingObs, Input, Mode, Navigator};
 use deadreckon::geodesy::{Geodetic, LocalFrame};
 use deadreckon::gnss::GnssFix;

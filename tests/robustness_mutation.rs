@@ -8,7 +8,7 @@
 //! with a symmetric positive definite covariance after every input.
 
 use deadreckon::DeadReckoner;
-use deadreckon::filter::state::is_spd;
+use deadreckon::filter::ekf::state::is_spd;
 use deadreckon::filter::{Fusion, FusionSettings, Outcome, Rejection};
 use deadreckon::log::{ReadOptions, Reader, Record, own};
 use deadreckon::pipeline::PipelineConfig;

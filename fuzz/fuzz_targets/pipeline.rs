@@ -4,7 +4,7 @@
 #![no_main]
 
 use deadreckon::DeadReckoner;
-use deadreckon::filter::state::is_spd;
+use deadreckon::filter::ekf::state::is_spd;
 use deadreckon::filter::{Fusion, FusionSettings};
 use deadreckon::log::{ReadOptions, Reader};
 use deadreckon::pipeline::{Grid, PipelineConfig};

@@ -1,18 +1,18 @@
 //! The fusion navigator: an extended Kalman filter over speed, yaw rate, compass heading and
 //! GNSS, with the policies that decide what it fuses. Model and Jacobians: `docs/filter.md`.
 
+use super::ekf::predict::{self, ProcessNoise};
+use super::ekf::radius95::radius95_m;
+use super::ekf::state::{
+    self, A, BG, DB, DC, DD, DE, E, K, Matrix, NO, PSI, SG, State, V, Vector, W,
+};
+use super::ekf::update::{self, Linearised, UpdateError};
+use super::ekf::{update_gnss, update_heading, update_speed, update_yaw};
 use super::heading_start::{self, Track, TrackHeading, TrackPoint};
 use super::motion_batch::MotionBatch;
 use super::policy::{self, AccelTracker, Chain, CircularMean, Gates, StopDetector};
-use super::predict::{self, ProcessNoise};
-use super::radius95::radius95_m;
 use super::settings::{FusionSettings, SettingsError};
-use super::state::{self, A, BG, DB, DC, DD, DE, E, K, Matrix, NO, PSI, SG, State, V, Vector, W};
-use super::update::{self, Linearised, UpdateError};
-use super::{
-    Counters, Estimate, HeadingObs, Input, Navigator, Outcome, Rejection, SourceCounters,
-    update_gnss, update_heading, update_speed, update_yaw,
-};
+use super::{Counters, Estimate, HeadingObs, Input, Navigator, Outcome, Rejection, SourceCounters};
 use crate::angle::{wrap_deg_360, wrap_rad_pi};
 use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;

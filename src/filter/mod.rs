@@ -4,7 +4,7 @@
 //! A batch replay is an iterator over the same calls, not a second algorithm.
 
 pub mod baseline;
-pub mod chi2;
+pub mod ekf;
 pub mod estimate;
 pub mod fusion;
 pub mod heading_start;
@@ -13,18 +13,7 @@ pub mod methods;
 pub mod mode;
 pub mod motion_batch;
 pub mod policy;
-pub mod predict;
-pub mod radius95;
 pub mod settings;
-pub mod state;
-pub mod update;
-pub mod update_gnss;
-pub mod update_heading;
-pub mod update_speed;
-pub mod update_yaw;
-
-#[cfg(test)]
-mod tests;
 
 pub use estimate::{Counters, Estimate, Mode, SourceCounters};
 pub use fusion::{Fusion, Learned, ResetEvent, ResetReason};

@@ -2,7 +2,7 @@
 //! rates, the GNSS consistency chains behind initialisation, reacquisition and resets, the
 //! heading-bias start, and stop detection.
 
-use super::chi2;
+use super::ekf::chi2;
 use super::settings::{DisturbedHeading, FusionSettings};
 use super::{HeadingObs, Rejection};
 use crate::gnss::GnssFix;

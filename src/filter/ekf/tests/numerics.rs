@@ -1,7 +1,7 @@
-use crate::filter::predict::{self, ProcessNoise};
-use crate::filter::state::{self, Matrix, N, State, Vector, is_spd};
-use crate::filter::update::{self, UpdateError};
-use crate::filter::update_gnss;
+use crate::filter::ekf::predict::{self, ProcessNoise};
+use crate::filter::ekf::state::{self, Matrix, N, State, Vector, is_spd};
+use crate::filter::ekf::update::{self, UpdateError};
+use crate::filter::ekf::update_gnss;
 
 fn noise() -> ProcessNoise {
     ProcessNoise {
@@ -128,7 +128,7 @@ fn hand_cholesky_agrees_with_nalgebra() {
 
 #[test]
 fn speed_sample_nis_equals_the_general_one() {
-    use crate::filter::update_speed;
+    use crate::filter::ekf::update_speed;
     let st = full_state();
     for z in [-3.0, 0.0, 8.5, 9.0, 30.0] {
         let m = update_speed::speed(&st.x, z, 0.04);

@@ -1,7 +1,7 @@
-use crate::filter::predict;
-use crate::filter::state::{self, N, Vector};
-use crate::filter::update::Linearised;
-use crate::filter::{update_gnss, update_heading, update_speed, update_yaw};
+use crate::filter::ekf::predict;
+use crate::filter::ekf::state::{self, N, Vector};
+use crate::filter::ekf::update::Linearised;
+use crate::filter::ekf::{update_gnss, update_heading, update_speed, update_yaw};
 use nalgebra::{SMatrix, SVector};
 
 /// A state away from every special point: moving, turning, biased.
