@@ -250,7 +250,7 @@ fn d10_implausible_motion_is_rejected() {
 /// Differs from the row ("`dr`, then `degraded`"): with no gyro reading at all the turn
 /// rate's process noise lets the 95 % radius pass `degraded_radius95_m` (50 m) within 3 s,
 /// before `gnss_timeout_s` (2.5 s) has turned the mode into `dr`, and `degraded` takes
-/// precedence by definition (`filter::mode`). Measured: 38 m at 2 s, 103 m at 3 s, 176 km
+/// precedence by definition (`filter::fusion::mode`). Measured: 38 m at 2 s, 103 m at 3 s, 176 km
 /// at 60 s (at 15 m/s; more than any vehicle can drive: pessimistic, never optimistic).
 #[test]
 fn c4_large_forward_gap() {

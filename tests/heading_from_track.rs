@@ -1,4 +1,4 @@
-//! The heading from the track of the fixes (`filter::heading_start`): a car with a speed
+//! The heading from the track of the fixes (`filter::fusion::track`): a car with a speed
 //! sensor and a gyro, no compass, fixes without course, coarse fixes (1e-4°, like the GENIVI
 //! log: ~11 m north, ~7 m east) whose first displacement says nothing or points the wrong
 //! way. The filter must end with the right heading and a bounded error.

@@ -125,7 +125,7 @@ fn genivi_munich_converts_and_replays() {
 
     let r = drift_30_60(&records, &cfg);
     // No compass, course dropped, 11 m fixes: the heading starts from the track of the fixes
-    // (filter::heading_start). Measured fusion 5.41 % (30 s, 2 windows) and 8.02 % (60 s, 1),
+    // (filter::fusion::track). Measured fusion 5.41 % (30 s, 2 windows) and 8.02 % (60 s, 1),
     // hold 98 %; before the track heading 214 % and 205 % (driven the wrong way).
     for (l, budget) in [(30.0, 12.0), (60.0, 15.0)] {
         let (hold, _) = d_over_s(&r, "hold", l);

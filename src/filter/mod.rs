@@ -7,12 +7,8 @@ pub mod baseline;
 pub mod ekf;
 pub mod estimate;
 pub mod fusion;
-pub mod heading_start;
 pub mod input;
 pub mod methods;
-pub mod mode;
-pub mod motion_batch;
-pub mod policy;
 pub mod settings;
 
 pub use estimate::{Counters, Estimate, Mode, SourceCounters};

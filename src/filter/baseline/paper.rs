@@ -2,8 +2,8 @@
 //! `position += speed × (sin ψ, cos ψ) × dt` with the compass heading ψ and the odometer speed
 //! as they come, nothing learned (no speed scale, no heading bias, no gating).
 
-use super::{BaselineConfig, K95};
 use super::base::{Anchor, Base, reject, sat_inc, valid_speed};
+use super::{BaselineConfig, K95};
 use crate::angle::wrap_deg_360;
 use crate::filter::{Counters, Estimate, Input, Navigator, Outcome, Rejection};
 use crate::math::{cos, sin, sqrt};

@@ -6,6 +6,7 @@
 pub mod chi2;
 pub mod predict;
 pub mod radius95;
+pub mod reset;
 pub mod state;
 pub mod update;
 pub mod update_gnss;

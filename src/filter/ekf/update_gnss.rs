@@ -62,3 +62,12 @@ pub fn speed(x: &Vector, speed_mps: f64, var_m2s2: f64) -> Linearised<1> {
         r: SMatrix::<f64, 1, 1>::new(var_m2s2),
     }
 }
+
+/// Covariance of the along-track position error that an uncertain GNSS latency (sigma
+/// `sigma_s`) causes at the current speed and heading, m².
+pub fn latency_cov(x: &Vector, sigma_s: f64) -> SMatrix<f64, 2, 2> {
+    let (s, c) = sin_cos(x[PSI]);
+    let d = x[V] * sigma_s;
+    let var = d * d;
+    SMatrix::<f64, 2, 2>::new(var * s * s, var * s * c, var * s * c, var * c * c)
+}

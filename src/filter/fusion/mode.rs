@@ -1,7 +1,7 @@
 //! The navigator's mode from its state (policy only).
 
-use super::Mode;
-use super::settings::FusionSettings;
+use crate::filter::Mode;
+use crate::filter::settings::FusionSettings;
 
 /// `gnss` while fixes are accepted, `dr` once none has been for `gnss_timeout_s`, and
 /// `degraded` whenever the 95 % radius exceeds `degraded_radius95_m`.

@@ -1,0 +1,219 @@
+//! One step of the initialised filter, and the rollback of an input it rejects: the waiting
+//! motion samples are fused, the state predicted to the input's time, the input applied and
+//! the result checked; a rejected input leaves the [`Core`] as it was (one assignment).
+
+use super::acquisition::INIT_YAW_RATE_SIGMA_RAD_S;
+use super::disagreement::ResetReason;
+use super::dynamics::AccelTracker;
+use super::motion_batch::{Flush, MotionBatch};
+use super::{Fusion, Outcome, Rejection, Source, sq};
+use crate::filter::Input;
+use crate::filter::ekf::predict;
+use crate::filter::ekf::state::{self, PSI, State, V, W};
+use core::f64::consts::PI;
+
+/// Prediction steps of at most `max_predict_step_s` at the start of a gap (at the default
+/// 0.2 s, the first 200 s: every ordinary gap is predicted in full steps).
+const FINE_STEPS: u32 = 1000;
+/// Most steps for the rest of a longer gap (equal steps), so that one prediction costs at most
+/// `FINE_STEPS + COARSE_STEPS` steps whatever the gap.
+const COARSE_STEPS: u32 = 200;
+/// Beyond this heading sigma the heading counts as lost, rad (60°).
+const HEADING_LOST_SIGMA_RAD: f64 = PI / 3.0;
+
+/// The parts of the filter a rejected input must leave unchanged: a step works on a copy and
+/// keeps it, or keeps the copy it started from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Core {
+    /// The EKF's state and covariance.
+    pub(super) state: State,
+    /// Distance driven since the last fix taken, m.
+    pub(super) dist_since_fix_m: f64,
+    /// Speed and yaw-rate samples waiting to be fused.
+    pub(super) batch: MotionBatch,
+    /// Longitudinal acceleration from the fused speeds.
+    pub(super) accel: AccelTracker,
+    /// Latest zero-rate pseudo-measurement, s.
+    pub(super) last_zero_rate_t_s: Option<f64>,
+    /// Latest gyro sample fused (the end of the last yaw-rate batch), s.
+    pub(super) last_gyro_fused_t_s: Option<f64>,
+}
+
+impl Core {
+    /// The filter just started at `state`: nothing driven, nothing waiting.
+    pub(super) fn new(state: State) -> Self {
+        Self {
+            state,
+            dist_since_fix_m: 0.0,
+            batch: MotionBatch::default(),
+            accel: AccelTracker::default(),
+            last_zero_rate_t_s: None,
+            last_gyro_fused_t_s: None,
+        }
+    }
+}
+
+impl Fusion {
+    /// Predicts `core` to `t_s` in equal steps of at most `max_predict_step_s`; a gap longer
+    /// than [`FINE_STEPS`] such steps has its rest split into at most [`COARSE_STEPS`] equal
+    /// steps, so the cost is bounded whatever the gap. `dt ≤ 0` does nothing.
+    pub(super) fn predict_to(&self, core: &mut Core, t_s: f64) {
+        let gap = t_s - core.state.t_s;
+        if !gap.is_finite() || gap <= 0.0 {
+            return;
+        }
+        let q = if Self::recent(self.last_gyro_t_s, core.state.t_s) {
+            &self.q
+        } else {
+            &self.q_free
+        };
+        for (n, dt) in step_plan(gap, self.settings.max_predict_step_s) {
+            for _ in 0..n {
+                core.dist_since_fix_m += core.state.x[V].abs() * dt;
+                predict::predict(&mut core.state, dt, q);
+            }
+        }
+        core.state.t_s = t_s;
+    }
+
+    /// One step of the initialised filter at `t`: the waiting speed and yaw-rate samples are
+    /// fused, the state is predicted to `t`, the input (a fix, a heading, or the motion
+    /// sample that closed the batch) is applied, and the result is checked. A rejected fix
+    /// or heading changes nothing: the state as it was, the samples still waiting.
+    pub(super) fn step(&mut self, input: &Input, t: f64, source: Source) -> Outcome {
+        let Some(mut saved) = self.core else {
+            return Outcome::Ignored;
+        };
+        let motion = matches!(input, Input::Speed { .. } | Input::YawRate { .. });
+        let mut core = saved;
+        let mut flush = self.flush_batch(&mut core);
+        if flush == Flush::Rejected {
+            // Rejected for good (counted): not to be restored.
+            saved.batch.clear();
+        }
+        self.predict_to(&mut core, t);
+        if core.state.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD) {
+            // Dead reckoning without a heading sensor has lost the heading: a linearisation
+            // about it means nothing any more. Start it afresh from the next course or compass.
+            self.heading_known = false;
+            forget_heading(&mut core.state);
+        }
+        let result = if !state::all_finite(&core.state.x) || !state::all_finite(&core.state.p) {
+            // Defence in depth: never let a broken state out; fall back to the last good one.
+            self.log_reset(t, ResetReason::Numerical, 0.0);
+            Err(Rejection::Numerical)
+        } else {
+            match input {
+                Input::Speed { .. } | Input::YawRate { .. } => Ok(Outcome::Accepted),
+                Input::Heading(h) => {
+                    let mut h2 = *h;
+                    h2.t_s = t;
+                    self.push_heading(&mut core, &h2)
+                }
+                Input::Fix(f) => {
+                    let mut f2 = f.clone();
+                    f2.t_s = t;
+                    self.push_fix(&mut core, &f2).map(|_| Outcome::Accepted)
+                }
+            }
+        };
+        // One full check per step: finite, positive definite (Cholesky; symmetric by
+        // construction).
+        let result = match result {
+            Ok(_) if !state::is_healthy_fast(&core.state) => Err(Rejection::Numerical),
+            other => other,
+        };
+        let outcome = match result {
+            Ok(o) => {
+                self.core = Some(core);
+                o
+            }
+            Err(r) => {
+                // The state as it was, the samples still waiting; unless the batch itself
+                // breaks the state (only a numerical failure can say so: then the batch is
+                // fused again to find out), or the input was the batch's own last sample:
+                // then the samples are rejected. A gated fix or heading costs no second fuse.
+                // The check fuses from the gyro time the step's batch left.
+                let batch_breaks = flush == Flush::Fused && matches!(r, Rejection::Numerical) && {
+                    let mut check = Core {
+                        last_gyro_fused_t_s: core.last_gyro_fused_t_s,
+                        ..saved
+                    };
+                    self.fuse_batch(&mut check, &saved.batch).is_err()
+                        || !state::is_healthy_fast(&check.state)
+                };
+                if flush == Flush::Fused && (motion || batch_breaks) {
+                    self.reject_batch(&saved.batch);
+                    saved.batch.clear();
+                    flush = Flush::Rejected;
+                }
+                self.core = Some(saved);
+                Outcome::Rejected(r)
+            }
+        };
+        if motion {
+            // The sample was counted when it joined the batch and shares the batch's fate.
+            return if flush == Flush::Rejected {
+                Outcome::Rejected(Rejection::Numerical)
+            } else {
+                Outcome::Accepted
+            };
+        }
+        self.count(source, outcome)
+    }
+}
+
+/// The heading is unknown: its variance capped at the "lost" level and its correlations
+/// dropped; the turn rate back to zero with its initial uncertainty.
+fn forget_heading(st: &mut State) {
+    for i in 0..state::N {
+        for r in [PSI, W] {
+            st.p[(r, i)] = 0.0;
+            st.p[(i, r)] = 0.0;
+        }
+    }
+    st.p[(PSI, PSI)] = sq(HEADING_LOST_SIGMA_RAD);
+    st.x[W] = 0.0;
+    st.p[(W, W)] = sq(INIT_YAW_RATE_SIGMA_RAD_S);
+}
+
+/// How a gap of `gap_s` (> 0, finite) is predicted: `(steps, dt)` runs, in order. Up to
+/// [`FINE_STEPS`] equal steps of at most `step_s`; a longer gap takes `FINE_STEPS` steps of
+/// `step_s` and its rest in at most [`COARSE_STEPS`] equal steps.
+fn step_plan(gap_s: f64, step_s: f64) -> [(u32, f64); 2] {
+    let steps = libm::ceil(gap_s / step_s).max(1.0);
+    if steps <= f64::from(FINE_STEPS) {
+        return [(steps as u32, gap_s / steps), (0, 0.0)];
+    }
+    let rest = gap_s - f64::from(FINE_STEPS) * step_s;
+    let n = libm::ceil(rest / step_s).clamp(1.0, f64::from(COARSE_STEPS));
+    [(FINE_STEPS, step_s), (n as u32, rest / n)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ordinary_gaps_keep_their_steps_and_long_ones_cost_a_bounded_number() {
+        for gap in [0.01, 0.2, 0.5, 1.0, 59.9, 120.0, 199.9, 200.0] {
+            let [(n, dt), (m, _)] = step_plan(gap, 0.2);
+            // The steps of the plain subdivision: ceil(gap / 0.2) equal steps.
+            assert_eq!(n, libm::ceil(gap / 0.2).max(1.0) as u32, "{gap}");
+            assert!((f64::from(n) * dt - gap).abs() < 1e-9 && dt <= 0.2 + 1e-12);
+            assert_eq!(m, 0);
+        }
+        for gap in [200.5, 240.0, 7200.0, 4e6, 1e15] {
+            let plan = step_plan(gap, 0.2);
+            let total: u32 = plan.iter().map(|p| p.0).sum();
+            let covered: f64 = plan.iter().map(|(n, dt)| f64::from(*n) * dt).sum();
+            assert!(total <= FINE_STEPS + COARSE_STEPS, "{gap}: {total}");
+            assert!((covered - gap).abs() <= 1e-9 * gap, "{gap}: {covered}");
+            assert_eq!(plan[0], (FINE_STEPS, 0.2));
+        }
+        // The rest of a gap a little over the fine part keeps steps of at most 0.2 s.
+        let [_, (m, dt)] = step_plan(210.0, 0.2);
+        assert_eq!(m, 50);
+        assert!(dt <= 0.2 + 1e-12);
+    }
+}
