@@ -81,3 +81,208 @@ impl Record {
         }
     }
 }
+
+/// The stream a record belongs to (one per record kind).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Stream {
+    /// GNSS fixes.
+    Fix = 0,
+    /// Magnetometer.
+    Mag,
+    /// Accelerometer.
+    Acc,
+    /// Gyroscope.
+    Gyr,
+    /// Vehicle speed.
+    Spd,
+    /// Heading sentences.
+    Heading,
+    /// Ground truth.
+    Truth,
+}
+
+impl Stream {
+    /// How many streams there are.
+    pub const COUNT: usize = 7;
+}
+
+impl Record {
+    /// The record's stream.
+    pub fn stream(&self) -> Stream {
+        match self {
+            Record::Fix(_) => Stream::Fix,
+            Record::Mag { .. } => Stream::Mag,
+            Record::Acc { .. } => Stream::Acc,
+            Record::Gyr { .. } => Stream::Gyr,
+            Record::Spd { .. } => Stream::Spd,
+            Record::Heading { .. } => Stream::Heading,
+            Record::Truth(_) => Stream::Truth,
+        }
+    }
+}
+
+/// A vehicle's sensors, as a configuration names them: `gnss`, `speed` (odometer, wheel or
+/// CAN speed), `compass` (magnetometer and heading sentences), `accel`, `gyro`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Sensor {
+    /// GNSS fixes.
+    Gnss,
+    /// Vehicle speed.
+    Speed,
+    /// Magnetometer and heading sentences.
+    Compass,
+    /// Accelerometer.
+    Accel,
+    /// Gyroscope.
+    Gyro,
+}
+
+impl Sensor {
+    /// Every sensor, in the order of [`Sensors`]' names.
+    pub const ALL: [Sensor; 5] = [
+        Sensor::Gnss,
+        Sensor::Speed,
+        Sensor::Compass,
+        Sensor::Accel,
+        Sensor::Gyro,
+    ];
+
+    /// The name in a sensor list.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Sensor::Gnss => "gnss",
+            Sensor::Speed => "speed",
+            Sensor::Compass => "compass",
+            Sensor::Accel => "accel",
+            Sensor::Gyro => "gyro",
+        }
+    }
+
+    /// The sensor a stream's records come from; `None` for ground truth.
+    pub fn of(stream: Stream) -> Option<Sensor> {
+        Some(match stream {
+            Stream::Fix => Sensor::Gnss,
+            Stream::Spd => Sensor::Speed,
+            Stream::Mag | Stream::Heading => Sensor::Compass,
+            Stream::Acc => Sensor::Accel,
+            Stream::Gyr => Sensor::Gyro,
+            Stream::Truth => return None,
+        })
+    }
+}
+
+/// A set of sensors (`gnss,speed,compass`): which streams of a log a configuration keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Sensors(u8);
+
+impl Sensors {
+    /// Every sensor.
+    pub const ALL: Sensors = Sensors(0b1_1111);
+
+    /// No sensor.
+    pub const fn none() -> Self {
+        Sensors(0)
+    }
+
+    /// This set with `s` added.
+    pub const fn with(self, s: Sensor) -> Self {
+        Sensors(self.0 | 1 << s as u8)
+    }
+
+    /// Whether `s` is in the set.
+    pub fn has(self, s: Sensor) -> bool {
+        self.0 & (1 << s as u8) != 0
+    }
+
+    /// Whether a configuration with these sensors keeps `r` (ground truth is always kept).
+    pub fn keeps(self, r: &Record) -> bool {
+        Sensor::of(r.stream()).is_none_or(|s| self.has(s))
+    }
+}
+
+impl Default for Sensors {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+impl core::str::FromStr for Sensors {
+    type Err = UnknownSensor;
+    /// Parses a comma-separated list of [`Sensor`] names (blanks around names allowed).
+    fn from_str(s: &str) -> Result<Self, UnknownSensor> {
+        let mut set = Sensors::none();
+        for name in s.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+            let sensor = Sensor::ALL
+                .into_iter()
+                .find(|x| x.as_str().eq_ignore_ascii_case(name))
+                .ok_or(UnknownSensor)?;
+            set = set.with(sensor);
+        }
+        if set == Sensors::none() {
+            return Err(UnknownSensor);
+        }
+        Ok(set)
+    }
+}
+
+/// A sensor list naming a sensor not in [`Sensor::ALL`], or no sensor at all.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UnknownSensor;
+
+impl core::fmt::Display for UnknownSensor {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("want a comma-separated list of gnss, speed, compass, accel, gyro")
+    }
+}
+
+impl core::fmt::Display for Sensors {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let mut first = true;
+        for s in Sensor::ALL.into_iter().filter(|s| self.has(*s)) {
+            if !first {
+                f.write_str(",")?;
+            }
+            f.write_str(s.as_str())?;
+            first = false;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sensor_lists_parse_print_and_keep_their_streams() {
+        let s: Sensors = "gnss, speed,COMPASS".parse().unwrap();
+        assert_eq!(s.to_string(), "gnss,speed,compass");
+        assert!(s.keeps(&Record::Spd { t_s: 0.0, mps: 1.0 }));
+        assert!(s.keeps(&Record::Heading {
+            t_s: 0.0,
+            heading_deg: 1.0,
+            is_true: true
+        }));
+        assert!(!s.keeps(&Record::Gyr {
+            t_s: 0.0,
+            rad_s: [0.0; 3]
+        }));
+        let truth = Truth {
+            t_s: 0.0,
+            lat_deg: 0.0,
+            lon_deg: 0.0,
+            heading_deg: None,
+            speed_mps: None,
+        };
+        assert!(
+            "gnss"
+                .parse::<Sensors>()
+                .unwrap()
+                .keeps(&Record::Truth(truth))
+        );
+        assert!("gnss,lidar".parse::<Sensors>().is_err());
+        assert!(" , ".parse::<Sensors>().is_err());
+        assert_eq!(Sensors::ALL.to_string(), "gnss,speed,compass,accel,gyro");
+        assert_eq!(Sensors::default(), Sensors::ALL);
+    }
+}

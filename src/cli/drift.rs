@@ -23,6 +23,7 @@ use deadreckon::drift::{self, DriftConfig, plot, report};
 use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::Record;
 use deadreckon::pipeline::PipelineConfig;
+use deadreckon::sample::Sensors;
 use deadreckon::sim::{Scenario, simulate};
 
 /// Arguments of `drift`.
@@ -89,6 +90,15 @@ pub struct DriftArgs {
     /// time, s; older ones are counted `late`.
     #[arg(long, value_name = "S", default_value_t = 1.5)]
     pub reorder_window_s: f64,
+    /// The sensors the vehicle has, comma-separated (`gnss,speed,compass,accel,gyro`): the
+    /// records of the others are left out, on a log and on a simulated drive alike. `gnss` is
+    /// needed. Default: all.
+    #[arg(long, value_name = "LIST", value_parser = parse_sensors)]
+    pub sensors: Option<Sensors>,
+}
+
+fn parse_sensors(s: &str) -> Result<Sensors, String> {
+    s.parse::<Sensors>().map_err(|e| e.to_string())
 }
 
 /// One drive's records and the pipeline settings for it (its compass calibration).
@@ -235,7 +245,12 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
         every_s: a.every,
         seed: a.seed,
         fusion: settings,
+        sensors: a.sensors.unwrap_or_default(),
         ..DriftConfig::default()
+    };
+    let what = match a.sensors {
+        Some(s) if s != Sensors::ALL => format!("{what}, sensors {s}"),
+        _ => what,
     };
     for (k, (records, pipeline)) in drives.into_iter().enumerate() {
         let k = k as u64;

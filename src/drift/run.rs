@@ -11,7 +11,7 @@ use crate::filter::{AnyNavigator, FusionSettings, Method};
 use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;
 use crate::pipeline::{DeadReckoner, Never, PipelineConfig, Sample, Schedule, Times};
-use crate::sample::{Record, Truth};
+use crate::sample::{Record, Sensor, Sensors, Truth};
 
 /// Shortest log gap scored as a natural outage, s.
 pub const NATURAL_MIN_S: f64 = 10.0;
@@ -31,6 +31,9 @@ pub struct DriftConfig {
     pub pipeline: PipelineConfig,
     /// The fusion filter's settings (the baselines take their defaults).
     pub fusion: FusionSettings,
+    /// The sensors the vehicle has: the records of the others are left out (`--sensors`).
+    /// GNSS must be among them (its fixes are what the outages withhold).
+    pub sensors: Sensors,
 }
 
 impl Default for DriftConfig {
@@ -42,6 +45,7 @@ impl Default for DriftConfig {
             outage: OutageConfig::default(),
             pipeline: PipelineConfig::default(),
             fusion: FusionSettings::default(),
+            sensors: Sensors::ALL,
         }
     }
 }
@@ -284,6 +288,12 @@ pub fn run(
     }
     if methods.is_empty() {
         return Err(DriftError::NoMethods);
+    }
+    if !cfg.sensors.has(Sensor::Gnss) {
+        return Err(DriftError::Settings(format!(
+            "sensors {}: the benchmark needs gnss (its fixes are what an outage withholds)",
+            cfg.sensors
+        )));
     }
     for m in methods {
         dead_reckoner(*m, cfg, Never)?;
@@ -547,6 +557,9 @@ fn score_method(
         });
     };
     for (k, r) in records.iter().enumerate() {
+        if !cfg.sensors.keeps(r) {
+            continue;
+        }
         if withhold {
             if let Record::Fix(f) = r {
                 if plans.iter().any(|(w, _, _)| w.contains(f.t_s)) {
@@ -714,6 +727,34 @@ mod tests {
             a.methods[0].lengths[0].summary.d_over_s_median_pct
         );
         assert!(pool(vec![], &cfg).is_none());
+    }
+
+    #[test]
+    fn leaving_a_sensor_out_is_leaving_its_records_out() {
+        let records = straight(2.0);
+        let cfg = DriftConfig {
+            outages_s: vec![60.0],
+            sensors: "gnss,speed".parse().unwrap(),
+            ..DriftConfig::default()
+        };
+        // Without the compass, paper's dead reckoning has no heading: no estimate at all in
+        // the outages; with it, the known 3.49 %.
+        let r = run(&records, &[Method::Paper], &cfg, &mut |_, _| {}).unwrap();
+        assert_eq!(r.methods[0].lengths[0].summary.count, 0);
+        let all = DriftConfig {
+            sensors: Sensors::ALL,
+            ..cfg.clone()
+        };
+        let r = run(&records, &[Method::Paper], &all, &mut |_, _| {}).unwrap();
+        assert!(r.methods[0].lengths[0].summary.count > 0);
+        let no_gnss = DriftConfig {
+            sensors: "speed,compass".parse().unwrap(),
+            ..cfg
+        };
+        assert!(matches!(
+            run(&records, &[Method::Paper], &no_gnss, &mut |_, _| {}),
+            Err(DriftError::Settings(_))
+        ));
     }
 
     #[test]

@@ -237,30 +237,6 @@ fn classify(head: &[u8], has_mapping: bool, complete_only: bool) -> Option<Forma
     None
 }
 
-/// Per-stream monotonic time check.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Stream {
-    Fix = 0,
-    Mag,
-    Acc,
-    Gyr,
-    Spd,
-    Heading,
-    Truth,
-}
-
-fn stream_of(r: &Record) -> Stream {
-    match r {
-        Record::Fix(_) => Stream::Fix,
-        Record::Mag { .. } => Stream::Mag,
-        Record::Acc { .. } => Stream::Acc,
-        Record::Gyr { .. } => Stream::Gyr,
-        Record::Spd { .. } => Stream::Spd,
-        Record::Heading { .. } => Stream::Heading,
-        Record::Truth(_) => Stream::Truth,
-    }
-}
-
 /// Parses a `# Date: yyyy-mm-dd` header (gpsd also writes `2019-3-14`).
 pub fn header_date(line: &str) -> Option<NaiveDate> {
     let rest = line
@@ -599,7 +575,7 @@ impl Core {
     /// A CSV row's samples share its time: each must be in order on its stream.
     fn row_in_order(&self, recs: &[Record]) -> Result<(), RejectReason> {
         for r in recs {
-            let s = stream_of(r) as usize;
+            let s = r.stream() as usize;
             if self.last_stream_t[s].is_some_and(|l| r.t_s() < l) {
                 return Err(RejectReason::TimeBackwards);
             }
@@ -659,7 +635,7 @@ impl Core {
     }
 
     fn checked_emit(&mut self, r: Record) -> Result<(), RejectReason> {
-        let s = stream_of(&r) as usize;
+        let s = r.stream() as usize;
         let t = r.t_s();
         if self.last_stream_t[s].is_some_and(|l| t < l) {
             return Err(RejectReason::TimeBackwards);
