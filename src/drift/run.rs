@@ -737,16 +737,18 @@ mod tests {
             sensors: "gnss,speed".parse().unwrap(),
             ..DriftConfig::default()
         };
-        // Without the compass, paper's dead reckoning has no heading: no estimate at all in
-        // the outages; with it, the known 3.49 %.
-        let r = run(&records, &[Method::Paper], &cfg, &mut |_, _| {}).unwrap();
-        assert_eq!(r.methods[0].lengths[0].summary.count, 0);
+        // With the compass 2° off, paper's dead reckoning ends 3.49 % of the distance off;
+        // without it, it holds the last GNSS course, exact on this straight road.
+        let d_over_s = |cfg: &DriftConfig| {
+            let r = run(&records, &[Method::Paper], cfg, &mut |_, _| {}).unwrap();
+            r.methods[0].lengths[0].summary.d_over_s_median_pct.unwrap()
+        };
         let all = DriftConfig {
             sensors: Sensors::ALL,
             ..cfg.clone()
         };
-        let r = run(&records, &[Method::Paper], &all, &mut |_, _| {}).unwrap();
-        assert!(r.methods[0].lengths[0].summary.count > 0);
+        assert!((d_over_s(&all) - 3.49).abs() < 0.1, "{}", d_over_s(&all));
+        assert!(d_over_s(&cfg) < 0.5, "{}", d_over_s(&cfg));
         let no_gnss = DriftConfig {
             sensors: "speed,compass".parse().unwrap(),
             ..cfg
