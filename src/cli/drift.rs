@@ -30,8 +30,10 @@ use deadreckon::sim::{Scenario, simulate};
 #[derive(Args, Debug)]
 pub struct DriftArgs {
     /// A log (file, `-` for stdin, or a directory of per-sensor files) to replay with
-    /// injected outages; without it, a simulated drive.
-    pub file: Option<String>,
+    /// injected outages; several are pooled, as `--drives` pools simulated drives; without
+    /// one, a simulated drive.
+    #[arg(value_name = "FILE")]
+    pub files: Vec<String>,
     #[command(flatten)]
     pub read: InputArgs,
     /// Outage lengths, s, comma-separated.
@@ -141,18 +143,26 @@ fn methods(given: Option<&[NavigatorArg]>) -> Vec<Method> {
 
 /// The drives to benchmark on, and a line saying what they are.
 fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
-    if let Some(file) = &a.file {
-        let o = a.read.read_options()?;
-        let (records, stats) = read_records(file, &o)?;
-        eprintln!("{}", stats.summary_line());
-        let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
-        cfg.reorder_window_s = a.reorder_window_s;
+    if !a.files.is_empty() {
         if a.drives != 1 {
             return Err(CliError::Usage(
                 "--drives applies to simulated drives only".into(),
             ));
         }
-        return Ok((vec![(records, cfg)], format!("log {file}")));
+        let o = a.read.read_options()?;
+        let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
+        cfg.reorder_window_s = a.reorder_window_s;
+        let mut drives = Vec::with_capacity(a.files.len());
+        for file in &a.files {
+            let (records, stats) = read_records(file, &o)?;
+            eprintln!("{}", stats.summary_line());
+            drives.push((records, cfg.clone()));
+        }
+        let what = match a.files.as_slice() {
+            [one] => format!("log {one}"),
+            many => format!("{} logs pooled: {}", many.len(), many.join(" ")),
+        };
+        return Ok((drives, what));
     }
     if a.cal.is_some() || a.read.mount.is_some() {
         return Err(CliError::Usage(
@@ -210,10 +220,10 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
             a.every
         )));
     }
-    let latency_s = match (a.gnss_latency_s, &a.file) {
-        (Some(l), _) => l,
-        (None, None) => deadreckon::sim::SimConfig::default().gnss.latency_s,
-        (None, Some(_)) => 0.0,
+    let latency_s = match a.gnss_latency_s {
+        Some(l) => l,
+        None if a.files.is_empty() => deadreckon::sim::SimConfig::default().gnss.latency_s,
+        None => 0.0,
     };
     let settings = FusionSettings {
         gnss_latency_s: latency_s,

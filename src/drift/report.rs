@@ -60,7 +60,24 @@ pub fn to_json(r: &DriftResult) -> Value {
         }
         methods.insert(m.name.clone(), Value::Object(per));
     }
-    json!({ "outages": r.outage_count(), "methods": Value::Object(methods) })
+    let mut out = json!({ "outages": r.outage_count(), "methods": Value::Object(methods) });
+    if !r.natural.is_empty() {
+        // The log's own gaps (tunnels) scored against its truth, nothing withheld: one entry
+        // per method, keyed by the longest gap.
+        let mut natural = Map::new();
+        let mut count = 0;
+        for m in &r.natural {
+            let mut per = Map::new();
+            for l in &m.lengths {
+                count = count.max(l.outages.len());
+                per.insert(seconds_key(l.length_s), summary_json(&l.summary));
+            }
+            natural.insert(m.name.clone(), Value::Object(per));
+        }
+        out["natural_outages"] = json!(count);
+        out["natural"] = Value::Object(natural);
+    }
+    out
 }
 
 fn cell(x: Option<f64>, decimals: usize) -> String {
