@@ -140,3 +140,56 @@ fn drift_rejects_bad_arguments_clearly() {
     let out = bin().args(["drift", "/no/such/log"]).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
 }
+
+#[test]
+fn several_logs_are_pooled_and_the_json_carries_their_own_gaps() {
+    // Two simulated tunnel drives: each has a tunnel (a gap in the fixes) and truth.
+    let logs: Vec<PathBuf> = [5, 6]
+        .iter()
+        .map(|seed| {
+            let p = tmp(&format!("tunnel-{seed}.log"));
+            let ok = bin()
+                .args(["simulate", "tunnel", "--minutes", "6", "--seed"])
+                .arg(seed.to_string())
+                .arg("--out")
+                .arg(&p)
+                .status()
+                .unwrap();
+            assert!(ok.success());
+            p
+        })
+        .collect();
+    let json = tmp("pooled.json");
+    let run = |files: &[PathBuf], json: &PathBuf| {
+        let out = bin()
+            .arg("drift")
+            .args(files)
+            .args(["--outage", "30", "--methods", "fusion,cv", "--json"])
+            .arg(json)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let table = String::from_utf8(out.stdout).unwrap();
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+        (table, j)
+    };
+    let (table, pooled) = run(&logs, &json);
+    assert!(table.starts_with("# 2 logs pooled:"), "{table}");
+    let one = tmp("one.json");
+    let (_, a) = run(&logs[..1], &one);
+    let (_, b) = run(&logs[1..], &one);
+    let n = |j: &serde_json::Value| j["outages"].as_u64().unwrap();
+    assert_eq!(n(&pooled), n(&a) + n(&b));
+    // Each drive's tunnel, scored against its truth, pooled too.
+    let nat = |j: &serde_json::Value| j["natural_outages"].as_u64().unwrap();
+    assert!(nat(&a) >= 1 && nat(&b) >= 1);
+    assert_eq!(nat(&pooled), nat(&a) + nat(&b));
+    let fusion = pooled["natural"]["fusion"].as_object().unwrap();
+    let (_, s) = fusion.iter().next().unwrap();
+    assert_eq!(s["count"].as_u64(), Some(nat(&pooled)));
+}
