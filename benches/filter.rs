@@ -1,18 +1,18 @@
 //! One predict + one GNSS position update + one compass heading update: the fusion filter
 //! against a bare nalgebra EKF of the same size (13 states) and the same measurements, written
-//! as plainly as possible, in the same run. Run:
+//! as plainly as possible, in the same run; and the same fix and heading as records through
+//! the whole `DeadReckoner` (reorder window, checkpoints, record-to-input conversion) against
+//! `Fusion::push` of the inputs. Run:
 //! `cargo bench --bench filter -- --warm-up-time 1 --measurement-time 3`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use deadreckon::compass::CompassFlags;
 use deadreckon::filter::predict::{self, ProcessNoise};
 use deadreckon::filter::state::{self, Matrix, N, State, Vector};
-use deadreckon::filter::{
-    Fusion, FusionSettings, HeadingObs, Input, Navigator, update, update_gnss, update_heading,
-};
-use deadreckon::gnss::GnssFix;
+use deadreckon::filter::{update, update_gnss, update_heading};
 use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
+
+mod push_cases;
 
 type M = SMatrix<f64, N, N>;
 type V = SVector<f64, N>;
@@ -138,33 +138,15 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("fusion_push", |b| {
         // The whole navigator: policy, gates, snapshot for rejections, mode bookkeeping.
-        let settings = FusionSettings {
-            heading_bias_init_deg: Some(0.0),
-            ..FusionSettings::default()
-        };
-        let mut f = Fusion::new(settings).unwrap();
-        let mut t = 0.0;
-        for i in 0..3 {
-            let mut fix = GnssFix::new(t, 48.0 + 1e-4 * i as f64, 11.0);
-            fix.speed_mps = Some(11.0);
-            fix.course_deg = Some(0.0);
-            f.push(&Input::Fix(fix));
-            t += 1.0;
-        }
-        let mut k = 0u64;
-        b.iter(|| {
-            k += 1;
-            t += 0.1;
-            let fix = GnssFix::new(t, 48.0002 + 1e-5 * t, 11.0);
-            black_box(f.push(&Input::Fix(fix)));
-            black_box(f.push(&Input::Heading(HeadingObs {
-                t_s: t,
-                heading_deg: 0.5,
-                is_true: true,
-                sigma_deg: 1.0,
-                flags: CompassFlags::default(),
-            })));
-        })
+        let mut case = push_cases::FusionPush::start();
+        b.iter(|| case.step())
+    });
+    g.bench_function("dead_reckoner_push", |b| {
+        // The same fix and heading as records through the whole DeadReckoner
+        // (`push_cases.rs` says what differs and what does not).
+        let mut case = push_cases::DeadReckonerPush::start();
+        b.iter(|| case.step());
+        case.check();
     });
     g.finish();
     let _ = (Matrix::zeros(), Vector::zeros());
