@@ -39,7 +39,7 @@
 //! ([`OrderStats::samples_forced`]).
 
 use super::convert::{Dropped, Item, Pipeline, PipelineConfig, PipelineStats};
-use super::reorder::{Key, Ring, rank};
+use super::reorder::{Key, Ring, time_and_rank};
 use super::schedule::{Never, Schedule};
 use crate::compass::CompassError;
 use crate::filter::{Counters, Estimate, Learned, Navigator, Outcome, Rejection};
@@ -154,6 +154,9 @@ struct Fuser<N> {
     samples: Ring<Sample, SAMPLES>,
     /// Estimates handed on before they were final (a full `samples`).
     forced: u64,
+    /// The oldest checkpoint may have changed (or a record been inserted) since the record
+    /// ring was last trimmed to it: only then can records before it be dropped.
+    front_moved: bool,
 }
 
 /// The pipeline and a navigator behind a bounded reorder window: the one way from records
@@ -243,6 +246,7 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
                 tie_memory: 0,
                 samples: Ring::default(),
                 forced: 0,
+                front_moved: true,
             },
             final_before_s: f64::NEG_INFINITY,
             finished: false,
@@ -269,18 +273,17 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
     pub fn push_sampled(&mut self, r: &Record, sink: &mut dyn FnMut(&Sample)) -> Outcome {
         self.stats.records = self.stats.records.saturating_add(1);
         self.finished = false;
-        if matches!(r, Record::Truth(_)) {
+        let Some((t_s, rank)) = time_and_rank(r) else {
             self.stats.truths = self.stats.truths.saturating_add(1);
             return Outcome::Ignored;
-        }
-        let t_s = r.t_s();
+        };
         if !t_s.is_finite() {
             self.stats.invalid_time = self.stats.invalid_time.saturating_add(1);
             return Outcome::Rejected(Rejection::Invalid);
         }
         let key = Key {
             t_s,
-            rank: rank(r),
+            rank,
             seq: self.seq,
         };
         self.seq = self.seq.wrapping_add(1);
@@ -304,41 +307,23 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
     /// Hands the final estimates to `sink`.
     fn hand_on(&mut self, sink: &mut dyn FnMut(&Sample)) {
         let samples = &mut self.fuser.samples;
-        while let Some(s) = samples.get(0) {
+        while let Some(s) = samples.first() {
             if !(self.finished || s.estimate.t_s < self.final_before_s) {
                 break;
             }
-            if let Some(s) = samples.pop_front() {
-                sink(&s);
-            }
+            sink(s);
+            samples.drop_front();
         }
     }
 
     /// A record after every fused one: fused now.
+    #[inline]
     fn fuse_next(&mut self, key: Key, r: &Record, sink: &mut dyn FnMut(&Sample)) -> Outcome {
         let gap_end_s = key.t_s - self.window_s;
-        let f = &mut self.fuser;
-        if f.live.started && gap_end_s > f.live.last.t_s {
-            // A gap longer than the window: no record can arrive inside its first part any
-            // more. Its estimates are taken now and a checkpoint closes it.
-            take_due(
-                &mut f.live,
-                &self.schedule,
-                &mut f.samples,
-                &mut f.forced,
-                self.final_before_s,
-                sink,
-                |s| s < gap_end_s,
-                gap_end_s,
-            );
-            let gap_end = Key {
-                t_s: gap_end_s,
-                rank: 0,
-                seq: 0,
-            };
-            f.checkpoints.push_back((gap_end, f.live.clone()));
+        if self.fuser.live.started && gap_end_s > self.fuser.live.last.t_s {
+            self.close_gap(gap_end_s, sink);
         }
-        self.keep(key, r.clone(), None);
+        self.keep_last(key, r);
         self.fuser.fuse(
             &self.schedule,
             self.checkpoint_every_s,
@@ -349,8 +334,35 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
         )
     }
 
+    /// A gap longer than the window ends at `gap_end_s`: no record can arrive inside its first
+    /// part any more. Its estimates are taken now and a checkpoint closes it.
+    #[cold]
+    #[inline(never)]
+    fn close_gap(&mut self, gap_end_s: f64, sink: &mut dyn FnMut(&Sample)) {
+        let f = &mut self.fuser;
+        take_due(
+            &mut f.live,
+            &self.schedule,
+            &mut f.samples,
+            &mut f.forced,
+            self.final_before_s,
+            sink,
+            |s| s < gap_end_s,
+            gap_end_s,
+        );
+        let gap_end = Key {
+            t_s: gap_end_s,
+            rank: 0,
+            seq: 0,
+        };
+        f.checkpoints.push_back((gap_end, f.live.clone()));
+        f.front_moved = true;
+    }
+
     /// A record at or before the last fused one: if the window still holds its time, back to
-    /// the state before it, and the records since fused again in order.
+    /// the state before it, and the records since fused again in order. Out of line: its
+    /// copies of the state would make every record's stack frame large.
+    #[inline(never)]
     fn fuse_late(&mut self, key: Key, r: &Record, sink: &mut dyn FnMut(&Sample)) -> Outcome {
         let f = &mut self.fuser;
         let from = match &f.tie {
@@ -373,6 +385,7 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
         let at = self.records.partition_point(|(k, _)| *k < key);
         self.keep(key, r.clone(), Some(at));
         let f = &mut self.fuser;
+        f.front_moved = true;
         f.restore(live);
         self.stats.reordered = self.stats.reordered.saturating_add(1);
         let start = self.records.partition_point(|(k, _)| *k < from);
@@ -403,9 +416,36 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
             None => self.records.push_back((key, r)),
         };
         if let Some((k, _)) = dropped {
+            self.forget(k, key);
+        }
+    }
+
+    /// [`keep`](Self::keep) of a record after every one held: copied straight into the ring.
+    #[inline]
+    fn keep_last(&mut self, key: Key, r: &Record) {
+        let dropped = match self.records.first() {
+            Some((k, _)) if self.records.is_full() => Some(*k),
+            _ => None,
+        };
+        if dropped.is_some() {
+            self.records.drop_front();
+        }
+        self.records.push_back((key, r.clone()));
+        if let Some(k) = dropped {
+            self.forget(k, key);
+        }
+    }
+
+    /// The record of key `k` fell out of the full ring as the one of `key` came in: the
+    /// checkpoints that needed it go too.
+    #[cold]
+    #[inline(never)]
+    fn forget(&mut self, k: Key, key: Key) {
+        {
             let f = &mut self.fuser;
-            while f.checkpoints.get(0).is_some_and(|(c, _)| *c <= k) {
-                f.checkpoints.pop_front();
+            f.front_moved = true;
+            while f.checkpoints.first().is_some_and(|(c, _)| *c <= k) {
+                f.checkpoints.drop_front();
             }
             if f.tie.as_ref().is_some_and(|(c, _)| *c <= k) {
                 f.tie = None;
@@ -417,29 +457,35 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
                     f.checkpoints.push_back((next, f.live.clone()));
                 }
             }
-            self.update_final();
         }
+        self.update_final();
     }
 
     /// Forgets what the window has left behind: checkpoints but the last one at or before
     /// its start, and the records before that.
+    #[inline]
     fn expire(&mut self) {
         let start_s = self.newest_t_s - self.window_s;
-        let cks = &mut self.fuser.checkpoints;
-        while cks.get(1).is_some_and(|(k, _)| k.t_s <= start_s) {
-            cks.pop_front();
+        let f = &mut self.fuser;
+        while f.checkpoints.get(1).is_some_and(|(k, _)| k.t_s <= start_s) {
+            f.checkpoints.drop_front();
+            f.front_moved = true;
         }
-        if let Some((k0, _)) = cks.get(0) {
-            let k0 = *k0;
-            while self.records.get(0).is_some_and(|(k, _)| *k < k0) {
-                self.records.pop_front();
+        if f.front_moved {
+            // The records before the oldest checkpoint, at once (the ring is in key order).
+            f.front_moved = false;
+            if let Some((k0, _)) = f.checkpoints.first() {
+                let k0 = *k0;
+                let n = self.records.partition_point(|(k, _)| *k < k0);
+                self.records.drop_front_n(n);
             }
         }
         self.update_final();
     }
 
+    #[inline]
     fn update_final(&mut self) {
-        self.final_before_s = match self.fuser.checkpoints.get(0) {
+        self.final_before_s = match self.fuser.checkpoints.first() {
             Some((_, l)) => match (l.due, l.started) {
                 (Some(d), _) => d,
                 (None, true) => f64::INFINITY,
@@ -539,9 +585,26 @@ impl<N: Navigator + Clone> Fuser<N> {
         }
     }
 
+    /// A checkpoint: the state just before fusing the record of `key`. Out of line, like every
+    /// copy of the whole state, so that the per-record path keeps a small stack frame.
+    #[inline(never)]
+    fn checkpoint(&mut self, key: Key) {
+        // Into an empty ring, or out of a full one: the oldest checkpoint changes.
+        self.front_moved |= self.checkpoints.is_empty() || self.checkpoints.is_full();
+        self.checkpoints.push_back((key, self.live.clone()));
+    }
+
+    /// The state before the first record of a new time, while streams share time stamps.
+    #[inline(never)]
+    fn keep_tie(&mut self, key: Key) {
+        self.tie_memory -= 1;
+        self.tie = Some((key, self.live.clone()));
+    }
+
     /// Fuses one record: checkpoints first when due, then the scheduled estimates due before
     /// it, then the record through the pipeline and the navigator.
     #[allow(clippy::too_many_arguments)]
+    #[inline]
     fn fuse<S: Schedule>(
         &mut self,
         schedule: &S,
@@ -551,33 +614,35 @@ impl<N: Navigator + Clone> Fuser<N> {
         key: Key,
         r: &Record,
     ) -> Outcome {
-        let live = &mut self.live;
-        if key.t_s > live.last.t_s {
+        if key.t_s > self.live.last.t_s {
             let due = self
                 .checkpoints
                 .last()
                 .is_none_or(|(k, _)| key.t_s - k.t_s >= checkpoint_every_s);
             if due {
-                self.checkpoints.push_back((key, live.clone()));
+                self.checkpoint(key);
             }
             if self.tie_memory > 0 {
-                self.tie_memory -= 1;
-                self.tie = Some((key, live.clone()));
+                self.keep_tie(key);
             } else {
                 self.tie = None;
             }
         }
+        let live = &mut self.live;
         if live.started {
-            take_due(
-                live,
-                schedule,
-                &mut self.samples,
-                &mut self.forced,
-                final_before_s,
-                sink,
-                |s| s < key.t_s,
-                key.t_s,
-            );
+            // Inline the test, out of line the taking (once per grid step, not per record).
+            if live.due.is_some_and(|s| s < key.t_s) {
+                take_due(
+                    live,
+                    schedule,
+                    &mut self.samples,
+                    &mut self.forced,
+                    final_before_s,
+                    sink,
+                    |s| s < key.t_s,
+                    key.t_s,
+                );
+            }
         } else {
             live.started = true;
             live.due = schedule.at_or_after(key.t_s);
@@ -599,6 +664,7 @@ impl<N: Navigator + Clone> Fuser<N> {
 /// initialisation, past its dead-reckoning horizon) cannot appear before the next record
 /// either: the schedule skips to `next_s`.
 #[allow(clippy::too_many_arguments)]
+#[inline(never)]
 fn take_due<N: Navigator, S: Schedule, const P: usize>(
     live: &mut Live<N>,
     schedule: &S,

@@ -30,13 +30,33 @@ impl Key {
 
 impl Eq for Key {}
 
+// Inlined: a key is compared a few times per record (against the last one fused, the
+// oldest one held, the oldest checkpoint), and a call costs more than the comparison.
 impl PartialOrd for Key {
+    #[inline]
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
+    }
+    #[inline]
+    fn lt(&self, other: &Self) -> bool {
+        self.cmp(other).is_lt()
+    }
+    #[inline]
+    fn le(&self, other: &Self) -> bool {
+        self.cmp(other).is_le()
+    }
+    #[inline]
+    fn gt(&self, other: &Self) -> bool {
+        self.cmp(other).is_gt()
+    }
+    #[inline]
+    fn ge(&self, other: &Self) -> bool {
+        self.cmp(other).is_ge()
     }
 }
 
 impl Ord for Key {
+    #[inline]
     fn cmp(&self, other: &Self) -> Ordering {
         self.t_s
             .total_cmp(&other.t_s)
@@ -60,6 +80,21 @@ pub fn rank(r: &Record) -> u8 {
         Record::Fix(_) => 5,
         Record::Truth(_) => 6,
     }
+}
+
+/// A record's time and [`rank`] in one look at its kind; `None` for ground truth, which is
+/// never fused.
+#[inline]
+pub fn time_and_rank(r: &Record) -> Option<(f64, u8)> {
+    Some(match r {
+        Record::Spd { t_s, .. } => (*t_s, 0),
+        Record::Gyr { t_s, .. } => (*t_s, 1),
+        Record::Acc { t_s, .. } => (*t_s, 2),
+        Record::Mag { t_s, .. } => (*t_s, 3),
+        Record::Heading { t_s, .. } => (*t_s, 4),
+        Record::Fix(f) => (f.t_s, 5),
+        Record::Truth(_) => return None,
+    })
 }
 
 /// The slots of a ring: inline without `std` (a [`DeadReckoner`](super::DeadReckoner) is then
@@ -99,25 +134,33 @@ impl<T, const CAP: usize> Default for Ring<T, CAP> {
 
 impl<T, const CAP: usize> Ring<T, CAP> {
     /// Items held.
+    #[inline]
     pub fn len(&self) -> usize {
         self.len
     }
 
     /// Whether nothing is held.
+    #[inline]
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
 
     /// Whether no more fits.
+    #[inline]
     pub fn is_full(&self) -> bool {
         self.len == CAP
     }
 
+    /// The slot of the `i`-th item, for `i <= CAP` (`head < CAP`): one compare instead of a
+    /// division, which matters at a few calls per record.
+    #[inline]
     fn slot(&self, i: usize) -> usize {
-        (self.head + i) % CAP
+        let s = self.head + i;
+        if s >= CAP { s - CAP } else { s }
     }
 
     /// The `i`-th item from the front.
+    #[inline]
     pub fn get(&self, i: usize) -> Option<&T> {
         if i < self.len {
             self.slots[self.slot(i)].as_ref()
@@ -126,12 +169,24 @@ impl<T, const CAP: usize> Ring<T, CAP> {
         }
     }
 
+    /// The front item.
+    #[inline]
+    pub fn first(&self) -> Option<&T> {
+        if self.len > 0 {
+            self.slots[self.head].as_ref()
+        } else {
+            None
+        }
+    }
+
     /// The last item.
+    #[inline]
     pub fn last(&self) -> Option<&T> {
         self.len.checked_sub(1).and_then(|i| self.get(i))
     }
 
     /// Appends at the back; when full, the front item is dropped and returned.
+    #[inline]
     pub fn push_back(&mut self, v: T) -> Option<T> {
         if CAP == 0 {
             return Some(v);
@@ -148,14 +203,41 @@ impl<T, const CAP: usize> Ring<T, CAP> {
     }
 
     /// Takes the front item.
+    #[inline]
     pub fn pop_front(&mut self) -> Option<T> {
         if self.len == 0 {
             return None;
         }
         let v = self.slots[self.head].take();
-        self.head = (self.head + 1) % CAP;
-        self.len -= 1;
+        self.advance_head();
         v
+    }
+
+    /// Drops the front item, if any (as [`Ring::pop_front`], without moving it out).
+    #[inline]
+    pub fn drop_front(&mut self) {
+        if self.len > 0 {
+            self.slots[self.head] = None;
+            self.advance_head();
+        }
+    }
+
+    /// Drops the `n` front items (all of them when fewer are held).
+    pub fn drop_front_n(&mut self, n: usize) {
+        for _ in 0..n.min(self.len) {
+            self.slots[self.head] = None;
+            self.advance_head();
+        }
+    }
+
+    #[inline]
+    fn advance_head(&mut self) {
+        self.head = if self.head + 1 >= CAP {
+            0
+        } else {
+            self.head + 1
+        };
+        self.len -= 1;
     }
 
     /// Inserts at position `i` (0 = front), moving the later items back by one. When full,
@@ -236,6 +318,65 @@ mod tests {
         assert_eq!(r.iter().copied().collect::<Vec<_>>(), [9]);
         assert_eq!(r.last(), Some(&9));
         assert_eq!(r.get(1), None);
+    }
+
+    #[test]
+    fn time_and_rank_agree_with_t_s_and_rank() {
+        use crate::gnss::GnssFix;
+        use crate::sample::Truth;
+        let records = [
+            Record::Spd { t_s: 1.0, mps: 2.0 },
+            Record::Gyr {
+                t_s: 2.0,
+                rad_s: [0.0; 3],
+            },
+            Record::Acc {
+                t_s: 3.0,
+                mps2: [0.0; 3],
+            },
+            Record::Mag {
+                t_s: 4.0,
+                ut: [0.0; 3],
+            },
+            Record::Heading {
+                t_s: 5.0,
+                heading_deg: 1.0,
+                is_true: true,
+            },
+            Record::Fix(GnssFix::new(6.0, 48.0, 11.0)),
+        ];
+        for r in &records {
+            assert_eq!(time_and_rank(r), Some((r.t_s(), rank(r))), "{r:?}");
+        }
+        let truth = Record::Truth(Truth {
+            t_s: 7.0,
+            lat_deg: 48.0,
+            lon_deg: 11.0,
+            heading_deg: None,
+            speed_mps: None,
+        });
+        assert_eq!(time_and_rank(&truth), None);
+    }
+
+    #[test]
+    fn ring_drops_from_the_front_without_moving_out() {
+        let mut r: Ring<u32, 4> = Ring::default();
+        for v in [1, 2, 3, 4, 5, 6] {
+            r.push_back(v);
+        }
+        assert_eq!(r.first(), Some(&3));
+        r.drop_front();
+        assert_eq!(r.first(), Some(&4));
+        r.drop_front_n(2);
+        assert_eq!(r.iter().copied().collect::<Vec<_>>(), [6]);
+        r.drop_front_n(5);
+        assert!(r.is_empty() && r.first().is_none());
+        r.drop_front();
+        assert!(r.is_empty());
+        for v in [7, 8, 9] {
+            r.push_back(v);
+        }
+        assert_eq!(r.iter().copied().collect::<Vec<_>>(), [7, 8, 9]);
     }
 
     #[test]
