@@ -82,18 +82,16 @@ where
                 return None;
             }
             let ready = &mut self.ready;
-            match self.records.next() {
-                Some(Ok(r)) => {
-                    self.dr.push_sampled(&r, &mut |s| ready.push_back(*s));
-                }
-                Some(Err(e)) => {
-                    self.done = true;
-                    return Some(Err(e));
-                }
-                None => {
-                    self.done = true;
-                    self.dr.finish(&mut |s| ready.push_back(*s));
-                }
+            let next = self.records.next();
+            // Read by reference where the source left it, not moved out first.
+            if let Some(Ok(r)) = &next {
+                self.dr.push_sampled(r, &mut |s| ready.push_back(*s));
+                continue;
+            }
+            self.done = true;
+            match next {
+                Some(Err(e)) => return Some(Err(e)),
+                _ => self.dr.finish(&mut |s| ready.push_back(*s)),
             }
         }
     }

@@ -249,7 +249,9 @@ impl Pipeline {
             return;
         }
         if let Some((la, lo)) = self.field_at {
-            if horizontal_distance_m(la, lo, lat_deg, lon_deg) < self.cfg.wmm_refresh_m {
+            if surely_within(la, lo, lat_deg, lon_deg, self.cfg.wmm_refresh_m)
+                || horizontal_distance_m(la, lo, lat_deg, lon_deg) < self.cfg.wmm_refresh_m
+            {
                 return;
             }
         }
@@ -479,6 +481,20 @@ fn dropped(f: Fault) -> Dropped {
         Fault::StaleFix => Dropped::StaleFix,
         Fault::SpeedDisagreesGnss => Dropped::SpeedDisagreesGnss,
     }
+}
+
+/// Whether two points are surely closer than `limit_m` (half of it, by a bound that needs no
+/// trigonometry), so that the exact [`horizontal_distance_m`] would say so too: it is called
+/// at every fix, and this test settles nearly all of them. The horizontal distance through a
+/// local frame is at most the ECEF chord, which is at most `R (|Δφ| + |Δλ|)` with `R` the
+/// largest radius of curvature of the ellipsoid, `a / √(1 − e²)` = 6 399 594 m (taken as
+/// 6.5e6); half the limit leaves a margin far beyond any rounding of either computation.
+/// `false` (and so the exact test) for anything else: non-finite input, a limit that is not
+/// a positive number, a difference across the ±180° meridian.
+fn surely_within(a_lat: f64, a_lon: f64, b_lat: f64, b_lon: f64, limit_m: f64) -> bool {
+    const R_MAX_M: f64 = 6.5e6;
+    let span_rad = ((a_lat - b_lat).abs() + (a_lon - b_lon).abs()).to_radians();
+    span_rad * R_MAX_M < 0.5 * limit_m
 }
 
 /// The altitude for the World Magnetic Model: the fix's when plausible (−1 km … 50 km),

@@ -166,6 +166,7 @@ impl StreamHealth {
         matches!(self.status, Status::Healthy | Status::Unknown)
     }
 
+    #[inline]
     fn check(
         &mut self,
         v: &[f64; 3],
@@ -173,29 +174,40 @@ impl StreamHealth {
         clip: f64,
         cfg: &HealthConfig,
     ) -> Option<Fault> {
-        if !v.iter().all(|x| x.is_finite())
-            || v.iter().any(|x| x.abs() > cfg.invalid_factor * full_scale)
-        {
+        // The tests below run on every sample of three streams (hundreds a second): written
+        // as plain boolean arithmetic over the three axes, without short-circuits.
+        let invalid_abs = cfg.invalid_factor * full_scale;
+        let mut invalid = false;
+        for x in v {
+            invalid |= !x.is_finite() | (x.abs() > invalid_abs);
+        }
+        if invalid {
             // Not a reading at all: it does not count towards the repeats either.
             return Some(Fault::Invalid);
         }
-        match self.last {
-            Some(l) if l == *v => self.repeats = self.repeats.saturating_add(1),
-            _ => self.repeats = 1,
-        }
-        for (i, r) in self.axis_repeats.iter_mut().enumerate() {
-            let same = self.last.is_some_and(|l| l[i] == v[i]);
+        let same_axes = match self.last {
+            Some(l) => [l[0] == v[0], l[1] == v[1], l[2] == v[2]],
+            None => [false; 3],
+        };
+        self.repeats = if same_axes[0] & same_axes[1] & same_axes[2] {
+            self.repeats.saturating_add(1)
+        } else {
+            1
+        };
+        for (r, same) in self.axis_repeats.iter_mut().zip(same_axes) {
             *r = if same { r.saturating_add(1) } else { 1 };
         }
         self.last = Some(*v);
         let was_healthy = self.is_healthy();
+        let clip_samples = cfg.clip_samples.max(1);
+        let mut saturated = false;
+        for (x, r) in v.iter().zip(self.axis_repeats) {
+            let a = x.abs();
+            saturated |= (a >= full_scale) | ((a >= clip) & (r >= clip_samples));
+        }
         let fault = if self.repeats >= cfg.stuck_samples.max(1) {
             Some(Fault::Stuck)
-        } else if v.iter().any(|x| x.abs() >= full_scale)
-            || v.iter()
-                .zip(self.axis_repeats.iter())
-                .any(|(x, r)| x.abs() >= clip && *r >= cfg.clip_samples.max(1))
-        {
+        } else if saturated {
             Some(Fault::Saturated)
         } else {
             None
@@ -258,15 +270,13 @@ impl HealthMonitor {
 
     /// Checks a three-axis sample (µT, m/s² or rad/s by stream); `Some` drops it.
     pub fn sample(&mut self, s: Stream, v: &[f64; 3]) -> Option<Fault> {
-        let c = self.cfg;
+        let c = &self.cfg;
         match s {
-            Stream::Mag => self.mag.check(v, c.mag_full_scale_ut, c.mag_clip_ut, &c),
-            Stream::Acc => self
-                .acc
-                .check(v, c.acc_full_scale_mps2, c.acc_clip_mps2, &c),
+            Stream::Mag => self.mag.check(v, c.mag_full_scale_ut, c.mag_clip_ut, c),
+            Stream::Acc => self.acc.check(v, c.acc_full_scale_mps2, c.acc_clip_mps2, c),
             Stream::Gyr => self
                 .gyr
-                .check(v, c.gyr_full_scale_rad_s, c.gyr_clip_rad_s, &c),
+                .check(v, c.gyr_full_scale_rad_s, c.gyr_clip_rad_s, c),
         }
     }
 
@@ -324,8 +334,9 @@ impl HealthMonitor {
         let Some(speed) = wheel.or(own_speed) else {
             return false;
         };
-        let moved = horizontal_distance_m(lat0, lon0, f.lat_deg, f.lon_deg);
-        speed * dt >= self.cfg.stale_min_motion_m && moved <= self.cfg.stale_fix_max_m
+        // The distance (a local frame: trigonometry) only when the vehicle should have moved.
+        speed * dt >= self.cfg.stale_min_motion_m
+            && horizontal_distance_m(lat0, lon0, f.lat_deg, f.lon_deg) <= self.cfg.stale_fix_max_m
     }
 }
 
