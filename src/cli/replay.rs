@@ -11,7 +11,7 @@ use clap::Args;
 use deadreckon::filter::{Counters, FusionSettings, Method};
 use deadreckon::log::{Merge, Reader};
 use deadreckon::pipeline::{DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Sample};
-use deadreckon::replay::Replay;
+use deadreckon::replay::{READ_AHEAD, Replay};
 use std::io::{self, BufWriter, IsTerminal, Read, Write};
 
 /// Arguments of `replay`.
@@ -164,7 +164,9 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
             (merged.stats(), dr)
         }
         src => {
-            let (reader, bar): (Box<dyn Read>, _) = match src {
+            // A file is read in batches (`replay::READ_AHEAD`); stdin may be a live source,
+            // whose estimates should not wait for the records after them.
+            let (reader, bar, read_ahead): (Box<dyn Read>, _, _) = match src {
                 Source::File(f, len) => {
                     let bar = progress(len);
                     (
@@ -173,11 +175,12 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
                             bar: bar.clone(),
                         }),
                         bar,
+                        READ_AHEAD,
                     )
                 }
-                _ => (Box::new(io::stdin().lock()), None),
+                _ => (Box::new(io::stdin().lock()), None, 1),
             };
-            let mut replay = Replay::new(Reader::new(reader, &o), dr);
+            let mut replay = Replay::with_read_ahead(Reader::new(reader, &o), dr, read_ahead);
             let mut failed = None;
             for s in replay.by_ref() {
                 match s {
