@@ -604,7 +604,7 @@ impl<N: Navigator + Clone> Fuser<N> {
     /// Fuses one record: checkpoints first when due, then the scheduled estimates due before
     /// it, then the record through the pipeline and the navigator.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     fn fuse<S: Schedule>(
         &mut self,
         schedule: &S,
