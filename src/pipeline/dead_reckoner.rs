@@ -157,6 +157,11 @@ struct Fuser<N> {
     /// The oldest checkpoint may have changed (or a record been inserted) since the record
     /// ring was last trimmed to it: only then can records before it be dropped.
     front_moved: bool,
+    /// The time of the newest checkpoint (−∞ without one) and of the second oldest (+∞ with
+    /// fewer than two), s: read at every record, kept here so that the per-record path does
+    /// not look into the ring of 5 kB checkpoints ([`Fuser::checkpoints_changed`]).
+    newest_checkpoint_s: f64,
+    second_checkpoint_s: f64,
 }
 
 /// The pipeline and a navigator behind a bounded reorder window: the one way from records
@@ -234,7 +239,7 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
         };
         let mut checkpoints = Ring::default();
         checkpoints.push_back((Key::FIRST, live.clone()));
-        Ok(Self {
+        let mut dr = Self {
             window_s,
             checkpoint_every_s: (window_s / CHECKPOINTS_PER_WINDOW).max(0.01),
             schedule,
@@ -247,13 +252,17 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
                 samples: Ring::default(),
                 forced: 0,
                 front_moved: true,
+                newest_checkpoint_s: f64::NEG_INFINITY,
+                second_checkpoint_s: f64::INFINITY,
             },
             final_before_s: f64::NEG_INFINITY,
             finished: false,
             newest_t_s: f64::NEG_INFINITY,
             seq: 0,
             stats: OrderStats::default(),
-        })
+        };
+        dr.fuser.checkpoints_changed();
+        Ok(dr)
     }
 
     /// Takes one record, in arrival order.
@@ -357,6 +366,7 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
         };
         f.checkpoints.push_back((gap_end, f.live.clone()));
         f.front_moved = true;
+        f.checkpoints_changed();
     }
 
     /// A record at or before the last fused one: if the window still holds its time, back to
@@ -373,6 +383,7 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
                 0 => None,
                 ci => {
                     f.checkpoints.truncate(ci);
+                    f.checkpoints_changed();
                     f.tie = None;
                     f.checkpoints.last().cloned()
                 }
@@ -457,28 +468,39 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
                     f.checkpoints.push_back((next, f.live.clone()));
                 }
             }
+            f.checkpoints_changed();
         }
         self.update_final();
     }
 
     /// Forgets what the window has left behind: checkpoints but the last one at or before
-    /// its start, and the records before that.
+    /// its start, and the records before that. The oldest checkpoint, and with it
+    /// [`final_before_s`](Self::final_before_s), changes only where `front_moved` is set.
     #[inline]
     fn expire(&mut self) {
         let start_s = self.newest_t_s - self.window_s;
         let f = &mut self.fuser;
-        while f.checkpoints.get(1).is_some_and(|(k, _)| k.t_s <= start_s) {
+        while f.second_checkpoint_s <= start_s {
             f.checkpoints.drop_front();
+            f.checkpoints_changed();
             f.front_moved = true;
         }
         if f.front_moved {
-            // The records before the oldest checkpoint, at once (the ring is in key order).
-            f.front_moved = false;
-            if let Some((k0, _)) = f.checkpoints.first() {
-                let k0 = *k0;
-                let n = self.records.partition_point(|(k, _)| *k < k0);
-                self.records.drop_front_n(n);
-            }
+            self.trim_records();
+        }
+    }
+
+    /// The records before the oldest checkpoint, at once (the ring is in key order), and the
+    /// time before which estimates are final.
+    #[cold]
+    #[inline(never)]
+    fn trim_records(&mut self) {
+        let f = &mut self.fuser;
+        f.front_moved = false;
+        if let Some((k0, _)) = f.checkpoints.first() {
+            let k0 = *k0;
+            let n = self.records.partition_point(|(k, _)| *k < k0);
+            self.records.drop_front_n(n);
         }
         self.update_final();
     }
@@ -573,6 +595,19 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
 }
 
 impl<N: Navigator + Clone> Fuser<N> {
+    /// After any change to `checkpoints`: the times read at every record.
+    #[inline]
+    fn checkpoints_changed(&mut self) {
+        self.newest_checkpoint_s = self
+            .checkpoints
+            .last()
+            .map_or(f64::NEG_INFINITY, |(k, _)| k.t_s);
+        self.second_checkpoint_s = self
+            .checkpoints
+            .get(1)
+            .map_or(f64::INFINITY, |(k, _)| k.t_s);
+    }
+
     /// Back to `live`: the estimates it had not yet taken are taken again.
     fn restore(&mut self, live: Live<N>) {
         self.live = live;
@@ -592,6 +627,7 @@ impl<N: Navigator + Clone> Fuser<N> {
         // Into an empty ring, or out of a full one: the oldest checkpoint changes.
         self.front_moved |= self.checkpoints.is_empty() || self.checkpoints.is_full();
         self.checkpoints.push_back((key, self.live.clone()));
+        self.checkpoints_changed();
     }
 
     /// The state before the first record of a new time, while streams share time stamps.
@@ -615,11 +651,8 @@ impl<N: Navigator + Clone> Fuser<N> {
         r: &Record,
     ) -> Outcome {
         if key.t_s > self.live.last.t_s {
-            let due = self
-                .checkpoints
-                .last()
-                .is_none_or(|(k, _)| key.t_s - k.t_s >= checkpoint_every_s);
-            if due {
+            // −∞ without a checkpoint: due.
+            if key.t_s - self.newest_checkpoint_s >= checkpoint_every_s {
                 self.checkpoint(key);
             }
             if self.tie_memory > 0 {
@@ -647,11 +680,13 @@ impl<N: Navigator + Clone> Fuser<N> {
             live.started = true;
             live.due = schedule.at_or_after(key.t_s);
         }
-        let outcome = match live.pipeline.push(r) {
-            Ok(Item::Input(i)) => live.nav.push(&i),
+        // By reference: moving the input out of the result would copy it once more.
+        let item = live.pipeline.push(r);
+        let outcome = match &item {
+            Ok(Item::Input(i)) => live.nav.push(i),
             Ok(Item::Truth(_)) => Outcome::Ignored,
             Err(Dropped::Accelerometer) => Outcome::Accepted,
-            Err(why) => Outcome::Rejected(Rejection::Dropped(why)),
+            Err(why) => Outcome::Rejected(Rejection::Dropped(*why)),
         };
         live.last = key;
         outcome
