@@ -9,6 +9,7 @@ pub mod filter;
 pub mod geodesy;
 pub mod gnss;
 pub mod math;
+pub mod nmea_out;
 pub mod pipeline;
 pub mod sample;
 

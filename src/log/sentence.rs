@@ -823,7 +823,7 @@ fn parse_heading(kind: &str, f: &Fields<'_>) -> R<Sentence> {
 /// The NMEA checksum of a sentence body (the bytes between `$` and `*`): their XOR.
 #[inline]
 pub fn checksum(body: &str) -> u8 {
-    body.bytes().fold(0u8, |a, c| a ^ c)
+    crate::nmea_out::checksum(body.as_bytes())
 }
 
 /// As [`parse_sentence`], with the policy for sentences without a `*hh` checksum: when
