@@ -17,6 +17,8 @@ pub use pipeline::DeadReckoner;
 
 #[cfg(feature = "std")]
 pub mod drift;
+#[cfg(all(feature = "std", unix))]
+pub mod live;
 #[cfg(feature = "std")]
 pub mod log;
 #[cfg(feature = "std")]

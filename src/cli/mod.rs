@@ -10,6 +10,7 @@ mod drift;
 mod fixes;
 mod heading;
 mod input;
+mod live;
 mod replay;
 mod simulate;
 mod track;
@@ -64,6 +65,9 @@ enum Command {
     Fixes(fixes::FixesArgs),
     /// Replay a log through a navigator: an estimate every few seconds, outages included.
     Replay(replay::ReplayArgs),
+    /// Read a receiver and sensors as they arrive; serve the fused fix as NMEA (with
+    /// dead-reckoning flags), gpsd-style JSON or CSV.
+    Live(live::LiveArgs),
 }
 
 /// Parses the arguments, runs the command, and returns the exit status.
@@ -96,6 +100,7 @@ pub fn main() -> i32 {
         Command::Drift(a) => drift::run(&a),
         Command::Fixes(a) => fixes::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Live(a) => live::run(a),
     };
     match result {
         Ok(()) => 0,

@@ -1,9 +1,11 @@
-//! One output epoch as NMEA sentences: RMC, VTG, GGA, HDT (when the heading is known), GSA.
+//! One output epoch as NMEA sentences: GGA, RMC, VTG, HDT (when the heading is known), GSA.
 //!
-//! RMC comes first so that a reader starting mid-stream learns the date before the GGA
-//! that needs it (gpsd cannot use a GGA time before an RMC or ZDA has given the year); GSA
-//! comes last in every epoch, so that readers that find the end of a cycle by its last
-//! sentence (gpsd) see the same one each time.
+//! The order is the one gpsd 3.22 turns into the right mode: GGA first (its satellite
+//! count, zero while dead reckoning, would otherwise turn gpsd's mode to "no fix" after the
+//! RMC), then RMC, whose valid status sets gpsd's 2-D/3-D mode again; GSA comes last in
+//! every epoch, so that readers that find the end of a cycle by its last sentence (gpsd) see
+//! the same one each time. (gpsd cannot use the very first GGA's time before an RMC has
+//! given the year; every later epoch has it.)
 //!
 //! - Position, speed and course are the estimate's; course over ground is the heading, or
 //!   the heading + 180° while reversing; speed over ground is the speed's magnitude.
@@ -79,6 +81,41 @@ pub fn write_epoch(e: &NmeaEpoch, talker: Talker, out: &mut dyn FnMut(&[u8])) ->
     let st = char::from(flags.rmc_status);
     let m = char::from(flags.faa_mode);
 
+    // GGA
+    let mut l = Line::new();
+    let _ = write!(l, "{tk}GGA,");
+    let _ = fields::time(&mut l, utc);
+    let _ = l.write_char(',');
+    match &est {
+        Some(x) => {
+            let _ = fields::angle(&mut l, x.lat_deg, true);
+            let _ = l.write_char(',');
+            let _ = fields::angle(&mut l, x.lon_deg, false);
+            let sats = if e.solution.is_dead_reckoning() {
+                Some(0)
+            } else {
+                e.sats
+            };
+            let _ = write!(l, ",{q},");
+            if let Some(n) = sats {
+                let _ = write!(l, "{:02}", n.min(99));
+            }
+            let _ = l.write_char(',');
+            if let Some(h) = hdop(x, e.uere_m) {
+                let _ = fields::number(&mut l, h, if h < 10.0 { 2 } else { 1 }, MAX_HDOP);
+            }
+            let _ = l.write_char(',');
+            if let Some(a) = alt {
+                let _ = fields::number(&mut l, a, 1, 50_000.0);
+            }
+            let _ = l.write_str(",M,,M,,");
+        }
+        None => {
+            let _ = write!(l, ",,,,{q},00,,,M,,M,,");
+        }
+    }
+    emit(&mut l);
+
     // RMC
     let mut l = Line::new();
     let _ = write!(l, "{tk}RMC,");
@@ -121,41 +158,6 @@ pub fn write_epoch(e: &NmeaEpoch, talker: Talker, out: &mut dyn FnMut(&[u8])) ->
         }
     }
     let _ = write!(l, ",K,{m}");
-    emit(&mut l);
-
-    // GGA
-    let mut l = Line::new();
-    let _ = write!(l, "{tk}GGA,");
-    let _ = fields::time(&mut l, utc);
-    let _ = l.write_char(',');
-    match &est {
-        Some(x) => {
-            let _ = fields::angle(&mut l, x.lat_deg, true);
-            let _ = l.write_char(',');
-            let _ = fields::angle(&mut l, x.lon_deg, false);
-            let sats = if e.solution.is_dead_reckoning() {
-                Some(0)
-            } else {
-                e.sats
-            };
-            let _ = write!(l, ",{q},");
-            if let Some(n) = sats {
-                let _ = write!(l, "{:02}", n.min(99));
-            }
-            let _ = l.write_char(',');
-            if let Some(h) = hdop(x, e.uere_m) {
-                let _ = fields::number(&mut l, h, if h < 10.0 { 2 } else { 1 }, MAX_HDOP);
-            }
-            let _ = l.write_char(',');
-            if let Some(a) = alt {
-                let _ = fields::number(&mut l, a, 1, 50_000.0);
-            }
-            let _ = l.write_str(",M,,M,,");
-        }
-        None => {
-            let _ = write!(l, ",,,,{q},00,,,M,,M,,");
-        }
-    }
     emit(&mut l);
 
     // HDT
