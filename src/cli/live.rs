@@ -195,7 +195,11 @@ pub fn run(a: LiveArgs) -> Result<(), CliError> {
         .navigator(&settings)
         .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
     let dr = DeadReckoner::with_schedule(cfg, nav, grid).map_err(dr_error)?;
-    let talker = if a.talker == "GP" { Talker::Gp } else { Talker::Gn };
+    let talker = if a.talker == "GP" {
+        Talker::Gp
+    } else {
+        Talker::Gn
+    };
     let format: Box<dyn EpochFormat> = match a.emit.as_str() {
         "json" => Box::new(JsonFormat),
         "csv" => Box::new(CsvFormat),

@@ -88,7 +88,11 @@ pub fn gpsd_status(e: &OutEpoch) -> u8 {
     match e.solution {
         Solution::NoFix => 0,
         Solution::DeadReckoning | Solution::Degraded { gnss: false, .. } => 5,
-        Solution::Gnss { differential } | Solution::Degraded { gnss: true, differential } => {
+        Solution::Gnss { differential }
+        | Solution::Degraded {
+            gnss: true,
+            differential,
+        } => {
             if e.sensors {
                 6
             } else if differential {

@@ -28,15 +28,15 @@ use crate::pipeline::{DeadReckoner, DeadReckonerStats, Grid, Sample, Schedule};
 use crate::sample::Record;
 use std::collections::VecDeque;
 use std::fmt;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{RecvTimeoutError, sync_channel};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Records (or batches) waiting between the input threads and the fusing thread.
 pub const INPUT_QUEUE: usize = 1024;
-/// Epochs waiting per output.
-pub const OUTPUT_QUEUE: usize = 256;
+/// Epochs waiting per output (TCP clients: [`super::output::CLIENT_QUEUE`]).
+pub const OUTPUT_QUEUE: usize = 4096;
 /// How long closing may wait for the outputs to write what they hold.
 pub const CLOSE_WAIT: Duration = Duration::from_millis(400);
 
@@ -205,15 +205,27 @@ struct Engine<N> {
     pending: Vec<Sample>,
     buf: Vec<u8>,
     report: Report,
+    /// Every input is a file read as fast as it can be: outputs may hold the filter back.
+    batch: bool,
 }
 
 impl<N: Navigator + Clone> Engine<N> {
-    fn write(&mut self, t_s: f64, est: Option<Estimate>, utc: Option<chrono::DateTime<chrono::Utc>>, at: Option<Instant>) {
+    fn write(
+        &mut self,
+        t_s: f64,
+        est: Option<Estimate>,
+        utc: Option<chrono::DateTime<chrono::Utc>>,
+        at: Option<Instant>,
+    ) {
         if t_s <= self.last_written_s {
             return;
         }
         self.last_written_s = t_s;
-        let solution = Solution::of(est.as_ref(), self.fixes.max_age_s(), self.fixes.differential);
+        let solution = Solution::of(
+            est.as_ref(),
+            self.fixes.max_age_s(),
+            self.fixes.differential,
+        );
         let sensors = est.is_some_and(|e| sensors_fused(&e.counters, &self.last_counters));
         if let Some(e) = &est {
             self.last_counters = e.counters;
@@ -234,7 +246,7 @@ impl<N: Navigator + Clone> Engine<N> {
             arrived: at,
         };
         for o in &self.outputs {
-            o.send(&p);
+            o.send(&p, self.batch);
         }
         self.report.epochs += 1;
         if !solution.has_position() {
@@ -279,7 +291,11 @@ impl<N: Navigator + Clone> Engine<N> {
             return;
         }
         // The latest grid time this record reaches.
-        let Some(g) = self.grid.at_or_after(t).map(|g| if g > t { self.grid_before(g) } else { g }) else {
+        let Some(g) = self
+            .grid
+            .at_or_after(t)
+            .map(|g| if g > t { self.grid_before(g) } else { g })
+        else {
             return;
         };
         if g > self.last_written_s && g.is_finite() {
@@ -322,7 +338,8 @@ impl<N: Navigator + Clone> Engine<N> {
     /// How long until the clock makes the next epoch due (at most 100 ms).
     fn wait(&self, now: Instant) -> Duration {
         let cap = Duration::from_millis(100);
-        let (Some(now_s), Some(g)) = (self.clock.now(now), self.grid.after(self.last_written_s)) else {
+        let (Some(now_s), Some(g)) = (self.clock.now(now), self.grid.after(self.last_written_s))
+        else {
             return cap;
         };
         let rate = self.clock.rate();
@@ -396,6 +413,7 @@ pub fn run<N: Navigator + Clone>(
         pending: Vec::new(),
         buf: Vec::with_capacity(1024),
         report: Report::default(),
+        batch: cfg.pace <= 0.0 && cfg.inputs.iter().all(InSpec::is_file),
     };
     let snapshot = |eng: &Engine<N>, inputs: &[InputReport]| -> Report {
         let mut r = eng.report.clone();

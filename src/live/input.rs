@@ -82,7 +82,10 @@ pub fn spawn(
         .name(format!("in {spec}"))
         .spawn(move || {
             let error = read_loop(index, Reader::new(src, &opts), &sh, &tx, pace, batch, &stop);
-            let _ = tx.send(Msg::Ended { input: index, error });
+            let _ = tx.send(Msg::Ended {
+                input: index,
+                error,
+            });
         })?;
     Ok(shared)
 }
@@ -107,7 +110,13 @@ fn read_loop<R: io::Read>(
         if !told_format && reader.format() != Format::Auto {
             told_format = true;
             let format = reader.format();
-            if tx.send(Msg::Format { input: index, format }).is_err() {
+            if tx
+                .send(Msg::Format {
+                    input: index,
+                    format,
+                })
+                .is_err()
+            {
                 return None;
             }
         }

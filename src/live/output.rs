@@ -17,6 +17,9 @@ use std::time::{Duration, Instant};
 
 /// Epochs one TCP client may have waiting before it is dropped as too slow.
 pub const CLIENT_QUEUE: usize = 64;
+/// The kernel's send buffer of a TCP client, bytes: with [`CLIENT_QUEUE`] it bounds how
+/// far behind a client may fall (about a minute of 1 Hz NMEA) before it is dropped.
+pub const CLIENT_SEND_BUFFER: libc::c_int = 16 * 1024;
 /// How long a write to a TCP client may block before the client is dropped.
 pub const CLIENT_WRITE_TIMEOUT: Duration = Duration::from_secs(1);
 
@@ -233,11 +236,18 @@ impl Output {
         })
     }
 
-    /// Queues a packet; never blocks.
-    pub fn send(&self, p: &Packet) {
+    /// Queues a packet. Never blocks unless `wait` (a batch run: every input a file read
+    /// as fast as it can be, where nothing has a deadline and nothing may be lost); a TCP
+    /// client too slow for its queue is dropped either way.
+    pub fn send(&self, p: &Packet, wait: bool) {
         match &self.kind {
             Kind::Queue { tx, .. } => {
-                if tx.try_send(p.clone()).is_err() {
+                let sent = if wait {
+                    tx.send(p.clone()).is_ok()
+                } else {
+                    tx.try_send(p.clone()).is_ok()
+                };
+                if !sent {
                     self.counters.dropped.fetch_add(1, Ordering::Relaxed);
                 }
             }
@@ -314,6 +324,20 @@ fn accept_clients(
         };
         let _ = stream.set_nodelay(true);
         let _ = stream.set_write_timeout(Some(CLIENT_WRITE_TIMEOUT));
+        {
+            use std::os::unix::io::AsRawFd;
+            let v = CLIENT_SEND_BUFFER;
+            // SAFETY: setsockopt on a socket we own, with a c_int value.
+            unsafe {
+                libc::setsockopt(
+                    stream.as_raw_fd(),
+                    libc::SOL_SOCKET,
+                    libc::SO_SNDBUF,
+                    (&v as *const libc::c_int).cast(),
+                    std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+                );
+            }
+        }
         let Ok(keep) = stream.try_clone() else {
             continue;
         };

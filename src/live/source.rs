@@ -21,8 +21,8 @@ use std::fs::File;
 use std::io::{self, Read, Write};
 use std::net::{TcpListener, TcpStream, UdpSocket};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
 /// A connection silent this long is taken as dropped (TCP and gpsd clients, TCP server).
@@ -99,8 +99,7 @@ impl Connector for TcpClient {
                     let _ = s.set_nodelay(true);
                     self.backoff = BACKOFF_MIN;
                     if let Some(c) = &self.gpsd {
-                        if s
-                            .write_all(b"?WATCH={\"enable\":true,\"nmea\":true};\n")
+                        if s.write_all(b"?WATCH={\"enable\":true,\"nmea\":true};\n")
                             .is_err()
                         {
                             continue;

@@ -15,10 +15,10 @@
 //! - Altitude and satellite count are the newest fix's (held through dead reckoning, with
 //!   zero satellites used then); unknown ones are left empty.
 
+use super::Talker;
 use super::fields::{self, KMH_PER_MPS, KNOTS_PER_MPS};
 use super::line::Line;
 use super::status::Solution;
-use super::Talker;
 use crate::angle::wrap_deg_360;
 use crate::filter::Estimate;
 use chrono::{DateTime, Utc};

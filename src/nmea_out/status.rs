@@ -141,17 +141,30 @@ mod tests {
     #[test]
     fn the_first_cycle_without_a_fix_is_dead_reckoning() {
         let g = Solution::of(Some(&est(Mode::Gnss, 0.9)), 1.5, false);
-        assert_eq!(g, Solution::Gnss { differential: false });
+        assert_eq!(
+            g,
+            Solution::Gnss {
+                differential: false
+            }
+        );
         assert_eq!(g.flags().gga_quality, b'1');
         let d = Solution::of(Some(&est(Mode::Gnss, 1.9)), 1.5, true);
         assert_eq!(d, Solution::DeadReckoning);
         let f = d.flags();
-        assert_eq!((f.gga_quality, f.rmc_status, f.faa_mode), (b'6', b'A', b'E'));
+        assert_eq!(
+            (f.gga_quality, f.rmc_status, f.faa_mode),
+            (b'6', b'A', b'E')
+        );
         let v = Solution::of(Some(&est(Mode::Degraded, 30.0)), 1.5, false).flags();
-        assert_eq!((v.gga_quality, v.rmc_status, v.faa_mode), (b'6', b'V', b'E'));
+        assert_eq!(
+            (v.gga_quality, v.rmc_status, v.faa_mode),
+            (b'6', b'V', b'E')
+        );
         assert_eq!(Solution::of(None, 1.5, false), Solution::NoFix);
         assert_eq!(
-            Solution::of(Some(&est(Mode::Gnss, 0.2)), 1.5, true).flags().faa_mode,
+            Solution::of(Some(&est(Mode::Gnss, 0.2)), 1.5, true)
+                .flags()
+                .faa_mode,
             b'D'
         );
         // The navigator's own DR mode wins over a fix age within the limit.
