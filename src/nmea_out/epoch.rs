@@ -12,8 +12,12 @@
 //! - HDOP is derived from the estimate's sigma, `√(σe² + σn²) / UERE`, the inverse of the
 //!   reader's `sigma = HDOP × UERE / √2` per axis: reading the output back gives the
 //!   estimate's sigma.
-//! - Altitude and satellite count are the newest fix's (held through dead reckoning, with
-//!   zero satellites used then); unknown ones are left empty.
+//! - Altitude and satellite count are the newest fused fix's, held through dead reckoning:
+//!   the estimate still rests on that fix. A count the receiver did not give is written as
+//!   the least a fix of its kind uses (4 with an altitude, 3 without). gpsd 3.22 takes a GGA
+//!   with fewer than 3 satellites as "no fix" and reports it at once, so a dead-reckoning
+//!   epoch written with 0 would reach apps as a fix that drops out every second. An unknown
+//!   altitude is left empty.
 
 use super::Talker;
 use super::fields::{self, KMH_PER_MPS, KNOTS_PER_MPS};
@@ -91,16 +95,8 @@ pub fn write_epoch(e: &NmeaEpoch, talker: Talker, out: &mut dyn FnMut(&[u8])) ->
             let _ = fields::angle(&mut l, x.lat_deg, true);
             let _ = l.write_char(',');
             let _ = fields::angle(&mut l, x.lon_deg, false);
-            let sats = if e.solution.is_dead_reckoning() {
-                Some(0)
-            } else {
-                e.sats
-            };
-            let _ = write!(l, ",{q},");
-            if let Some(n) = sats {
-                let _ = write!(l, "{:02}", n.min(99));
-            }
-            let _ = l.write_char(',');
+            let sats = e.sats.unwrap_or(if alt.is_some() { 4 } else { 3 });
+            let _ = write!(l, ",{q},{:02},", sats.min(99));
             if let Some(h) = hdop(x, e.uere_m) {
                 let _ = fields::number(&mut l, h, if h < 10.0 { 2 } else { 1 }, MAX_HDOP);
             }
