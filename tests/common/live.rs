@@ -155,17 +155,18 @@ pub fn gga(line: &str) -> Option<(f64, char)> {
 /// Serves `text` (the crate's log) to TCP clients by its own clock at `pace`×: the lines
 /// with `T < drop_at_s` to the first client, which is then disconnected; the lines of the
 /// next `drop_len_s` are skipped (the source keeps going while nobody listens), the rest
-/// go to the next client. Returns when everything is sent (the last client stays open
-/// `linger`).
+/// go to the next client. Returns, when everything is sent (the last client stays open
+/// `linger`), the instants the connections were accepted.
 pub fn serve_log(
     listener: TcpListener,
     text: String,
     pace: f64,
     drop: Option<(f64, f64)>,
     linger: Duration,
-) -> std::thread::JoinHandle<()> {
+) -> std::thread::JoinHandle<Vec<Instant>> {
     std::thread::spawn(move || {
         let (mut conn, _) = listener.accept().expect("accept");
+        let mut accepted = vec![Instant::now()];
         let t0 = Instant::now();
         let mut first_t: Option<f64> = None;
         let mut dropped = false;
@@ -189,6 +190,7 @@ pub fn serve_log(
                             std::thread::sleep(resume - now);
                         }
                         conn = listener.accept().expect("accept again").0;
+                        accepted.push(Instant::now());
                     }
                     if dropped && t < at + len {
                         continue;
@@ -196,11 +198,12 @@ pub fn serve_log(
                 }
             }
             if conn.write_all(line.as_bytes()).is_err() || conn.write_all(b"\n").is_err() {
-                return;
+                return accepted;
             }
         }
         let _ = conn.flush();
         std::thread::sleep(linger);
+        accepted
     })
 }
 
