@@ -131,12 +131,7 @@ fn forty_times_over_tcp() {
             ggaq.insert(f[1].to_string(), f[6].to_string());
         }
     }
-    let last_before = fixes
-        .iter()
-        .filter(|(t, _)| *t < a)
-        .last()
-        .copied()
-        .unwrap();
+    let last_before = fixes.iter().rfind(|(t, _)| *t < a).copied().unwrap();
     let first_after = fixes.iter().find(|(t, _)| *t >= b).copied().unwrap();
     // UTC of T = a (the first fix dropped) and of the first fix back.
     let (ua, ub) = (last_before.1 + (a - last_before.0).round(), first_after.1);
@@ -168,7 +163,7 @@ fn forty_times_over_tcp() {
         }
     }
     // The last epoch inside the outage against the truth at its time.
-    let (t_end, _, _, lat, lon) = rmcs.iter().filter(|r| r.0 < ub).last().cloned().unwrap();
+    let (t_end, _, _, lat, lon) = rmcs.iter().rfind(|r| r.0 < ub).cloned().unwrap();
     let t_log = last_before.0 + (t_end - last_before.1);
     let at = |t: f64| -> (f64, f64) {
         let i = truth

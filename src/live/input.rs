@@ -1,5 +1,5 @@
 //! One thread per input: its connections ([`super::source`]) through a
-//! [`Reader`](crate::log::Reader) (format detected from the first bytes, as for files),
+//! [`crate::log::Reader`] (format detected from the first bytes, as for files),
 //! each record stamped with its arrival and sent to the fusing thread over a bounded
 //! queue. A file is replayed at `pace` × its own clock (0: as fast as it can be read, in
 //! batches).

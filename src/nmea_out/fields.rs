@@ -10,7 +10,7 @@ pub const KNOTS_PER_MPS: f64 = 3600.0 / 1852.0;
 pub const KMH_PER_MPS: f64 = 3.6;
 
 /// Decimals of arc minutes written in latitude and longitude (1e-6 minute ≈ 2 mm).
-const MINUTE_DECIMALS: u32 = 6;
+pub const MINUTE_DECIMALS: u32 = 6;
 
 /// Latitude `ddmm.mmmmmm,N` or longitude `dddmm.mmmmmm,E` (two fields), rounded to
 /// [`MINUTE_DECIMALS`] decimals of a minute with the carry into the degrees.
@@ -82,7 +82,7 @@ pub fn course(w: &mut impl Write, deg: f64, decimals: usize) -> fmt::Result {
     }
     let scale = libm::pow(10.0, decimals as f64);
     let r = libm::round(deg * scale) / scale;
-    let r = if r >= 360.0 || r < 0.0 { 0.0 } else { r };
+    let r = if (0.0..360.0).contains(&r) { r } else { 0.0 };
     write!(w, "{r:.decimals$}")
 }
 

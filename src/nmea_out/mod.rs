@@ -4,7 +4,7 @@
 //! - [`status`]: the policy that turns an estimate into a [`Solution`] (GNSS, dead
 //!   reckoning, degraded, no fix) and the flags each sentence carries for it;
 //! - [`fields`]: the field formats (`ddmm.mmmmmm`, `hhmmss.ss`, `ddmmyy`, knots);
-//! - [`line`]: one sentence in a fixed buffer, closed with its `*hh` checksum and CR LF;
+//! - [`line`](mod@line): one sentence in a fixed buffer, closed with its `*hh` checksum and CR LF;
 //! - [`epoch`]: one output epoch as its sentences.
 //!
 //! The reader of this crate reads what this module writes back into the same position,
