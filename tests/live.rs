@@ -122,6 +122,52 @@ fn tcp_source_drops_and_comes_back() {
 }
 
 #[test]
+fn the_position_goes_on_when_every_input_falls_silent() {
+    // A source that sends 30 s of a drive at 10× and then nothing, the link kept open (a
+    // receiver in a tunnel that sends no fixes, and no sensors).
+    let text: String = drive_text(Scenario::Highway, 1.0, 6, None)
+        .lines()
+        .filter(|l| {
+            !l.contains(",MAG,")
+                && !l.contains(",ACC,")
+                && !l.contains(",GYR,")
+                && !l.contains(",SPD,")
+        })
+        .filter(|l| {
+            l.split(',')
+                .next()
+                .and_then(|t| t.parse::<f64>().ok())
+                .is_none_or(|t| t < 30.0)
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let server = serve_log(listener, text, 10.0, None, Duration::from_secs(4));
+    let mut c = live(&["--in", &format!("tcp://127.0.0.1:{port}"), "--emit", "json"]);
+    server.join().unwrap();
+    terminate(&c);
+    let (st, _) = wait_for(&mut c, Duration::from_secs(5));
+    let mut out = String::new();
+    c.stdout.take().unwrap().read_to_string(&mut out).unwrap();
+    let err = stderr_of(&mut c);
+    assert!(st.success(), "{err}");
+    let tpv: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    // About 4 s of silence on the host clock: at least 3 epochs written by the clock, dead
+    // reckoned, the position still moving.
+    let clock = summary_value(&err, "clock_epochs").unwrap();
+    assert!(clock >= 3, "{clock} clock epochs\n{err}");
+    let tail = &tpv[tpv.len() - clock as usize..];
+    for w in tail.windows(2) {
+        assert_eq!(w[1]["status"], 5, "{}", w[1]);
+        assert_ne!(w[0]["lat"], w[1]["lat"], "the position stopped");
+    }
+}
+
+#[test]
 fn garbage_binary_and_partial_lines_are_counted_and_the_rest_used() {
     let text = drive_text(Scenario::City, 1.0, 2, None);
     let mut dirty = Vec::new();

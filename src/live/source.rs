@@ -126,9 +126,13 @@ impl Connector for TcpServer {
             if stop.load(Ordering::Relaxed) {
                 return None;
             }
-            if let Ok((s, _)) = self.0.accept() {
-                let _ = s.set_read_timeout(Some(SILENCE));
-                return Some(Box::new(s));
+            match self.0.accept() {
+                Ok((s, _)) => {
+                    let _ = s.set_read_timeout(Some(SILENCE));
+                    return Some(Box::new(s));
+                }
+                // Out of descriptors and the like: try again shortly.
+                Err(_) => std::thread::sleep(BACKOFF_MIN),
             }
         }
     }
@@ -145,7 +149,15 @@ struct Datagrams {
 impl Read for Datagrams {
     fn read(&mut self, out: &mut [u8]) -> io::Result<usize> {
         while self.pos == self.len {
-            let n = self.sock.recv(&mut self.buf[..65_507])?;
+            // A UDP socket has no connection to lose: errors (an ICMP error reported on the
+            // socket, an interrupted call) are waited out.
+            let n = match self.sock.recv(&mut self.buf[..65_507]) {
+                Ok(n) => n,
+                Err(_) => {
+                    std::thread::sleep(Duration::from_millis(10));
+                    continue;
+                }
+            };
             if n == 0 {
                 continue;
             }
