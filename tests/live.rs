@@ -167,6 +167,142 @@ fn the_position_goes_on_when_every_input_falls_silent() {
     }
 }
 
+/// `$body*hh`.
+fn sentence(body: &str) -> String {
+    let cs = body.bytes().fold(0u8, |a, b| a ^ b);
+    format!("${body}*{cs:02X}\r\n")
+}
+
+/// `ddmm.mmmm,N` / `dddmm.mmmm,E`.
+fn nmea_angle(deg: f64, lat: bool) -> String {
+    let a = deg.abs();
+    let d = a.floor();
+    let m = (a - d) * 60.0;
+    let h = match (lat, deg < 0.0) {
+        (true, false) => "N",
+        (true, true) => "S",
+        (false, false) => "E",
+        (false, true) => "W",
+    };
+    if lat {
+        format!("{:02}{:07.4},{h}", d as u32, m)
+    } else {
+        format!("{:03}{:07.4},{h}", d as u32, m)
+    }
+}
+
+#[test]
+fn a_receiver_and_sensors_on_another_clock_are_merged() {
+    use chrono::Timelike;
+    use deadreckon::sample::Record;
+    use deadreckon::sim::{SimConfig, simulate};
+    // A receiver (plain NMEA, UTC) over TCP and motion sensors (the crate's log, T from the
+    // logger's start) over UDP, both sent in their own time at 10×.
+    let cfg = SimConfig {
+        duration_s: 60.0,
+        ..SimConfig::default()
+    };
+    let d = simulate(Scenario::City, &cfg, 12).unwrap();
+    let pace = 10.0;
+    let mut nmea: Vec<(f64, String)> = Vec::new();
+    let mut sensors: Vec<(f64, String)> = Vec::new();
+    for r in &d.records {
+        match r {
+            Record::Fix(f) => {
+                let u = f.utc.unwrap();
+                let hms = format!("{:02}{:02}{:02}.00", u.hour(), u.minute(), u.second());
+                let pos = format!(
+                    "{},{}",
+                    nmea_angle(f.lat_deg, true),
+                    nmea_angle(f.lon_deg, false)
+                );
+                let kn = f.speed_mps.unwrap_or(0.0) * 3600.0 / 1852.0;
+                let mut s = sentence(&format!(
+                    "GPGGA,{hms},{pos},1,09,0.9,{:.1},M,47.0,M,,",
+                    f.alt_m.unwrap_or(500.0)
+                ));
+                s.push_str(&sentence(&format!(
+                    "GPRMC,{hms},A,{pos},{kn:.2},{:.1},{},,,A",
+                    f.course_deg.unwrap_or(0.0),
+                    u.format("%d%m%y")
+                )));
+                nmea.push((f.t_s, s));
+            }
+            Record::Truth(_) => {}
+            r => {
+                let mut line = Vec::new();
+                deadreckon::log::own::write_record(&mut line, r).unwrap();
+                sensors.push((r.t_s(), String::from_utf8(line).unwrap()));
+            }
+        }
+    }
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let tport = listener.local_addr().unwrap().port();
+    let uport = {
+        let s = UdpSocket::bind("127.0.0.1:0").unwrap();
+        s.local_addr().unwrap().port()
+    };
+    let mut c = live(&[
+        "--in",
+        &format!("tcp://127.0.0.1:{tport}"),
+        "--in",
+        &format!("udp://127.0.0.1:{uport}"),
+        "--emit",
+        "json",
+    ]);
+    let (mut conn, _) = listener.accept().unwrap();
+    let t0 = Instant::now() + Duration::from_millis(100);
+    let rx = std::thread::spawn(move || {
+        for (t, s) in nmea {
+            let due = t0 + Duration::from_secs_f64(t / pace);
+            std::thread::sleep(due.saturating_duration_since(Instant::now()));
+            conn.write_all(s.as_bytes()).unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(300));
+    });
+    let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+    for (t, s) in sensors {
+        let due = t0 + Duration::from_secs_f64(t / pace);
+        std::thread::sleep(due.saturating_duration_since(Instant::now()));
+        tx.send_to(s.as_bytes(), ("127.0.0.1", uport)).unwrap();
+    }
+    rx.join().unwrap();
+    terminate(&c);
+    let (st, _) = wait_for(&mut c, Duration::from_secs(5));
+    let mut out = String::new();
+    c.stdout.take().unwrap().read_to_string(&mut out).unwrap();
+    let err = stderr_of(&mut c);
+    assert!(st.success(), "{err}");
+    assert!(
+        err.contains("in0_format=nmea") && err.contains("in1_format=log"),
+        "{err}"
+    );
+    let speed = summary_value(&err, "speed_accepted").unwrap();
+    let records = summary_value(&err, "in1_records").unwrap();
+    // The sensors are fused (moved onto the receiver's UTC): a quarter of the records are
+    // speed samples; few are lost to the alignment or the reorder window.
+    assert!(
+        speed * 5 >= records,
+        "{speed} speed samples of {records}\n{err}"
+    );
+    assert!(speed >= 1000, "{err}");
+    let lost = summary_value(&err, "unaligned").unwrap() + summary_value(&err, "late").unwrap();
+    assert!(lost * 20 <= records, "{lost} of {records} lost\n{err}");
+    // The epochs are on whole UTC seconds (the receiver's clock), GNSS + sensors.
+    let tpv: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let fused = tpv.iter().filter(|v| v["status"] == 6).count();
+    assert!(fused >= 40, "{fused} GNSS+DR epochs\n{out}\n{err}");
+    assert!(
+        tpv.iter()
+            .filter_map(|v| v["time"].as_str())
+            .all(|t| t.ends_with(".000Z")),
+        "{out}"
+    );
+}
+
 #[test]
 fn garbage_binary_and_partial_lines_are_counted_and_the_rest_used() {
     let text = drive_text(Scenario::City, 1.0, 2, None);

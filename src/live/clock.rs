@@ -16,10 +16,16 @@
 //! # Now
 //! Each input with a clock rate ρ (1 for live sources, the pace for paced files, none for
 //! files read as fast as possible) relates host time `h` to its records' times `t` by
-//! `t ≈ ρ·h − lag`, where `lag = min (ρ·h − t)` over the last [`WINDOW_S`] of arrivals.
-//! The stream's now is the largest `ρ·h − lag` over the inputs: the time of a record that
-//! would arrive now with the least delay seen. Epochs that no input makes due are written
-//! when now passes them (the position goes on through a silence of every input).
+//! `t ≈ ρ·h − lag`, where `lag = min (ρ·h − t)` over the last [`WINDOW_S`] of arrivals: the
+//! UTC inputs' [`StreamClock::now`] (the time of a record that would arrive now with the
+//! least delay seen) is what the alignment above measures against.
+//!
+//! Epochs that no input makes due are written by [`StreamClock::silent_now`]: the newest
+//! record's time plus ρ × the host time since it arrived. It passes an epoch only when no
+//! newer record has come for as long as the stream takes to get there, so it writes epochs
+//! through a silence of every input (the position goes on), and never runs ahead of inputs
+//! that are flowing: a stall of this process, or a burst after a reconnection, moves it by
+//! no more than the stall.
 
 use std::collections::VecDeque;
 use std::time::Instant;
@@ -97,6 +103,8 @@ pub struct StreamClock {
     inputs: Vec<Input>,
     start: Instant,
     align: Align,
+    /// The newest record's time on the common clock, its arrival and its input's rate.
+    newest: Option<(f64, Instant, f64)>,
     /// Records that could not be placed on the common clock.
     pub unaligned: u64,
 }
@@ -116,6 +124,7 @@ impl StreamClock {
                 .collect(),
             start: Instant::now(),
             align,
+            newest: None,
             unaligned: 0,
         }
     }
@@ -146,13 +155,16 @@ impl StreamClock {
         self.now_of(at, None)
     }
 
-    /// How fast the stream's now moves per host second (the largest input rate).
+    /// The newest record's time plus its input's rate × the host time since it arrived;
+    /// `None` before a record from an input with a clock rate.
+    pub fn silent_now(&self, at: Instant) -> Option<f64> {
+        let (t, h, rate) = self.newest?;
+        (rate > 0.0).then(|| t + rate * at.saturating_duration_since(h).as_secs_f64())
+    }
+
+    /// How fast [`StreamClock::silent_now`] moves per host second.
     pub fn rate(&self) -> f64 {
-        self.inputs
-            .iter()
-            .filter(|i| i.lag.min().is_some())
-            .map(|i| i.rate)
-            .fold(0.0, f64::max)
+        self.newest.map_or(0.0, |n| n.2)
     }
 
     /// A record time of `input`, arrived at `at`, on the common clock; `None` when it
@@ -195,6 +207,10 @@ impl StreamClock {
         if i.rate > 0.0 {
             i.lag.push(h, i.rate * h - t);
         }
+        let rate = i.rate;
+        if self.newest.is_none_or(|n| t > n.0) && t.is_finite() {
+            self.newest = Some((t, at, rate));
+        }
         Some(t)
     }
 }
@@ -230,6 +246,9 @@ mod tests {
         // Now from the least-delayed arrivals.
         let now = c.now(at(1.0)).unwrap();
         assert!((now - (1.78e9 + 0.8)).abs() < 1e-3, "{now}");
+        // The silence clock: from the newest record (the logger's, at 0.51 s).
+        let quiet = c.silent_now(at(2.51)).unwrap();
+        assert!((quiet - (1.78e9 + 2.31)).abs() < 1e-6, "{quiet}");
     }
 
     #[test]

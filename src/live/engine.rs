@@ -4,9 +4,10 @@
 //! - as soon as an input reaches its time: the dead reckoner takes a grid estimate just
 //!   before fusing the first record after it ([`DeadReckoner::pending_samples`]), and a
 //!   record exactly at a grid time makes that epoch due at once;
-//! - when no input reaches it, once the stream's now ([`StreamClock::now`]) has passed it
-//!   by [`margin_s`]: the estimate is predicted there, so the position goes on through a
-//!   silence of every input (a receiver that sends nothing in a tunnel, a dropped link);
+//! - when no input reaches it, once the stream's clock since the newest record
+//!   ([`StreamClock::silent_now`]) has passed it by [`margin_s`]: the estimate is predicted
+//!   there, so the position goes on through a silence of every input (a receiver that sends
+//!   nothing in a tunnel, a dropped link);
 //! - never twice: an epoch written is never written again (a late record may still change
 //!   the state, not what was sent).
 //!
@@ -314,7 +315,7 @@ impl<N: Navigator + Clone> Engine<N> {
 
     /// Epochs the stream's clock has passed without an input reaching them.
     fn tick(&mut self, now: Instant) {
-        let Some(now_s) = self.clock.now(now) else {
+        let Some(now_s) = self.clock.silent_now(now) else {
             return;
         };
         if !self.last_written_s.is_finite() {
@@ -338,8 +339,10 @@ impl<N: Navigator + Clone> Engine<N> {
     /// How long until the clock makes the next epoch due (at most 100 ms).
     fn wait(&self, now: Instant) -> Duration {
         let cap = Duration::from_millis(100);
-        let (Some(now_s), Some(g)) = (self.clock.now(now), self.grid.after(self.last_written_s))
-        else {
+        let (Some(now_s), Some(g)) = (
+            self.clock.silent_now(now),
+            self.grid.after(self.last_written_s),
+        ) else {
             return cap;
         };
         let rate = self.clock.rate();
