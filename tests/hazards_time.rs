@@ -58,15 +58,17 @@ fn c1_midnight_rollover() {
 }
 
 /// C2: 12:00:01 then 12:00:00 (reordered), later a 2 h jump back for 8 epochs (a receiver
-/// reset), then the old timeline again. Each backward epoch is rejected by the reader as
+/// reset), then the old timeline again. A backward epoch is rejected by the reader as
 /// `time_backwards` (every sentence counted) and never reaches the filter, whose time never
-/// decreases; the filter fuses the epochs on the good timeline.
+/// decreases.
 ///
-/// With the opt-in time-base reset (`EpochOptions::time_reset_after = 5`) the reader accepts
-/// the new timeline after 5 consistent epochs and counts `time_resets`; the filter itself
-/// is never rewound: the dead reckoner rejects the rewound epochs as `Late` (older than its
-/// reorder window, counted), so a caller that opts in must start a new navigator at a
-/// time-base reset.
+/// By default (`EpochOptions::time_reset_after = 2`) the single reordered epoch is only
+/// rejected, while the jump is a new timeline after 2 consistent epochs: its first epoch is
+/// rejected, and `time_resets` counts one reset. The fixes' UTC follows the receiver back,
+/// while their time on the common clock goes on after the last epoch, so the dead reckoner
+/// fuses the new timeline (nothing `Late`). With the reset off (`None`) every backward epoch
+/// is rejected and the filter fuses every epoch on the good timeline; with 5 the new
+/// timeline is accepted after 5 epochs.
 #[test]
 fn c2_time_going_backwards() {
     let mut text = String::new();
@@ -84,7 +86,46 @@ fn c2_time_going_backwards() {
     for k in 10..20 {
         text.push_str(&epoch(&hms_plus(12, 0, 0, k), Some("150626"), k as f64));
     }
+    let with_reset = |n: Option<u32>| ReadOptions {
+        epoch: EpochOptions {
+            time_reset_after: n,
+            ..EpochOptions::default()
+        },
+        ..ReadOptions::default()
+    };
+    let stale = |r: &TimeRun| {
+        r.outcomes
+            .iter()
+            .filter(|o| **o == Outcome::Rejected(Rejection::Late))
+            .count()
+    };
+
     let r = replay(&text, &ReadOptions::default());
+    // The reordered epoch and the first of the jump, GGA and RMC each.
+    assert_eq!(
+        r.stats.rejected(RejectReason::TimeBackwards),
+        4,
+        "{:?}",
+        r.stats
+    );
+    assert_eq!(r.stats.time_resets, 1, "{:?}", r.stats);
+    assert_eq!(r.fixes.len(), 10 + 7 + 10);
+    // The fixes' UTC follows the receiver back; their time on the common clock goes on, so
+    // the navigator fuses the new timeline instead of finding it late.
+    assert!(
+        spacing(&r.fixes).iter().all(|d| *d > 0.0),
+        "{:?}",
+        spacing(&r.fixes)
+    );
+    let utc_back = r
+        .fixes
+        .windows(2)
+        .filter(|w| w[1].utc.unwrap() < w[0].utc.unwrap())
+        .count();
+    assert_eq!(utc_back, 1);
+    assert_eq!(stale(&r), 0, "{:?}", r.outcomes);
+
+    let r = replay(&text, &with_reset(None));
     // 1 + 8 backward epochs, GGA and RMC each.
     assert_eq!(
         r.stats.rejected(RejectReason::TimeBackwards),
@@ -97,21 +138,15 @@ fn c2_time_going_backwards() {
     assert!(all_fused_after_init(&r.outcomes), "{:?}", r.outcomes);
     assert_eq!(r.stats.time_resets, 0);
 
-    let opts = ReadOptions {
-        epoch: EpochOptions {
-            time_reset_after: Some(5),
-            ..EpochOptions::default()
-        },
-        ..ReadOptions::default()
-    };
-    let r = replay(&text, &opts);
+    let r = replay(&text, &with_reset(Some(5)));
     assert_eq!(r.stats.time_resets, 1, "{:?}", r.stats);
-    let stale = r
-        .outcomes
-        .iter()
-        .filter(|o| **o == Outcome::Rejected(Rejection::Late))
-        .count();
-    assert!(stale >= 1, "{:?}", r.outcomes);
+    assert_eq!(
+        r.stats.rejected(RejectReason::TimeBackwards),
+        2 + 8,
+        "{:?}",
+        r.stats
+    );
+    assert_eq!(stale(&r), 0, "{:?}", r.outcomes);
 }
 
 /// C3: the same epoch in GGA and RMC is merged into one fix; an RMC of the same time 111 km

@@ -12,63 +12,28 @@ use std::path::PathBuf;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::CliError;
-use super::input::{InputArgs, read_records};
-use deadreckon::calibration::{FitSettings, Method as FitMethod, fit, fit_auto};
-use deadreckon::compass::{CompassConfig, IronCorrection, wmm_field};
-use deadreckon::drift::{self, DriftConfig, Method, plot, report};
-use deadreckon::filter::FusionSettings;
-use deadreckon::filter::methods::METHODS;
+use super::args::{
+    InputArgs, NameList, NameListParser, NavigatorArg, ScenarioArg, SimCalArg, Trimmed, YawSource,
+    value_name,
+};
+use super::config::{pipeline_config, sim_config};
+use super::error::CliError;
+use super::input::read_records;
+use deadreckon::drift::{self, DriftConfig, plot, report};
+use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::Record;
 use deadreckon::pipeline::PipelineConfig;
-use deadreckon::sim::{SimDrive, simulate};
-
-/// The simulated drive's calibration is fitted on its first this many seconds.
-const CAL_FIT_S: f64 = 180.0;
-
-/// The compass calibration a user would get for drive `d`, the paper's way: a 2-D ellipse
-/// fit (scaled to the WMM field at the start) on its first [`CAL_FIT_S`] — the mixed drive's
-/// car-park circles — else `calibrate`'s automatic choice on the whole drive. Returns the
-/// correction and whether it is in µT.
-///
-/// Not the automatic choice on the first minutes: there it takes the little tilt of a
-/// car park for 3-D coverage and picks ellipsoid fits whose z hard iron is tens of µT off.
-fn fitted_calibration(d: &SimDrive) -> Result<(IronCorrection, bool), CliError> {
-    let o = &d.config.origin;
-    let expected = wmm_field(
-        o.lat_deg,
-        o.lon_deg,
-        o.height_m,
-        d.config.start_utc.date_naive(),
-    )
-    .map_err(|e| CliError::Usage(format!("simulated drive: {e}")))?;
-    let mag = |until_s: f64| -> Vec<[f64; 3]> {
-        d.records
-            .iter()
-            .filter_map(|r| match r {
-                Record::Mag { t_s, ut } if *t_s <= until_s => Some(*ut),
-                _ => None,
-            })
-            .collect()
-    };
-    let settings = FitSettings::default();
-    let cal = fit(
-        &mag(CAL_FIT_S),
-        FitMethod::Ellipse,
-        Some(&expected),
-        &settings,
-    )
-    .or_else(|_| fit_auto(&mag(f64::INFINITY), Some(&expected), &settings))
-    .map_err(|e| CliError::Usage(format!("calibrating the simulated drive: {e}")))?;
-    Ok((cal.correction, cal.scaled_to_place))
-}
+use deadreckon::sample::Sensors;
+use deadreckon::sim::{Scenario, simulate};
 
 /// Arguments of `drift`.
 #[derive(Args, Debug)]
 pub struct DriftArgs {
     /// A log (file, `-` for stdin, or a directory of per-sensor files) to replay with
-    /// injected outages; without it, a simulated drive.
-    pub file: Option<String>,
+    /// injected outages; several are pooled, as `--drives` pools simulated drives; without
+    /// one, a simulated drive.
+    #[arg(value_name = "FILE")]
+    pub files: Vec<String>,
     #[command(flatten)]
     pub read: InputArgs,
     /// Outage lengths, s, comma-separated.
@@ -81,8 +46,9 @@ pub struct DriftArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Methods to compare, comma-separated (default: all available).
-    #[arg(long)]
-    pub methods: Option<String>,
+    #[arg(long, value_parser = NameListParser::<NavigatorArg>::new(), ignore_case = true,
+          hide_possible_values = true)]
+    pub methods: Option<NameList<NavigatorArg>>,
     /// Write the figures as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -93,8 +59,9 @@ pub struct DriftArgs {
     #[arg(long)]
     pub cal: Option<String>,
     /// Scenario of the simulated drive (without FILE).
-    #[arg(long, default_value = "mixed")]
-    pub scenario: String,
+    #[arg(long, default_value = "mixed", value_parser = Trimmed::<ScenarioArg>::new(),
+          ignore_case = true, hide_possible_values = true)]
+    pub scenario: ScenarioArg,
     /// Length of the simulated drive, minutes (without FILE).
     #[arg(long, default_value_t = 30.0)]
     pub minutes: f64,
@@ -105,8 +72,8 @@ pub struct DriftArgs {
     /// the drive's first 3 minutes, the mixed drive's car-park circles; `calibrate`'s
     /// automatic fit on the whole drive if those do not suffice) or `exact` (the simulator's
     /// own iron, a perfect calibration).
-    #[arg(long, default_value = "fitted", value_parser = ["fitted", "exact"])]
-    pub sim_cal: String,
+    #[arg(long, value_enum, default_value_t = SimCalArg::Fitted)]
+    pub sim_cal: SimCalArg,
     /// Pool this many simulated drives (seeds SEED, SEED+1, ...) for more outages (without
     /// FILE).
     #[arg(long, default_value_t = 1)]
@@ -114,8 +81,8 @@ pub struct DriftArgs {
     /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
     /// the accelerometer's `gravity` direction (any sensor orientation). Default: the
     /// pipeline's default.
-    #[arg(long, value_parser = ["z", "gravity"])]
-    pub yaw_source: Option<String>,
+    #[arg(long, value_enum)]
+    pub yaw_source: Option<YawSource>,
     /// The receiver's latency for the fusion filter (a fix stamped t describes the position
     /// at t − latency), s. Default: the simulator's receiver latency for simulated drives
     /// (0.15 s), 0 for a log FILE (receiver epoch times).
@@ -125,6 +92,15 @@ pub struct DriftArgs {
     /// time, s; older ones are counted `late`.
     #[arg(long, value_name = "S", default_value_t = 1.5)]
     pub reorder_window_s: f64,
+    /// The sensors the vehicle has, comma-separated (`gnss,speed,compass,accel,gyro`): the
+    /// records of the others are left out, on a log and on a simulated drive alike. `gnss` is
+    /// needed. Default: all.
+    #[arg(long, value_name = "LIST", value_parser = parse_sensors)]
+    pub sensors: Option<Sensors>,
+}
+
+fn parse_sensors(s: &str) -> Result<Sensors, String> {
+    s.parse::<Sensors>().map_err(|e| e.to_string())
 }
 
 /// One drive's records and the pipeline settings for it (its compass calibration).
@@ -151,47 +127,42 @@ fn parse_outages(s: &str) -> Result<Vec<f64>, CliError> {
     Ok(out)
 }
 
-fn parse_methods(s: Option<&str>) -> Result<Vec<Method>, CliError> {
-    let names: Vec<String> = match s {
-        Some(s) => s
-            .split(',')
-            .map(|x| x.trim().to_ascii_lowercase())
-            .filter(|x| !x.is_empty())
-            .collect(),
-        None => METHODS.iter().map(|s| s.to_string()).collect(),
+/// The methods `--methods` names, each once, in its order; all of them without it.
+fn methods(given: Option<&[NavigatorArg]>) -> Vec<Method> {
+    let Some(given) = given else {
+        return Method::ALL.to_vec();
     };
     let mut out: Vec<Method> = Vec::new();
-    for n in &names {
-        let m = Method::from_name(n).ok_or_else(|| {
-            CliError::Usage(format!(
-                "--methods: unknown method {n:?} (available: {})",
-                METHODS.join(",")
-            ))
-        })?;
+    for m in given.iter().map(|&m| Method::from(m)) {
         if !out.contains(&m) {
             out.push(m);
         }
     }
-    if out.is_empty() {
-        return Err(CliError::Usage("--methods: none given".into()));
-    }
-    Ok(out)
+    out
 }
 
 /// The drives to benchmark on, and a line saying what they are.
 fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
-    if let Some(file) = &a.file {
-        let o = a.read.read_options()?;
-        let (records, stats) = read_records(file, &o)?;
-        eprintln!("{}", stats.summary_line());
-        let mut cfg = super::replay::pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
-        cfg.reorder_window_s = a.reorder_window_s;
+    if !a.files.is_empty() {
         if a.drives != 1 {
             return Err(CliError::Usage(
                 "--drives applies to simulated drives only".into(),
             ));
         }
-        return Ok((vec![(records, cfg)], format!("log {file}")));
+        let o = a.read.read_options()?;
+        let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
+        cfg.reorder_window_s = a.reorder_window_s;
+        let mut drives = Vec::with_capacity(a.files.len());
+        for file in &a.files {
+            let (records, stats) = read_records(file, &o)?;
+            eprintln!("{}", stats.summary_line());
+            drives.push((records, cfg.clone()));
+        }
+        let what = match a.files.as_slice() {
+            [one] => format!("log {one}"),
+            many => format!("{} logs pooled: {}", many.len(), many.join(" ")),
+        };
+        return Ok((drives, what));
     }
     if a.cal.is_some() || a.read.mount.is_some() {
         return Err(CliError::Usage(
@@ -204,34 +175,28 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             a.drives
         )));
     }
-    let (scenario, cfg) = super::simulate::scenario_config(&a.scenario, a.minutes, a.gnss_hz)?;
+    let scenario = Scenario::from(a.scenario);
+    let cfg = sim_config(a.minutes, a.gnss_hz)?;
+    let sim_cal = value_name(&a.sim_cal);
     let mut drives = Vec::new();
     for k in 0..u64::from(a.drives) {
         let seed = a.seed.wrapping_add(k);
         let d = simulate(scenario, &cfg, seed).map_err(|e| CliError::Usage(e.to_string()))?;
-        // The vehicle's compass is calibrated, by a fit or exactly; the board's small
-        // mounting misalignment stays uncorrected either way.
-        let (iron, in_ut) = if a.sim_cal == "exact" {
-            (d.exact_iron_correction(), true)
-        } else {
-            fitted_calibration(&d)?
-        };
+        let compass = d
+            .compass_config(a.sim_cal.into())
+            .map_err(|e| CliError::Usage(e.to_string()))?;
         let mut pcfg = PipelineConfig {
-            compass: CompassConfig {
-                iron,
-                check_field_magnitude: in_ut,
-                ..CompassConfig::default()
-            },
+            compass,
             reorder_window_s: a.reorder_window_s,
             ..PipelineConfig::default()
         };
-        super::replay::apply_yaw_source(&mut pcfg, a.yaw_source.as_deref());
+        YawSource::apply(a.yaw_source, &mut pcfg);
         drives.push((d.records, pcfg));
     }
     let what = if a.drives == 1 {
         format!(
             "simulated {scenario} drive, {} min, seed {}, {} compass calibration",
-            a.minutes, a.seed, a.sim_cal
+            a.minutes, a.seed, sim_cal
         )
     } else {
         format!(
@@ -240,7 +205,7 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
             a.minutes,
             a.seed,
             a.seed.wrapping_add(u64::from(a.drives) - 1),
-            a.sim_cal
+            sim_cal
         )
     };
     Ok((drives, what))
@@ -255,10 +220,10 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
             a.every
         )));
     }
-    let latency_s = match (a.gnss_latency_s, &a.file) {
-        (Some(l), _) => l,
-        (None, None) => deadreckon::sim::SimConfig::default().gnss.latency_s,
-        (None, Some(_)) => 0.0,
+    let latency_s = match a.gnss_latency_s {
+        Some(l) => l,
+        None if a.files.is_empty() => deadreckon::sim::SimConfig::default().gnss.latency_s,
+        None => 0.0,
     };
     let settings = FusionSettings {
         gnss_latency_s: latency_s,
@@ -267,7 +232,7 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
     settings
         .validate()
         .map_err(|e| CliError::Usage(format!("--gnss-latency-s {latency_s}: {e}")))?;
-    let methods = parse_methods(a.methods.as_deref())?;
+    let methods = methods(a.methods.as_ref().map(|l| l.0.as_slice()));
     let (drives, what) = load(a)?;
     let bar = io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(1);
@@ -290,7 +255,12 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
         every_s: a.every,
         seed: a.seed,
         fusion: settings,
+        sensors: a.sensors.unwrap_or_default(),
         ..DriftConfig::default()
+    };
+    let what = match a.sensors {
+        Some(s) if s != Sensors::ALL => format!("{what}, sensors {s}"),
+        _ => what,
     };
     for (k, (records, pipeline)) in drives.into_iter().enumerate() {
         let k = k as u64;
@@ -351,10 +321,13 @@ mod tests {
     }
 
     #[test]
-    fn methods_parse() {
-        let m = parse_methods(Some("paper,hold")).unwrap();
+    fn methods_are_each_taken_once_and_all_by_default() {
+        let m = methods(Some(&[
+            NavigatorArg::Paper,
+            NavigatorArg::Hold,
+            NavigatorArg::Paper,
+        ]));
         assert_eq!(m, [Method::Paper, Method::Hold]);
-        assert!(parse_methods(Some("magic")).is_err());
-        assert_eq!(parse_methods(None).unwrap().len(), METHODS.len());
+        assert_eq!(methods(None), Method::ALL);
     }
 }

@@ -3,9 +3,10 @@
 //! a receiver and sensors as they arrive, write the fused fix as NMEA with dead-reckoning
 //! flags (or gpsd-style JSON, or the replay CSV). See `docs/live.md`.
 
-use super::CliError;
-use super::input::InputArgs;
-use super::replay::{dr_error, pipeline_config, summary_tail};
+use super::args::{InputArgs, NavigatorArg, YawSource};
+use super::config::{dr_error, pipeline_config};
+use super::error::CliError;
+use super::output::summary_tail;
 use super::track::{self, Point};
 use clap::Args;
 use deadreckon::filter::{FusionSettings, Method};
@@ -49,15 +50,15 @@ pub struct LiveArgs {
     #[arg(long)]
     pub cal: Option<String>,
     /// Navigator.
-    #[arg(long, default_value = "fusion", value_parser = ["fusion", "hold", "cv", "paper"])]
-    pub method: String,
+    #[arg(long, value_enum, default_value_t = NavigatorArg::Fusion)]
+    pub method: NavigatorArg,
     /// The receiver's latency (a fix stamped t describes the position at t − latency), s.
     #[arg(long, value_name = "S", default_value_t = 0.0)]
     pub gnss_latency_s: f64,
     /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
     /// gravity.
-    #[arg(long, value_parser = ["z", "gravity"])]
-    pub yaw_source: Option<String>,
+    #[arg(long, value_enum)]
+    pub yaw_source: Option<YawSource>,
     /// How far behind the newest record a record may arrive and still be fused at its own
     /// time, s.
     #[arg(long, value_name = "S", default_value_t = 1.5)]
@@ -183,15 +184,13 @@ pub fn run(a: LiveArgs) -> Result<(), CliError> {
         return Err(CliError::Usage("--in -: standard input given twice".into()));
     }
     let read = a.read.read_options()?;
-    let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source.as_deref())?;
+    let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
     cfg.reorder_window_s = a.reorder_window_s;
     let settings = FusionSettings {
         gnss_latency_s: a.gnss_latency_s,
         ..FusionSettings::default()
     };
-    let method = Method::from_name(&a.method)
-        .ok_or_else(|| CliError::Usage(format!("--method {}: unknown", a.method)))?;
-    let nav = method
+    let nav = Method::from(a.method)
         .navigator(&settings)
         .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
     let dr = DeadReckoner::with_schedule(cfg, nav, grid).map_err(dr_error)?;

@@ -32,6 +32,7 @@ use super::mount::Mount;
 use super::own::{self, OwnLine};
 use super::sentence::{Sentence, Tod, parse_sentence_with};
 use super::stats::{RejectReason, Rejection, Stats};
+use crate::gnss::GnssFix;
 use crate::sample::Record;
 use chrono::NaiveDate;
 use std::collections::VecDeque;
@@ -103,7 +104,10 @@ pub struct ReadOptions {
     pub mount: Mount,
     /// CSV column mapping; `None` recognises Sensor Logger and SensorLog headers.
     pub csv: Option<CsvMapping>,
-    /// Accept NMEA sentences without a `*hh` checksum (default: rejected as `no_checksum`).
+    /// Accept NMEA sentences without a `*hh` checksum. By default they are accepted only
+    /// until the stream has shown a valid checksum (a receiver that never sends one, as NMEA
+    /// 0183 before 2.0 allowed), and rejected as `no_checksum` after that: in a stream with
+    /// checksums, a sentence without one is truncated or glued.
     pub accept_no_checksum: bool,
     /// A line more than this far ahead of its stream's clock is held until the lines after
     /// it confirm the new time (a real pause) or go on from the old one (a corrupted stamp,
@@ -233,30 +237,6 @@ fn classify(head: &[u8], has_mapping: bool, complete_only: bool) -> Option<Forma
     None
 }
 
-/// Per-stream monotonic time check.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Stream {
-    Fix = 0,
-    Mag,
-    Acc,
-    Gyr,
-    Spd,
-    Heading,
-    Truth,
-}
-
-fn stream_of(r: &Record) -> Stream {
-    match r {
-        Record::Fix(_) => Stream::Fix,
-        Record::Mag { .. } => Stream::Mag,
-        Record::Acc { .. } => Stream::Acc,
-        Record::Gyr { .. } => Stream::Gyr,
-        Record::Spd { .. } => Stream::Spd,
-        Record::Heading { .. } => Stream::Heading,
-        Record::Truth(_) => Stream::Truth,
-    }
-}
-
 /// Parses a `# Date: yyyy-mm-dd` header (gpsd also writes `2019-3-14`).
 pub fn header_date(line: &str) -> Option<NaiveDate> {
     let rest = line
@@ -361,6 +341,8 @@ struct Core {
     csv: CsvState,
     fatal: Option<String>,
     accept_no_checksum: bool,
+    /// A sentence with a valid checksum has been read: from now on one is required.
+    checksum_seen: bool,
 }
 
 impl Core {
@@ -534,7 +516,7 @@ impl Core {
                     }
                     return Ok(Parsed::Nothing);
                 }
-                let s = parse_sentence_with(text, self.accept_no_checksum)?;
+                let s = self.parse_nmea(text)?;
                 Ok(Parsed::Nmea { s, t_s: None })
             }
             Format::Log => {
@@ -552,9 +534,7 @@ impl Core {
                     return Err(RejectReason::TimeBackwards);
                 }
                 let body = match parsed {
-                    OwnLine::Nmea { sentence, .. } => {
-                        OwnBody::Nmea(parse_sentence_with(sentence, self.accept_no_checksum)?)
-                    }
+                    OwnLine::Nmea { sentence, .. } => OwnBody::Nmea(self.parse_nmea(sentence)?),
                     OwnLine::Record(r) => OwnBody::Record(r),
                 };
                 Ok(Parsed::Own { t_s, body })
@@ -569,7 +549,7 @@ impl Core {
                     if let Some(d) = utc_date {
                         self.epochs.set_header_date(d);
                     }
-                    let s = parse_sentence_with(sentence, self.accept_no_checksum)?;
+                    let s = self.parse_nmea(sentence)?;
                     Ok(Parsed::Nmea { s, t_s: Some(t_s) })
                 }
                 GlLine::Record(r) => Ok(Parsed::Sample(r)),
@@ -595,7 +575,7 @@ impl Core {
     /// A CSV row's samples share its time: each must be in order on its stream.
     fn row_in_order(&self, recs: &[Record]) -> Result<(), RejectReason> {
         for r in recs {
-            let s = stream_of(r) as usize;
+            let s = r.stream() as usize;
             if self.last_stream_t[s].is_some_and(|l| r.t_s() < l) {
                 return Err(RejectReason::TimeBackwards);
             }
@@ -612,6 +592,8 @@ impl Core {
                 if self.log_clock_s.is_some_and(|l| t_s < l) {
                     return Err(RejectReason::TimeBackwards);
                 }
+                // An NMEA epoch whose cycle end is overdue goes first.
+                self.tick(t_s);
                 match body {
                     OwnBody::Nmea(s) => self.nmea(s, Some(t_s))?,
                     OwnBody::Record(r) => {
@@ -653,7 +635,7 @@ impl Core {
     }
 
     fn checked_emit(&mut self, r: Record) -> Result<(), RejectReason> {
-        let s = stream_of(&r) as usize;
+        let s = r.stream() as usize;
         let t = r.t_s();
         if self.last_stream_t[s].is_some_and(|l| t < l) {
             return Err(RejectReason::TimeBackwards);
@@ -711,19 +693,56 @@ impl Core {
         self.finish();
     }
 
-    fn finish(&mut self) {
+    /// Parses a sentence under the checksum policy ([`ReadOptions::accept_no_checksum`]). A
+    /// sentence of the receiver's cycle with a bad value still counts for the cycle (it may be
+    /// the one that ends it).
+    fn parse_nmea(&mut self, text: &str) -> Result<Sentence, RejectReason> {
+        let parsed = parse_sentence_with(text, self.accept_no_checksum || !self.checksum_seen);
+        if !self.checksum_seen
+            && text.contains('*')
+            && matches!(
+                parsed,
+                Ok(_) | Err(RejectReason::Unsupported | RejectReason::OutOfRange)
+            )
+        {
+            // The envelope's checksum was verified (these come after it).
+            self.checksum_seen = true;
+        }
+        if let Err(RejectReason::OutOfRange) = parsed {
+            if let Some(kind) = text.get(3..6) {
+                self.with_epochs(|e, mut out| e.rejected_sentence(kind, &mut out));
+            }
+        }
+        parsed
+    }
+
+    /// Runs `f` on the epoch assembler, queueing the fixes it hands on.
+    fn with_epochs(&mut self, f: impl FnOnce(&mut EpochAssembler, &mut dyn FnMut(GnssFix))) {
         let queue = &mut self.queue;
         let epochs_out = &mut self.stats.epochs;
-        self.epochs.finish(&mut |f| {
+        f(&mut self.epochs, &mut |fix| {
             *epochs_out = epochs_out.saturating_add(1);
-            queue.push_back(Event::Record(Record::Fix(f)));
+            queue.push_back(Event::Record(Record::Fix(fix)));
         });
+    }
+
+    /// The logger's clock reached `t` (the crate's own log): the epoch assembler's timeout.
+    #[inline]
+    fn tick(&mut self, t: f64) {
+        if self.epochs.deadline().is_some_and(|d| t > d) {
+            self.with_epochs(|e, mut out| e.tick(t, &mut out));
+        }
+    }
+
+    fn finish(&mut self) {
+        self.with_epochs(|e, mut out| e.finish(&mut out));
     }
 }
 
 /// A streaming reader over any [`Read`]. Memory is bounded: a 64 KiB read buffer, an
-/// 8 KiB line buffer ([`MAX_LINE`]; 1 KiB lines except in CSV), one epoch in progress, at
-/// most [`HOLD_EPOCHS`](super::epoch::HOLD_EPOCHS) epochs waiting for a date, and at most
+/// 8 KiB line buffer ([`MAX_LINE`]; 1 KiB lines except in CSV), one epoch in progress, the
+/// last one handed on, at most [`HOLD_EPOCHS`](super::epoch::HOLD_EPOCHS) epochs waiting for
+/// a date, and at most
 /// one time-jump suspect with [`HOLD_LINES`](super::jump::HOLD_LINES) parsed lines behind it.
 pub struct Reader<R: Read> {
     src: R,
@@ -768,6 +787,7 @@ impl<R: Read> Reader<R> {
                 csv: CsvState::new(opts.csv.clone()),
                 fatal: None,
                 accept_no_checksum: opts.accept_no_checksum,
+                checksum_seen: false,
             },
         }
     }
@@ -780,6 +800,12 @@ impl<R: Read> Reader<R> {
     /// The counters so far.
     pub fn stats(&self) -> &Stats {
         &self.core.stats
+    }
+
+    /// How NMEA epochs were closed (at the receiver's cycle end, by the timeout, by the next
+    /// epoch) and how many sentences came after their epoch was handed on.
+    pub fn cycle_stats(&self) -> &super::epoch::CycleStats {
+        &self.core.epochs.cycle
     }
 
     fn fill(&mut self) -> Result<(), ReadError> {
