@@ -217,6 +217,9 @@ fn latency_on_loopback() {
         &format!("tcp-listen://127.0.0.1:{port}"),
         "--out",
         &format!("udp://127.0.0.1:{uport}"),
+        // 10 Hz: about 600 epochs, so that the p99 is not the largest of 61.
+        "--rate",
+        "10",
     ]);
     let mut s = connect_retry(&format!("127.0.0.1:{port}"), Duration::from_secs(5));
     s.set_nodelay(true).unwrap();
@@ -272,7 +275,7 @@ fn latency_on_loopback() {
         p(0.99),
         lat[lat.len() - 1]
     );
-    assert!(lat.len() >= 55);
+    assert!(lat.len() >= 550);
     assert!(p(0.99) <= Duration::from_millis(2));
 }
 

@@ -17,7 +17,7 @@ use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use util::*;
 
 const START_TOD_S: f64 = 8.0 * 3600.0;
@@ -228,7 +228,7 @@ fn gpsfake_to_live_over_gpsd() {
         .filter(|l| l.contains("RMC,") && l.split(',').nth(2) == Some("A"))
         .count();
     let port = free_port();
-    let _fake = Killed(
+    let mut fake = Killed(
         Command::new("gpsfake")
             .args(["-1", "-q", "-c", "0.01", "-P", &port.to_string()])
             .arg(&log)
@@ -246,8 +246,13 @@ fn gpsfake_to_live_over_gpsd() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    // gpsfake sends the log's 974 lines 10 ms apart.
-    std::thread::sleep(Duration::from_secs(14));
+    // gpsfake sends the log's 974 lines 10 ms apart (about 10 s, longer on a loaded
+    // machine), then ends its one pass (-1).
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while Instant::now() < deadline && fake.0.try_wait().is_ok_and(|s| s.is_none()) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::thread::sleep(Duration::from_secs(1));
     terminate(&c);
     let (st, _) = wait_for(&mut c, Duration::from_secs(5));
     let err = stderr_of(&mut c);

@@ -64,6 +64,14 @@ pub fn sim_config(minutes: f64, gnss_hz: f64) -> Result<SimConfig, CliError> {
     Ok(cfg)
 }
 
+/// A dead reckoner's construction error as a usage error.
+pub fn dr_error(e: DeadReckonerError) -> CliError {
+    match e {
+        DeadReckonerError::ReorderWindow(_) => CliError::Usage(format!("--reorder-window-s: {e}")),
+        DeadReckonerError::Compass(_) => CliError::Usage(e.to_string()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,13 +104,5 @@ mod tests {
         assert_eq!(Some(d), day);
         assert!(e.total_nt > 40_000.0);
         assert_eq!(expected_at(91.0, 0.0, None, day).unwrap_err().code(), 2);
-    }
-}
-
-/// A dead reckoner's construction error as a usage error.
-pub fn dr_error(e: DeadReckonerError) -> CliError {
-    match e {
-        DeadReckonerError::ReorderWindow(_) => CliError::Usage(format!("--reorder-window-s: {e}")),
-        DeadReckonerError::Compass(_) => CliError::Usage(e.to_string()),
     }
 }
