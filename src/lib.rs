@@ -9,6 +9,7 @@ pub mod filter;
 pub mod geodesy;
 pub mod gnss;
 pub mod math;
+pub mod nmea_out;
 pub mod pipeline;
 pub mod sample;
 
@@ -16,6 +17,8 @@ pub use pipeline::DeadReckoner;
 
 #[cfg(feature = "std")]
 pub mod drift;
+#[cfg(all(feature = "std", unix))]
+pub mod live;
 #[cfg(feature = "std")]
 pub mod log;
 #[cfg(feature = "std")]

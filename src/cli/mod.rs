@@ -5,7 +5,8 @@
 //! The command files import only the shared files below them, never each other:
 //! [`args`] (shared options, value parsers, option values), [`config`] (library settings
 //! from them), [`input`] (opening `FILE|-|DIR`), [`output`] (writing stdout) and [`error`]
-//! (exit statuses). `calibrate_plot` belongs to `calibrate`, `track` to `replay`.
+//! (exit statuses). `calibrate_plot` belongs to `calibrate`; `track` (the replay CSV and
+//! tracks) to `replay` and `live`, which writes the same rows.
 
 use clap::{Parser, Subcommand};
 use error::CliError;
@@ -20,6 +21,7 @@ mod error;
 mod fixes;
 mod heading;
 mod input;
+mod live;
 mod output;
 mod replay;
 mod simulate;
@@ -52,6 +54,9 @@ enum Command {
     Fixes(fixes::FixesArgs),
     /// Replay a log through a navigator: an estimate every few seconds, outages included.
     Replay(replay::ReplayArgs),
+    /// Read a receiver and sensors as they arrive; serve the fused fix as NMEA (with
+    /// dead-reckoning flags), gpsd-style JSON or CSV.
+    Live(live::LiveArgs),
 }
 
 /// Parses the arguments, runs the command, and returns the exit status.
@@ -84,6 +89,7 @@ pub fn main() -> i32 {
         Command::Drift(a) => drift::run(&a),
         Command::Fixes(a) => fixes::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Live(a) => live::run(a),
     };
     match result {
         Ok(()) => 0,

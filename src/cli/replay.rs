@@ -3,14 +3,15 @@
 //! `--every` seconds, during outages too, as CSV on stdout.
 
 use super::args::{InputArgs, NavigatorArg, YawSource};
-use super::config::pipeline_config;
+use super::config::{dr_error, pipeline_config};
 use super::error::CliError;
 use super::input::Source;
+use super::output::summary_tail;
 use super::track::{self, Point};
 use clap::Args;
-use deadreckon::filter::{Counters, FusionSettings, Method};
+use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::{Merge, Reader};
-use deadreckon::pipeline::{DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Sample};
+use deadreckon::pipeline::{DeadReckoner, Grid, Sample};
 use deadreckon::replay::{READ_AHEAD, Replay};
 use std::io::{self, BufWriter, IsTerminal, Read, Write};
 
@@ -75,22 +76,6 @@ fn progress(len: u64) -> Option<indicatif::ProgressBar> {
         bar.set_style(style);
     }
     Some(bar)
-}
-
-/// The filter's counters as ` key=value` pairs for the summary line.
-pub fn counters_summary(c: &Counters) -> String {
-    format!(
-        " gnss_accepted={} gnss_rejected={} heading_accepted={} heading_rejected={} speed_accepted={} speed_rejected={} yaw_rate_accepted={} yaw_rate_rejected={} resets={}",
-        c.gnss.accepted,
-        c.gnss.rejected,
-        c.heading.accepted,
-        c.heading.rejected,
-        c.speed.accepted,
-        c.speed.rejected,
-        c.yaw_rate.accepted,
-        c.yaw_rate.rejected,
-        c.resets
-    )
 }
 
 enum OutKind {
@@ -227,29 +212,4 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     }
     eprintln!("{}{}", stats.summary_line(), summary_tail(&dr.stats()));
     Ok(())
-}
-
-/// A dead reckoner's construction error as a usage error.
-pub fn dr_error(e: DeadReckonerError) -> CliError {
-    match e {
-        DeadReckonerError::ReorderWindow(_) => CliError::Usage(format!("--reorder-window-s: {e}")),
-        DeadReckonerError::Compass(_) => CliError::Usage(e.to_string()),
-    }
-}
-
-/// The dead reckoner's counters after the reader's on the summary line.
-pub fn summary_tail(s: &DeadReckonerStats) -> String {
-    let p = &s.pipeline;
-    format!(
-        "{} invalid_sensor={} stuck={} saturated={} stale_fix={} speed_disagrees_gnss={} heading_disturbed={} late={} reordered={}",
-        counters_summary(&s.navigator),
-        p.invalid_sensor,
-        p.stuck,
-        p.saturated,
-        p.stale_fix,
-        p.speed_disagrees_gnss,
-        p.disturbed,
-        s.order.late,
-        s.order.reordered
-    )
 }
