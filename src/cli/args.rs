@@ -10,6 +10,7 @@ use clap::{Arg, Args, Command, ValueEnum};
 use deadreckon::calibration::FitMethod;
 use deadreckon::filter::Method;
 use deadreckon::log::{CsvMapping, Format, Mount, ReadOptions};
+use deadreckon::pipeline::MountMode;
 use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::{Scenario, SimCalibration};
 use std::ffi::OsStr;
@@ -50,7 +51,7 @@ pub fn parse_date(s: &str) -> Result<NaiveDate, String> {
         .map_err(|_| format!("'{s}' is not a date YYYY-MM-DD"))
 }
 
-/// Parses `--mount`.
+/// Parses `--mount` (a mounting; `auto` is [`InputArgs::mount_mode`]'s).
 pub fn parse_mount(m: &str) -> Result<Mount, CliError> {
     m.parse::<Mount>()
         .map_err(|e| CliError::Usage(format!("--mount {m}: {e}")))
@@ -298,7 +299,12 @@ pub struct InputArgs {
     /// CSV column mapping: `key=column[*scale],...`, or `@FILE` with one pair a line.
     #[arg(long)]
     pub map: Option<String>,
-    /// Sensor mounting: an axis remap (`x=-z,y=x,z=-y`) or `rpy=ROLL,PITCH,YAW` degrees.
+    /// Sensor mounting: `auto` (found from the data: down from gravity, forward from the
+    /// speed changes, the yaw sign from the GNSS course rate; the default, and the identity
+    /// for a log without ACC), an axis remap (`x=-z,y=x,z=-y`) or `rpy=ROLL,PITCH,YAW`
+    /// degrees, each optionally followed by `;acc=-` (the accelerometer reads minus the
+    /// specific force) and `;gyr=-` (the gyro's sign is reversed). `replay` and `drift` warn
+    /// when a given mounting contradicts the data; other commands read `auto` as identity.
     #[arg(long, allow_hyphen_values = true)]
     pub mount: Option<String>,
     /// Receiver dates before this are moved forward 1024 weeks (GPS week rollover),
@@ -325,6 +331,23 @@ pub struct InputArgs {
 }
 
 impl InputArgs {
+    /// `--mount` for the pipeline: [`MountMode::Auto`] without it or with `auto`.
+    pub fn mount_mode(&self) -> Result<MountMode, CliError> {
+        match self.mount.as_deref().map(str::trim) {
+            None => Ok(MountMode::Auto),
+            Some(m) if m.eq_ignore_ascii_case("auto") => Ok(MountMode::Auto),
+            Some(m) => parse_mount(m).map(MountMode::Fixed),
+        }
+    }
+
+    /// The reader options for a command whose pipeline applies the mounting: the mounting
+    /// is left to [`InputArgs::mount_mode`].
+    pub fn read_options_unmounted(&self) -> Result<ReadOptions, CliError> {
+        let mut o = self.read_options()?;
+        o.mount = Mount::IDENTITY;
+        Ok(o)
+    }
+
     /// The reader options these arguments describe.
     pub fn read_options(&self) -> Result<ReadOptions, CliError> {
         let mut o = ReadOptions {
@@ -357,8 +380,8 @@ impl InputArgs {
             }
             o.time_jump_s = j;
         }
-        if let Some(m) = &self.mount {
-            o.mount = parse_mount(m)?;
+        if let MountMode::Fixed(m) = self.mount_mode()? {
+            o.mount = m;
         }
         if let Some(m) = &self.map {
             o.csv = Some(parse_map(m)?);

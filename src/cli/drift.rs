@@ -22,7 +22,7 @@ use super::input::read_records;
 use deadreckon::drift::{self, DriftConfig, plot, report};
 use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::Record;
-use deadreckon::pipeline::PipelineConfig;
+use deadreckon::pipeline::{MountEstimator, MountMode, MountState, PipelineConfig};
 use deadreckon::sample::Sensors;
 use deadreckon::sim::{Scenario, simulate};
 
@@ -149,13 +149,15 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
                 "--drives applies to simulated drives only".into(),
             ));
         }
-        let o = a.read.read_options()?;
+        let o = a.read.read_options_unmounted()?;
         let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
         cfg.reorder_window_s = a.reorder_window_s;
+        cfg.mount = a.read.mount_mode()?;
         let mut drives = Vec::with_capacity(a.files.len());
         for file in &a.files {
             let (records, stats) = read_records(file, &o)?;
             eprintln!("{}", stats.summary_line());
+            report_mount(file, &records, &cfg, a.read.mount.as_deref());
             drives.push((records, cfg.clone()));
         }
         let what = match a.files.as_slice() {
@@ -209,6 +211,29 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
         )
     };
     Ok((drives, what))
+}
+
+/// Says on stderr what mounting the whole log shows (`mount: FILE: mount=...`), and warns
+/// when a given `--mount` contradicts it.
+fn report_mount(file: &str, records: &[Record], cfg: &PipelineConfig, given: Option<&str>) {
+    let mut e = MountEstimator::new(cfg.mount_settings);
+    for r in records {
+        e.push_record(r);
+    }
+    let found = match e.state() {
+        MountState::Settled(m) => m.to_string(),
+        MountState::NoAccelerometer => "identity (no accelerometer)".into(),
+        _ => "unknown".into(),
+    };
+    eprintln!("mount: {file}: mount={found}");
+    if let (MountMode::Fixed(g), MountState::Settled(m)) = (cfg.mount, e.state()) {
+        if !m.agrees_with(&g, 15.0) {
+            eprintln!(
+                "warning: --mount {} contradicts the data: they show mount={m} (down from gravity, forward from the speed changes, the yaw sign from the GNSS course rate)",
+                given.unwrap_or("")
+            );
+        }
+    }
 }
 
 /// Runs `drift`.

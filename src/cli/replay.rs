@@ -10,7 +10,9 @@ use super::track::{self, Point};
 use clap::Args;
 use deadreckon::filter::{Counters, FusionSettings, Method};
 use deadreckon::log::{Merge, Reader};
-use deadreckon::pipeline::{DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Sample};
+use deadreckon::pipeline::{
+    DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Mounting, Pipeline, Sample,
+};
 use deadreckon::replay::Replay;
 use std::io::{self, BufWriter, IsTerminal, Read, Write};
 
@@ -118,9 +120,10 @@ fn out_kind(path: &str) -> Result<OutKind, CliError> {
 pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let grid = Grid::new(a.every).map_err(|e| CliError::Usage(format!("--every: {e}")))?;
     let kind = a.out.as_deref().map(out_kind).transpose()?;
-    let o = a.read.read_options()?;
+    let o = a.read.read_options_unmounted()?;
     let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
     cfg.reorder_window_s = a.reorder_window_s;
+    cfg.mount = a.read.mount_mode()?;
     let settings = FusionSettings {
         gnss_latency_s: a.gnss_latency_s,
         ..FusionSettings::default()
@@ -222,8 +225,40 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     for r in stats.examples.iter().take(5) {
         eprintln!("line {}: {}: {}", r.line, r.reason, r.excerpt);
     }
-    eprintln!("{}{}", stats.summary_line(), summary_tail(&dr.stats()));
+    for w in mount_warnings(dr.pipeline(), a.read.mount.as_deref()) {
+        eprintln!("{w}");
+    }
+    eprintln!(
+        "{}{} mount={}",
+        stats.summary_line(),
+        summary_tail(&dr.stats()),
+        mount_text(dr.pipeline().mounting())
+    );
     Ok(())
+}
+
+/// The mounting for the summary line: its `--mount` form, `unknown` while not found.
+pub fn mount_text(m: Option<Mounting>) -> String {
+    m.map_or_else(|| "unknown".into(), |m| m.to_string())
+}
+
+/// `warning:` lines about the mounting: a given one that the data contradict, an automatic
+/// one that could not be found.
+pub fn mount_warnings(p: &Pipeline, given: Option<&str>) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(found) = p.mount_contradiction() {
+        out.push(format!(
+            "warning: --mount {} contradicts the data: they show mount={found} (down from gravity, forward from the speed changes, the yaw sign from the GNSS course rate)",
+            given.unwrap_or("")
+        ));
+    }
+    let waited = p.stats().awaiting_mount;
+    if p.mounting().is_none() {
+        out.push(format!(
+            "warning: the sensor mounting could not be found from the data ({waited} sensor samples unused): give --mount"
+        ));
+    }
+    out
 }
 
 /// A dead reckoner's construction error as a usage error.

@@ -1,29 +1,24 @@
-//! Sensor-to-vehicle mounting, applied once to MAG, ACC and GYR samples at the reader's
-//! boundary (see `docs/conventions.md`: body x forward, y right, z down).
+//! Sensor-to-vehicle mounting, the text form: [`Mount`] is
+//! [`pipeline::Mounting`](crate::pipeline::Mounting) (one rotation for the sensor package,
+//! and the accelerometer's and gyro's signs; see `docs/conventions.md`: body x forward,
+//! y right, z down), parsed here.
 //!
-//! Two ways to say it ([`Mount::from_str`](std::str::FromStr)):
+//! Three ways to say it ([`Mount::from_str`](std::str::FromStr)):
 //! - an axis remap, `x=-z,y=x,z=-y`: each body axis is a signed sensor axis (a proper
 //!   rotation: every sensor axis used once, determinant +1);
 //! - angles, `rpy=ROLL,PITCH,YAW` in degrees: the sensor frame's attitude in the body frame
 //!   (aerospace z-y-x: yaw, then pitch, then roll), so
-//!   `v_body = Rz(yaw)·Ry(pitch)·Rx(roll)·v_sensor`.
+//!   `v_body = Rz(yaw)·Ry(pitch)·Rx(roll)·v_sensor`;
+//! - `identity` (or an empty string): samples unchanged.
 //!
-//! `identity` (or an empty string) leaves samples unchanged.
+//! Either may be followed by `;acc=-` (the accelerometer reads the negative of the specific
+//! force) and `;gyr=-` (the gyro's sign is the negative of the frame's), as
+//! [`Display`](std::fmt::Display) writes them.
 
+pub use crate::pipeline::mounting::Mounting as Mount;
+use crate::pipeline::mounting::det;
 use std::fmt;
 use std::str::FromStr;
-
-/// A sensor-to-body rotation matrix: `v_body = m · v_sensor`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mount {
-    m: [[f64; 3]; 3],
-}
-
-impl Default for Mount {
-    fn default() -> Self {
-        Self::IDENTITY
-    }
-}
 
 /// Why a mounting string was refused.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -36,78 +31,6 @@ impl fmt::Display for MountError {
 }
 
 impl std::error::Error for MountError {}
-
-fn rot_x(a: f64) -> [[f64; 3]; 3] {
-    let (s, c) = a.sin_cos();
-    [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]
-}
-fn rot_y(a: f64) -> [[f64; 3]; 3] {
-    let (s, c) = a.sin_cos();
-    [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
-}
-fn rot_z(a: f64) -> [[f64; 3]; 3] {
-    let (s, c) = a.sin_cos();
-    [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
-}
-fn mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    let mut r = [[0.0; 3]; 3];
-    for (i, row) in r.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = (0..3).map(|k| a[i][k] * b[k][j]).sum();
-        }
-    }
-    r
-}
-fn det(m: &[[f64; 3]; 3]) -> f64 {
-    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-}
-
-impl Mount {
-    /// No rotation.
-    pub const IDENTITY: Mount = Mount {
-        m: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-    };
-
-    /// From the sensor's roll, pitch and yaw in the body frame.
-    ///
-    /// # Units
-    /// Degrees.
-    ///
-    /// # Errors
-    /// A non-finite angle.
-    pub fn from_rpy_deg(roll_deg: f64, pitch_deg: f64, yaw_deg: f64) -> Result<Self, MountError> {
-        if !(roll_deg.is_finite() && pitch_deg.is_finite() && yaw_deg.is_finite()) {
-            return Err(MountError("angles must be finite".into()));
-        }
-        let m = mul(
-            &mul(&rot_z(yaw_deg.to_radians()), &rot_y(pitch_deg.to_radians())),
-            &rot_x(roll_deg.to_radians()),
-        );
-        Ok(Self { m })
-    }
-
-    /// The matrix, rows are body axes.
-    pub fn matrix(&self) -> [[f64; 3]; 3] {
-        self.m
-    }
-
-    /// Whether this is the identity.
-    pub fn is_identity(&self) -> bool {
-        *self == Self::IDENTITY
-    }
-
-    /// Rotates a sensor-frame vector into the body frame.
-    pub fn apply(&self, v: [f64; 3]) -> [f64; 3] {
-        let m = &self.m;
-        [
-            m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
-            m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
-            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
-        ]
-    }
-}
 
 fn axis(s: &str) -> Option<usize> {
     match s {
@@ -123,8 +46,29 @@ impl FromStr for Mount {
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let s = s.trim().to_ascii_lowercase();
+        let mut parts = s.split(';');
+        let rotation = parse_rotation(parts.next().unwrap_or("").trim())?;
+        let (mut acc_negated, mut gyr_negated) = (false, false);
+        for p in parts {
+            match p.trim() {
+                "acc=-" => acc_negated = true,
+                "gyr=-" => gyr_negated = true,
+                "acc=+" | "gyr=+" => {}
+                other => {
+                    return Err(MountError(format!(
+                        "`{other}`: after `;` want acc=- or gyr=-"
+                    )));
+                }
+            }
+        }
+        Ok(rotation.with_signs(acc_negated, gyr_negated))
+    }
+}
+
+fn parse_rotation(s: &str) -> Result<Mount, MountError> {
+    {
         if s.is_empty() || s == "identity" {
-            return Ok(Self::IDENTITY);
+            return Ok(Mount::IDENTITY);
         }
         if let Some(angles) = s.strip_prefix("rpy=") {
             let v: Vec<&str> = angles.split(',').map(str::trim).collect();
@@ -139,7 +83,8 @@ impl FromStr for Mount {
                     .parse::<f64>()
                     .map_err(|_| MountError(format!("`{t}` is not a number")))?;
             }
-            return Self::from_rpy_deg(a[0], a[1], a[2]);
+            return Mount::from_rpy_deg(a[0], a[1], a[2])
+                .ok_or_else(|| MountError("angles must be finite".into()));
         }
         let mut m = [[0.0; 3]; 3];
         let mut seen_body = [false; 3];
@@ -171,7 +116,7 @@ impl FromStr for Mount {
                 "`{s}` is a mirror image, not a rotation (flip one sign)"
             )));
         }
-        Ok(Self { m })
+        Mount::from_matrix(m).ok_or_else(|| MountError(format!("`{s}` is not a rotation")))
     }
 }
 
@@ -188,6 +133,11 @@ mod tests {
         assert!("x=x,y=x,z=z".parse::<Mount>().is_err());
         assert!("x=x,y=y".parse::<Mount>().is_err());
         assert!("identity".parse::<Mount>().unwrap().is_identity());
+        let p: Mount = "x=-z,y=-x,z=y;acc=-".parse().unwrap();
+        assert!(p.acc_negated() && !p.gyr_negated());
+        assert_eq!(p.to_string().parse::<Mount>().unwrap(), p);
+        assert!("x=x,y=y,z=z;gyr=-".parse::<Mount>().unwrap().gyr_negated());
+        assert!("identity;mag=-".parse::<Mount>().is_err());
     }
 
     #[test]

@@ -648,9 +648,9 @@ impl Core {
     fn emit(&mut self, mut r: Record) {
         if !self.mount.is_identity() {
             match &mut r {
-                Record::Mag { ut: v, .. }
-                | Record::Acc { mps2: v, .. }
-                | Record::Gyr { rad_s: v, .. } => *v = self.mount.apply(*v),
+                Record::Mag { ut: v, .. } => *v = self.mount.apply_mag(*v),
+                Record::Acc { mps2: v, .. } => *v = self.mount.apply_acc(*v),
+                Record::Gyr { rad_s: v, .. } => *v = self.mount.apply_gyr(*v),
                 _ => {}
             }
         }

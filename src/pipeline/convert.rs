@@ -10,6 +10,7 @@
 
 use super::gravity::GravityYaw;
 use super::health::{Fault, HealthConfig, HealthMonitor, Stream};
+use super::mounting::{MountEstimator, MountMode, MountSettings, MountState, Mounting};
 use crate::calibration::{OnlineCalibrator, OnlineSettings};
 use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
 use crate::filter::{HeadingObs, Input};
@@ -63,6 +64,11 @@ pub struct PipelineConfig {
     /// counted `late` and not used. Default 1.5 s: a receiver's cycle, a phone app's fix
     /// that lags its row by a second, a receiver latency.
     pub reorder_window_s: f64,
+    /// The sensor mounting: estimated from the data (default) or fixed
+    /// ([`super::mounting`]).
+    pub mount: MountMode,
+    /// Settings of the mounting estimator.
+    pub mount_settings: MountSettings,
 }
 
 impl Default for PipelineConfig {
@@ -80,6 +86,8 @@ impl Default for PipelineConfig {
             yaw_from_gravity: false,
             gravity_time_constant_s: 2.0,
             reorder_window_s: 1.5,
+            mount: MountMode::Auto,
+            mount_settings: MountSettings::default(),
         }
     }
 }
@@ -116,6 +124,9 @@ pub enum Dropped {
     StaleFix,
     /// A wheel speed of zero while GNSS says the vehicle moves.
     SpeedDisagreesGnss,
+    /// A sensor sample while the automatic mounting is not yet known
+    /// ([`super::mounting::MountMode::Auto`]).
+    AwaitingMount,
 }
 
 /// Counters of the conversion.
@@ -151,6 +162,8 @@ pub struct PipelineStats {
     pub stale_fix: u64,
     /// Wheel speeds dropped because GNSS says the vehicle moves (hazard E8).
     pub speed_disagrees_gnss: u64,
+    /// Sensor samples dropped while the automatic mounting was not yet known.
+    pub awaiting_mount: u64,
 }
 
 impl PipelineStats {
@@ -166,6 +179,7 @@ impl PipelineStats {
             self.saturated,
             self.stale_fix,
             self.speed_disagrees_gnss,
+            self.awaiting_mount,
         ]
         .iter()
         .fold(0u64, |a, b| a.saturating_add(*b))
@@ -191,6 +205,7 @@ pub struct Pipeline {
     gravity: GravityYaw,
     stats: PipelineStats,
     health: HealthMonitor,
+    mount_estimator: MountEstimator,
 }
 
 fn finite3(v: &[f64; 3]) -> bool {
@@ -220,6 +235,7 @@ impl Pipeline {
             gravity: GravityYaw::default(),
             stats: PipelineStats::default(),
             health: HealthMonitor::new(cfg.health),
+            mount_estimator: MountEstimator::new(cfg.mount_settings),
             cfg,
         })
     }
@@ -242,6 +258,48 @@ impl Pipeline {
             return None;
         }
         u0.checked_add_signed(Duration::microseconds(dt_us as i64))
+    }
+
+    /// The mounting in use: the given one, or the one found; the identity while an
+    /// automatic mounting passes body-frame-looking samples unchanged (always, for a log
+    /// without an accelerometer); `None` while an automatic mounting is still being learned.
+    pub fn mounting(&self) -> Option<Mounting> {
+        match self.cfg.mount {
+            MountMode::Fixed(m) => Some(m),
+            MountMode::Auto => match self.mount_estimator.settled() {
+                Some(m) => Some(m),
+                None => self
+                    .mount_estimator
+                    .looks_like_body_frame()
+                    .then_some(Mounting::IDENTITY),
+            },
+        }
+    }
+
+    /// The mounting estimator ([`super::mounting`]).
+    pub fn mount_estimator(&self) -> &MountEstimator {
+        &self.mount_estimator
+    }
+
+    /// With a fixed mounting: what the data say instead, when they have settled on a mounting
+    /// more than 15° from it or with other signs.
+    pub fn mount_contradiction(&self) -> Option<Mounting> {
+        let MountMode::Fixed(given) = self.cfg.mount else {
+            return None;
+        };
+        let found = self.mount_estimator.settled()?;
+        (!found.agrees_with(&given, 15.0)).then_some(found)
+    }
+
+    /// The mounting for a sample of `stream` now; `None`: the sample waits (is dropped).
+    fn mount_for(&self, stream: Stream) -> Option<Mounting> {
+        if let Some(m) = self.mounting() {
+            return Some(m);
+        }
+        match (self.mount_estimator.state(), stream) {
+            (MountState::Level { provisional }, Stream::Gyr | Stream::Acc) => Some(provisional),
+            _ => None,
+        }
     }
 
     fn refresh_field(&mut self, lat_deg: f64, lon_deg: f64, alt_m: f64, utc: DateTime<Utc>) {
@@ -284,6 +342,7 @@ impl Pipeline {
             Dropped::StaleFix => &mut self.stats.stale_fix,
             Dropped::SpeedDisagreesGnss => &mut self.stats.speed_disagrees_gnss,
             Dropped::Accelerometer => &mut self.stats.accelerometer,
+            Dropped::AwaitingMount => &mut self.stats.awaiting_mount,
         };
         *c = c.saturating_add(1);
         Err(why)
@@ -310,6 +369,10 @@ impl Pipeline {
             Record::Fix(f) => {
                 if let Some(why) = self.health_fix(f) {
                     return self.drop(why);
+                }
+                if f.kind.is_gnss_position() {
+                    self.mount_estimator
+                        .push_fix(f.t_s, f.speed_mps, f.course_deg);
                 }
                 if let Some(u) = f.utc {
                     self.utc_offset = Some((f.t_s, u));
@@ -350,6 +413,11 @@ impl Pipeline {
                 if let Some(why) = self.health_sample(Stream::Gyr, rad_s) {
                     return self.drop(why);
                 }
+                self.mount_estimator.push_gyr(rad_s);
+                let Some(m) = self.mount_for(Stream::Gyr) else {
+                    return self.drop(Dropped::AwaitingMount);
+                };
+                let rad_s = &m.apply_gyr(*rad_s);
                 let yaw = if self.cfg.yaw_from_gravity {
                     self.gravity.yaw_rate(rad_s).unwrap_or(rad_s[2])
                 } else {
@@ -371,6 +439,12 @@ impl Pipeline {
                     self.last_acc = None;
                     return self.drop(why);
                 }
+                self.mount_estimator.push_acc(mps2);
+                let Some(m) = self.mount_for(Stream::Acc) else {
+                    self.last_acc = None;
+                    return self.drop(Dropped::AwaitingMount);
+                };
+                let mps2 = &m.apply_acc(*mps2);
                 self.last_acc = Some((*t_s, *mps2));
                 if self.cfg.yaw_from_gravity {
                     self.gravity.push_accel(
@@ -430,6 +504,10 @@ impl Pipeline {
         if let Some(why) = self.health_sample(Stream::Mag, ut) {
             return self.drop(why);
         }
+        let Some(m) = self.mount_for(Stream::Mag) else {
+            return self.drop(Dropped::AwaitingMount);
+        };
+        let ut = &m.apply_mag(*ut);
         if !self.fixed_declination && self.field_at.is_none() && !self.field_unavailable {
             return self.drop(Dropped::AwaitingField);
         }
@@ -522,7 +600,13 @@ mod tests {
     }
 
     fn yaw_rates(cfg: &PipelineConfig, map: impl Fn([f64; 3]) -> [f64; 3]) -> Vec<f64> {
-        let mut p = Pipeline::new(cfg.clone()).unwrap();
+        // The samples as the sensor gives them: no mounting (this is about the gravity
+        // projection, which needs none).
+        let cfg = PipelineConfig {
+            mount: MountMode::Fixed(Mounting::IDENTITY),
+            ..cfg.clone()
+        };
+        let mut p = Pipeline::new(cfg).unwrap();
         let mut out = Vec::new();
         for i in 0..200 {
             let t = f64::from(i) * 0.05;

@@ -10,7 +10,7 @@
 //! well-ordered input costs one copy of each record into the ring and a checkpoint now and
 //! then. A record older than the window is counted `late` and not used.
 //!
-//! The fusion order is time, then the stream ([`reorder::rank`]), then arrival, so any
+//! The fusion order is time, then the stream ([`reorder::rank`](super::reorder::rank)), then arrival, so any
 //! interleaving of the streams that keeps each stream's own order and delays nothing beyond
 //! the window gives the same state and the same estimates as the time-sorted input. Logs
 //! whose streams share time stamps (a CSV row, a logger that stamps a bus frame once) are

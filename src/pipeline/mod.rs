@@ -5,6 +5,8 @@
 //! examples and the tests all push records through it. Inside, in this order:
 //! - [`reorder`]: records in arrival order are fused at their own time, within a bounded
 //!   window (checkpoints of the whole state and a short ring of records to re-run);
+//! - [`mounting`]: MAG, ACC and GYR samples into the body frame, with a mounting given or
+//!   estimated from the data;
 //! - [`convert`]: the compass chain, yaw rate, speed and fixes become navigator inputs
 //!   (accelerometer pairing, World Magnetic Model refresh, [`health`] checks, online hard
 //!   iron);
@@ -16,10 +18,12 @@ pub mod convert;
 pub mod dead_reckoner;
 pub mod gravity;
 pub mod health;
+pub mod mounting;
 pub mod reorder;
 pub mod schedule;
 
 pub use convert::{Dropped, Item, Pipeline, PipelineConfig, PipelineStats};
 pub use dead_reckoner::{DeadReckoner, DeadReckonerError, DeadReckonerStats, OrderStats, Sample};
 pub use gravity::GravityYaw;
+pub use mounting::{MountEstimator, MountMode, MountSettings, MountState, Mounting};
 pub use schedule::{Grid, GridError, Never, Schedule, Times};
