@@ -22,6 +22,8 @@ pub mod log;
 pub mod replay;
 #[cfg(feature = "std")]
 pub mod sim;
+#[cfg(feature = "std")]
+pub mod smoothing;
 
 /// The crate's conventions: frames, signs, units and time. Every type that depends on one
 /// links here.

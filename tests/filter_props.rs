@@ -1,11 +1,19 @@
 //! Property tests of the fusion filter: any sequence of inputs keeps the state finite with a
 //! symmetric positive-definite covariance, estimates never carry NaN, and a rejected input
-//! leaves the state exactly as it was.
+//! leaves the state exactly as it was; with no outage and no rejection, smoothing never
+//! widens the uncertainty.
 
 use deadreckon::compass::CompassFlags;
-use deadreckon::filter::{Fusion, FusionSettings, HeadingObs, Input, Navigator, Outcome};
+use deadreckon::filter::{
+    AnyNavigator, Fusion, FusionSettings, HeadingObs, Input, Navigator, Outcome,
+};
 use deadreckon::gnss::{FixKind, GnssFix};
+use deadreckon::pipeline::{DeadReckoner, Grid, PipelineConfig, Sample};
+use deadreckon::replay::Replay;
+use deadreckon::sample::Record;
+use deadreckon::smoothing::SmoothedReplay;
 use proptest::prelude::*;
+use std::convert::Infallible;
 
 /// A value that is usually ordinary and sometimes hostile.
 fn value(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
@@ -175,4 +183,88 @@ fn a_long_gap_is_subdivided_and_stays_finite() {
         }),
         Outcome::Rejected(deadreckon::filter::Rejection::Stale)
     ));
+}
+
+/// A drive of `secs` seconds: speed and gyro at 10 Hz, a fix every second with noise.
+fn smoothing_drive(v_mps: f64, turns: &[f64], noise_m: &[(f64, f64)], sigma_m: f64) -> Vec<Record> {
+    let (lat0, lon0) = (48.1, 11.5);
+    let m_per_deg = 111_320.0;
+    let (mut e, mut n, mut psi) = (0.0f64, 0.0f64, 0.3f64);
+    let mut out = Vec::new();
+    let steps = turns.len() * 10;
+    for k in 0..=steps {
+        let t = k as f64 * 0.1;
+        let w = turns[(k / 10).min(turns.len() - 1)];
+        out.push(Record::Spd { t_s: t, mps: v_mps });
+        out.push(Record::Gyr {
+            t_s: t,
+            rad_s: [0.0, 0.0, w],
+        });
+        if k % 10 == 0 {
+            let (de, dn) = noise_m[(k / 10) % noise_m.len()];
+            let mut f = GnssFix::new(
+                t,
+                lat0 + (n + dn) / m_per_deg,
+                lon0 + (e + de) / (m_per_deg * lat0.to_radians().cos()),
+            );
+            f.sigma_m = Some(sigma_m);
+            f.speed_mps = Some(v_mps);
+            f.course_deg = Some(psi.to_degrees().rem_euclid(360.0));
+            out.push(Record::Fix(f));
+        }
+        psi += w * 0.1;
+        e += v_mps * psi.sin() * 0.1;
+        n += v_mps * psi.cos() * 0.1;
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// With no outage and no rejection, the smoothed uncertainty is never larger than the
+    /// forward one, and the smoothed track is finite throughout.
+    #[test]
+    fn smoothing_never_widens_the_uncertainty(
+        v in 3.0..30.0f64,
+        turns in proptest::collection::vec(-0.15..0.15f64, 30..90),
+        noise in proptest::collection::vec((-2.0..2.0f64, -2.0..2.0f64), 5..20),
+        sigma in 1.0..4.0f64,
+        every in prop_oneof![Just(1.0), Just(0.5), Just(0.3)],
+    ) {
+        let records = smoothing_drive(v, &turns, &noise, sigma);
+        let grid = Grid::new(every).unwrap();
+        let cfg = PipelineConfig::default();
+        let nav = AnyNavigator::Fusion(Fusion::new(FusionSettings::default()).unwrap());
+        let dr = DeadReckoner::with_schedule(cfg.clone(), nav, grid).unwrap();
+        let input = || records.iter().cloned().map(Ok::<_, Infallible>);
+        let forward: Vec<Sample> = Replay::new(input(), dr).map(Result::unwrap).collect();
+        let fusion = Fusion::new(FusionSettings::default()).unwrap();
+        let smoothed: Vec<Sample> = SmoothedReplay::new(input(), cfg, fusion, grid)
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
+        prop_assert_eq!(forward.len(), smoothed.len());
+        prop_assert!(!forward.is_empty());
+        // No rejection once the filter runs (the first fix of the acquisition may be).
+        let rejected = |s: &Sample| {
+            let c = &s.estimate.counters;
+            c.gnss.rejected + c.speed.rejected + c.yaw_rate.rejected
+        };
+        prop_assume!(rejected(&forward[0]) == rejected(&forward[forward.len() - 1]));
+        for (f, s) in forward.iter().zip(&smoothed) {
+            let (f, s) = (&f.estimate, &s.estimate);
+            prop_assert_eq!(f.t_s, s.t_s);
+            prop_assert_eq!(f.mode, s.mode);
+            prop_assert_eq!(f.since_fix_s, s.since_fix_s);
+            for v in [s.lat_deg, s.lon_deg, s.heading_deg, s.speed_mps, s.sigma_e_m, s.sigma_n_m, s.radius95_m, s.heading_sigma_deg] {
+                prop_assert!(v.is_finite());
+            }
+            let tol = 1e-9;
+            prop_assert!(s.sigma_e_m <= f.sigma_e_m + tol, "{} > {} at {}", s.sigma_e_m, f.sigma_e_m, f.t_s);
+            prop_assert!(s.sigma_n_m <= f.sigma_n_m + tol, "{} > {} at {}", s.sigma_n_m, f.sigma_n_m, f.t_s);
+            prop_assert!(s.radius95_m <= f.radius95_m + tol, "{} > {} at {}", s.radius95_m, f.radius95_m, f.t_s);
+            prop_assert!(s.heading_sigma_deg <= f.heading_sigma_deg + tol);
+        }
+    }
 }

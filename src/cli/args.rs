@@ -200,6 +200,29 @@ impl From<NavigatorArg> for Method {
     }
 }
 
+/// `drift --methods`: a navigator, or `smoothed` (the smoother over the fusion filter's run).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DriftMethodArg {
+    Fusion,
+    Hold,
+    Cv,
+    Paper,
+    Smoothed,
+}
+
+impl DriftMethodArg {
+    /// The navigator, `None` for `smoothed`.
+    pub fn navigator(self) -> Option<Method> {
+        match self {
+            DriftMethodArg::Fusion => Some(Method::Fusion),
+            DriftMethodArg::Hold => Some(Method::Hold),
+            DriftMethodArg::Cv => Some(Method::Cv),
+            DriftMethodArg::Paper => Some(Method::Paper),
+            DriftMethodArg::Smoothed => None,
+        }
+    }
+}
+
 /// `calibrate --method`: the automatic choice or one fit ([`FitMethod`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum FitMethodArg {

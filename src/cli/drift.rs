@@ -13,8 +13,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    InputArgs, NameList, NameListParser, NavigatorArg, ScenarioArg, SimCalArg, Trimmed, YawSource,
-    value_name,
+    DriftMethodArg, InputArgs, NameList, NameListParser, ScenarioArg, SimCalArg, Trimmed,
+    YawSource, value_name,
 };
 use super::config::{pipeline_config, sim_config};
 use super::error::CliError;
@@ -45,10 +45,11 @@ pub struct DriftArgs {
     /// Seed for the simulated drive and the outage placement.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Methods to compare, comma-separated (default: all available).
-    #[arg(long, value_parser = NameListParser::<NavigatorArg>::new(), ignore_case = true,
+    /// Methods to compare, comma-separated: fusion, hold, cv, paper, and smoothed (the
+    /// smoother over the fusion filter's run). Default: all of them.
+    #[arg(long, value_parser = NameListParser::<DriftMethodArg>::new(), ignore_case = true,
           hide_possible_values = true)]
-    pub methods: Option<NameList<NavigatorArg>>,
+    pub methods: Option<NameList<DriftMethodArg>>,
     /// Write the figures as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -127,18 +128,19 @@ fn parse_outages(s: &str) -> Result<Vec<f64>, CliError> {
     Ok(out)
 }
 
-/// The methods `--methods` names, each once, in its order; all of them without it.
-fn methods(given: Option<&[NavigatorArg]>) -> Vec<Method> {
+/// The navigators `--methods` names, each once, in its order, and whether it names
+/// `smoothed`; all of them without it.
+fn methods(given: Option<&[DriftMethodArg]>) -> (Vec<Method>, bool) {
     let Some(given) = given else {
-        return Method::ALL.to_vec();
+        return (Method::ALL.to_vec(), true);
     };
     let mut out: Vec<Method> = Vec::new();
-    for m in given.iter().map(|&m| Method::from(m)) {
+    for m in given.iter().filter_map(|m| m.navigator()) {
         if !out.contains(&m) {
             out.push(m);
         }
     }
-    out
+    (out, given.contains(&DriftMethodArg::Smoothed))
 }
 
 /// The drives to benchmark on, and a line saying what they are.
@@ -232,7 +234,7 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
     settings
         .validate()
         .map_err(|e| CliError::Usage(format!("--gnss-latency-s {latency_s}: {e}")))?;
-    let methods = methods(a.methods.as_ref().map(|l| l.0.as_slice()));
+    let (methods, smoothed) = methods(a.methods.as_ref().map(|l| l.0.as_slice()));
     let (drives, what) = load(a)?;
     let bar = io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(1);
@@ -256,6 +258,7 @@ pub fn run(a: &DriftArgs) -> Result<(), CliError> {
         seed: a.seed,
         fusion: settings,
         sensors: a.sensors.unwrap_or_default(),
+        smoothed,
         ..DriftConfig::default()
     };
     let what = match a.sensors {
@@ -322,12 +325,16 @@ mod tests {
 
     #[test]
     fn methods_are_each_taken_once_and_all_by_default() {
-        let m = methods(Some(&[
-            NavigatorArg::Paper,
-            NavigatorArg::Hold,
-            NavigatorArg::Paper,
+        let (m, smoothed) = methods(Some(&[
+            DriftMethodArg::Paper,
+            DriftMethodArg::Hold,
+            DriftMethodArg::Paper,
         ]));
         assert_eq!(m, [Method::Paper, Method::Hold]);
-        assert_eq!(methods(None), Method::ALL);
+        assert!(!smoothed);
+        let (m, smoothed) = methods(Some(&[DriftMethodArg::Smoothed, DriftMethodArg::Fusion]));
+        assert_eq!(m, [Method::Fusion]);
+        assert!(smoothed);
+        assert_eq!(methods(None), (Method::ALL.to_vec(), true));
     }
 }

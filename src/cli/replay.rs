@@ -1,6 +1,7 @@
 //! `deadreckon replay FILE|- [--format ...] [--mount ...] [--cal FILE] [--every SECONDS]
 //! [--method fusion|hold|cv|paper] [--out PATH.csv|PATH.geojson|PATH.gpx]`: an estimate every
-//! `--every` seconds, during outages too, as CSV on stdout.
+//! `--every` seconds, during outages too, as CSV on stdout. `--smooth`: the fixed-interval
+//! smoother over the fusion filter's forward pass, on the same grid and header.
 
 use super::args::{InputArgs, NavigatorArg, YawSource};
 use super::config::pipeline_config;
@@ -8,10 +9,14 @@ use super::error::CliError;
 use super::input::Source;
 use super::track::{self, Point};
 use clap::Args;
-use deadreckon::filter::{Counters, FusionSettings, Method};
+use deadreckon::filter::{AnyNavigator, Counters, Fusion, FusionSettings, Method};
 use deadreckon::log::{Merge, Reader};
-use deadreckon::pipeline::{DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Sample};
+use deadreckon::pipeline::{
+    DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, PipelineConfig, Sample,
+};
 use deadreckon::replay::Replay;
+use deadreckon::sample::Record;
+use deadreckon::smoothing::SmoothedReplay;
 use std::io::{self, BufWriter, IsTerminal, Read, Write};
 
 /// Arguments of `replay`.
@@ -46,6 +51,81 @@ pub struct ReplayArgs {
     /// time, s; older ones are counted `late`.
     #[arg(long, value_name = "S", default_value_t = 1.5)]
     pub reorder_window_s: f64,
+    /// Smooth: every outage constrained at both ends (a Rauch–Tung–Striebel pass backwards
+    /// over the fusion filter's run). The mode and the time and distance since the last
+    /// fix stay as the forward pass saw them.
+    #[arg(long)]
+    pub smooth: bool,
+}
+
+/// The forward replay or the smoothed one.
+enum Estimates<I> {
+    Forward(Replay<I, AnyNavigator>),
+    Smoothed(SmoothedReplay<I>),
+}
+
+impl<I> Estimates<I> {
+    fn records(&self) -> &I {
+        match self {
+            Estimates::Forward(r) => r.records(),
+            Estimates::Smoothed(r) => r.records(),
+        }
+    }
+
+    fn into_parts(self) -> (I, DeadReckonerStats) {
+        match self {
+            Estimates::Forward(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats())
+            }
+            Estimates::Smoothed(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats())
+            }
+        }
+    }
+}
+
+impl<I, E> Iterator for Estimates<I>
+where
+    I: Iterator<Item = Result<Record, E>>,
+{
+    type Item = Result<Sample, E>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        match self {
+            Estimates::Forward(r) => r.next(),
+            Estimates::Smoothed(r) => r.next(),
+        }
+    }
+}
+
+/// What runs the records: the navigator of `--method` on `grid`, or the smoother.
+struct Plan {
+    cfg: PipelineConfig,
+    settings: FusionSettings,
+    method: Method,
+    grid: Grid,
+    smooth: bool,
+}
+
+impl Plan {
+    fn start<I>(self, records: I) -> Result<Estimates<I>, CliError> {
+        let latency = |e| {
+            CliError::Usage(format!(
+                "--gnss-latency-s {}: {e}",
+                self.settings.gnss_latency_s
+            ))
+        };
+        if self.smooth {
+            let fusion = Fusion::new(self.settings).map_err(latency)?;
+            let r = SmoothedReplay::new(records, self.cfg, fusion, self.grid).map_err(dr_error)?;
+            return Ok(Estimates::Smoothed(r));
+        }
+        let nav = self.method.navigator(&self.settings).map_err(latency)?;
+        let dr = DeadReckoner::with_schedule(self.cfg, nav, self.grid).map_err(dr_error)?;
+        Ok(Estimates::Forward(Replay::new(records, dr)))
+    }
 }
 
 /// Reads `Read` and counts the bytes, for the progress bar.
@@ -125,10 +205,19 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         gnss_latency_s: a.gnss_latency_s,
         ..FusionSettings::default()
     };
-    let nav = Method::from(a.method)
-        .navigator(&settings)
-        .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
-    let dr = DeadReckoner::with_schedule(cfg, nav, grid).map_err(dr_error)?;
+    let method = Method::from(a.method);
+    if a.smooth && method != Method::Fusion {
+        return Err(CliError::Usage(format!(
+            "--smooth smooths the fusion filter's run: not --method {method}"
+        )));
+    }
+    let plan = Plan {
+        cfg,
+        settings,
+        method,
+        grid,
+        smooth: a.smooth,
+    };
 
     let stdout = io::stdout();
     let mut out = BufWriter::new(stdout.lock());
@@ -156,7 +245,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
             for (p, why) in merged.skipped() {
                 eprintln!("deadreckon: {}: skipped: {why}", p.display());
             }
-            let mut replay = Replay::new(merged, dr);
+            let mut replay = plan.start(merged)?;
             for s in replay.by_ref() {
                 write(&s.map_err(|e| CliError::Io(e.to_string()))?)?;
             }
@@ -177,7 +266,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
                 }
                 _ => (Box::new(io::stdin().lock()), None),
             };
-            let mut replay = Replay::new(Reader::new(reader, &o), dr);
+            let mut replay = plan.start(Reader::new(reader, &o))?;
             let mut failed = None;
             for s in replay.by_ref() {
                 match s {
@@ -222,7 +311,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     for r in stats.examples.iter().take(5) {
         eprintln!("line {}: {}: {}", r.line, r.reason, r.excerpt);
     }
-    eprintln!("{}{}", stats.summary_line(), summary_tail(&dr.stats()));
+    eprintln!("{}{}", stats.summary_line(), summary_tail(&dr));
     Ok(())
 }
 

@@ -40,6 +40,13 @@ impl OutageScore {
         self.epochs.last().map(|e| e.err_m)
     }
 
+    /// Mean error over the outage's scored estimates, m: the whole outage, not only its
+    /// end (what a smoother improves most).
+    pub fn err_mean_m(&self) -> Option<f64> {
+        (!self.epochs.is_empty())
+            .then(|| self.epochs.iter().map(|e| e.err_m).sum::<f64>() / self.epochs.len() as f64)
+    }
+
     /// Largest error in the outage, m.
     pub fn err_max_m(&self) -> Option<f64> {
         self.epochs.iter().map(|e| e.err_m).reduce(f64::max)
@@ -102,6 +109,8 @@ pub struct Summary {
     pub err_end_median_m: Option<f64>,
     /// Largest end error, m.
     pub err_end_max_m: Option<f64>,
+    /// Median over the outages of the mean error over each outage, m.
+    pub err_mean_m: Option<f64>,
     /// Median d/S, %.
     pub d_over_s_median_pct: Option<f64>,
     /// 95th percentile d/S, %.
@@ -146,6 +155,12 @@ pub fn summarize(length_s: f64, scores: &[OutageScore], tol_s: f64) -> Summary {
         count: scored.len(),
         err_end_median_m: median(&ends),
         err_end_max_m: ends.iter().copied().reduce(f64::max),
+        err_mean_m: median(
+            &scored
+                .iter()
+                .filter_map(|s| s.err_mean_m())
+                .collect::<Vec<_>>(),
+        ),
         d_over_s_median_pct: median(&ds),
         d_over_s_p95_pct: percentile(&ds, 95.0),
         cep50_m: cep(&ends, 50.0),

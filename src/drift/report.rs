@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! {"outages": N, "methods": {"<method>": {"<outage seconds>": {"count", "err_end_median_m",
-//!   "err_end_max_m", "d_over_s_median_pct", "d_over_s_p95_pct", "cep50_m", "cep95_m",
+//!   "err_end_max_m", "err_mean_m", "d_over_s_median_pct", "d_over_s_p95_pct", "cep50_m", "cep95_m",
 //!   "err_at_s": {"10": m, "30": m, ...}, "heading_err_rms_deg", "consistency"}}}}
 //! ```
 //!
@@ -40,6 +40,7 @@ fn summary_json(s: &Summary) -> Value {
         "count": s.count,
         "err_end_median_m": num(s.err_end_median_m, 3),
         "err_end_max_m": num(s.err_end_max_m, 3),
+        "err_mean_m": num(s.err_mean_m, 3),
         "d_over_s_median_pct": num(s.d_over_s_median_pct, 4),
         "d_over_s_p95_pct": num(s.d_over_s_p95_pct, 4),
         "cep50_m": num(s.cep50_m, 3),
@@ -117,11 +118,12 @@ fn write_rows<W: Write>(w: &mut W, rows: &[(&str, &Summary)]) -> io::Result<()> 
         };
         writeln!(
             w,
-            "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
+            "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
             name,
             s.count,
             cell(s.err_end_median_m, 1),
             cell(s.err_end_max_m, 1),
+            cell(s.err_mean_m, 1),
             cell(s.d_over_s_median_pct, 2),
             cell(s.d_over_s_p95_pct, 2),
             cell(s.cep50_m, 1),
@@ -156,11 +158,12 @@ pub fn write_table<W: Write>(w: &mut W, r: &DriftResult) -> io::Result<()> {
         r.outage_count()
     )?;
     let header = format!(
-        "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
+        "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
         "method",
         "n",
         "end_med_m",
         "end_max_m",
+        "mean_m",
         "dS_med%",
         "dS_p95%",
         "cep50_m",
@@ -270,6 +273,7 @@ mod tests {
                 "err_at_s",
                 "err_end_max_m",
                 "err_end_median_m",
+                "err_mean_m",
                 "heading_err_rms_deg"
             ]
         );

@@ -7,11 +7,13 @@
 use super::metrics::{ERR_AT_S, Epoch, OutageScore, Summary, summarize};
 use super::outage::{Motion, OutageConfig, Window, plan};
 use crate::angle::diff_deg;
-use crate::filter::{AnyNavigator, FusionSettings, Method};
+use crate::filter::{AnyNavigator, Fusion, FusionSettings, Method};
 use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;
 use crate::pipeline::{DeadReckoner, Never, PipelineConfig, Sample, Schedule, Times};
 use crate::sample::{Record, Sensor, Sensors, Truth};
+use crate::smoothing::SmoothedReplay;
+use core::convert::Infallible;
 
 /// Shortest log gap scored as a natural outage, s.
 pub const NATURAL_MIN_S: f64 = 10.0;
@@ -34,6 +36,26 @@ pub struct DriftConfig {
     /// The sensors the vehicle has: the records of the others are left out (`--sensors`).
     /// GNSS must be among them (its fixes are what the outages withhold).
     pub sensors: Sensors,
+    /// Also score the fixed-interval smoother over the fusion filter's run, as the method
+    /// `smoothed` (after the others).
+    pub smoothed: bool,
+}
+
+/// What one column of the benchmark runs: a navigator, or the smoother over the fusion
+/// filter's run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Runner {
+    Navigator(Method),
+    Smoothed,
+}
+
+impl Runner {
+    fn name(self) -> &'static str {
+        match self {
+            Runner::Navigator(m) => m.as_str(),
+            Runner::Smoothed => "smoothed",
+        }
+    }
 }
 
 impl Default for DriftConfig {
@@ -46,6 +68,7 @@ impl Default for DriftConfig {
             pipeline: PipelineConfig::default(),
             fusion: FusionSettings::default(),
             sensors: Sensors::ALL,
+            smoothed: false,
         }
     }
 }
@@ -286,17 +309,26 @@ pub fn run(
     if let Some(&l) = cfg.outages_s.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
         return Err(DriftError::InvalidConfig("outage length", l));
     }
-    if methods.is_empty() {
+    if methods.is_empty() && !cfg.smoothed {
         return Err(DriftError::NoMethods);
     }
+    let runners: Vec<Runner> = methods
+        .iter()
+        .map(|m| Runner::Navigator(*m))
+        .chain(cfg.smoothed.then_some(Runner::Smoothed))
+        .collect();
     if !cfg.sensors.has(Sensor::Gnss) {
         return Err(DriftError::Settings(format!(
             "sensors {}: the benchmark needs gnss (its fixes are what an outage withholds)",
             cfg.sensors
         )));
     }
-    for m in methods {
-        dead_reckoner(*m, cfg, Never)?;
+    for m in methods
+        .iter()
+        .copied()
+        .chain(cfg.smoothed.then_some(Method::Fusion))
+    {
+        dead_reckoner(m, cfg, Never)?;
     }
     let mut truths: Vec<Truth> = records
         .iter()
@@ -356,14 +388,14 @@ pub fn run(
         .iter()
         .map(|&l| (l, plan(l, &fix_times, &motion, &cfg.outage, cfg.seed)))
         .collect();
-    let total = (records.len() * methods.len() * windows.len()) as u64;
+    let total = (records.len() * runners.len() * windows.len()) as u64;
     let mut done = 0u64;
     let tol = err_at_tolerance(cfg.every_s);
 
-    let mut results: Vec<MethodResult> = methods
+    let mut results: Vec<MethodResult> = runners
         .iter()
         .map(|m| MethodResult {
-            name: m.as_str().to_string(),
+            name: m.name().to_string(),
             lengths: Vec::new(),
         })
         .collect();
@@ -375,7 +407,7 @@ pub fn run(
                 (*w, ts, d)
             })
             .collect();
-        for (m, res) in methods.iter().zip(results.iter_mut()) {
+        for (m, res) in runners.iter().zip(results.iter_mut()) {
             let scores = score_method(records, &reference, &plans, *m, cfg, true, &mut |k| {
                 progress(done + k, total)
             })?;
@@ -410,12 +442,12 @@ pub fn run(
                     (*w, ts, d)
                 })
                 .collect();
-            for m in methods {
+            for m in &runners {
                 let scores =
                     score_method(records, &reference, &plans, *m, cfg, false, &mut |_| {})?;
                 let summary = summarize(longest, &scores, tol);
                 natural.push(MethodResult {
-                    name: m.as_str().to_string(),
+                    name: m.name().to_string(),
                     lengths: vec![LengthResult {
                         length_s: longest,
                         outages: scores,
@@ -505,7 +537,7 @@ fn score_method(
     records: &[Record],
     reference: &Reference<'_>,
     plans: &[(Window, Vec<f64>, f64)],
-    method: Method,
+    runner: Runner,
     cfg: &DriftConfig,
     withhold: bool,
     progress: &mut dyn FnMut(u64),
@@ -528,7 +560,6 @@ fn score_method(
     at.dedup_by(|a, b| a.0 == b.0);
     let times: Vec<f64> = at.iter().map(|(t, _)| *t).collect();
     let schedule = Times::new(&times).ok_or(DriftError::InvalidConfig("sample time", f64::NAN))?;
-    let mut dr = dead_reckoner(method, cfg, schedule)?;
     let mut score = |s: &Sample| {
         let t = s.estimate.t_s;
         let Some(&(_, wi)) = at.get(at.partition_point(|(x, _)| *x < t)) else {
@@ -556,23 +587,40 @@ fn score_method(
             lon_deg: est.lon_deg,
         });
     };
-    for (k, r) in records.iter().enumerate() {
-        if !cfg.sensors.keeps(r) {
-            continue;
-        }
-        if withhold {
-            if let Record::Fix(f) = r {
-                if plans.iter().any(|(w, _, _)| w.contains(f.t_s)) {
-                    continue;
+    let kept = |r: &Record| {
+        cfg.sensors.keeps(r)
+            && !(withhold
+                && matches!(r, Record::Fix(f) if plans.iter().any(|(w, _, _)| w.contains(f.t_s))))
+    };
+    match runner {
+        Runner::Navigator(method) => {
+            let mut dr = dead_reckoner(method, cfg, schedule)?;
+            for (k, r) in records.iter().enumerate() {
+                if kept(r) {
+                    dr.push_sampled(r, &mut score);
+                }
+                if k % 20_000 == 0 {
+                    progress(k as u64);
                 }
             }
+            dr.finish(&mut score);
         }
-        dr.push_sampled(r, &mut score);
-        if k % 20_000 == 0 {
-            progress(k as u64);
+        Runner::Smoothed => {
+            let fusion = Fusion::new(cfg.fusion)
+                .map_err(|e| DriftError::Settings(format!("fusion settings: {e}")))?;
+            let input = records.iter().enumerate().filter_map(|(k, r)| {
+                if k % 20_000 == 0 {
+                    progress(k as u64);
+                }
+                kept(r).then(|| Ok::<_, Infallible>(r.clone()))
+            });
+            let smoothed = SmoothedReplay::new(input, cfg.pipeline.clone(), fusion, schedule)
+                .map_err(|e| DriftError::Settings(e.to_string()))?;
+            for s in smoothed.flatten() {
+                score(&s);
+            }
         }
     }
-    dr.finish(&mut score);
     Ok(scores)
 }
 

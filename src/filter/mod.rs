@@ -10,6 +10,8 @@ pub mod fusion;
 pub mod input;
 pub mod methods;
 pub mod settings;
+#[cfg(feature = "std")]
+pub mod smoother;
 
 pub use estimate::{Counters, Estimate, Mode, SourceCounters};
 pub use fusion::{Fusion, Learned, ResetEvent, ResetReason};

@@ -42,7 +42,8 @@ use super::convert::{Dropped, Item, Pipeline, PipelineConfig, PipelineStats};
 use super::reorder::{Key, Ring, rank};
 use super::schedule::{Never, Schedule};
 use crate::compass::CompassError;
-use crate::filter::{Counters, Estimate, Learned, Navigator, Outcome, Rejection};
+use crate::filter::ekf::cross::SmoothingEpoch;
+use crate::filter::{Counters, Estimate, Fusion, Learned, Navigator, Outcome, Rejection};
 use crate::sample::Record;
 use chrono::{DateTime, Utc};
 
@@ -450,6 +451,13 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
         };
     }
 
+    /// Counts a record that the caller holds to be older than its own reorder window, without
+    /// fusing it: as [`push`](Self::push) counts a record older than the window.
+    pub fn count_late(&mut self) {
+        self.stats.records = self.stats.records.saturating_add(1);
+        self.stats.late = self.stats.late.saturating_add(1);
+    }
+
     /// Signals the end of the input: the estimates due up to the last record are taken and
     /// handed to `sink`, all of them final. Records pushed afterwards go on from there.
     pub fn finish(&mut self, sink: &mut dyn FnMut(&Sample)) {
@@ -523,6 +531,16 @@ impl<N: Navigator + Clone, S: Schedule> DeadReckoner<N, S> {
     /// The reorder window, s.
     pub fn reorder_window_s(&self) -> f64 {
         self.window_s
+    }
+}
+
+impl<S: Schedule> DeadReckoner<Fusion, S> {
+    /// Closes a smoother's epoch at the output time `t_s` ([`Fusion::smoothing_epoch`]),
+    /// from the latest state. Exact only when no record is fused again afterwards: feed the
+    /// records in fusion order with a zero reorder window, as
+    /// [`SmoothedReplay`](crate::smoothing::SmoothedReplay) does.
+    pub fn smoothing_epoch(&mut self, t_s: f64) -> Option<SmoothingEpoch> {
+        self.fuser.live.nav.smoothing_epoch(t_s)
     }
 }
 

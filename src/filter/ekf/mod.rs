@@ -4,6 +4,7 @@
 //! Jacobians are in `docs/filter.md`.
 
 pub mod chi2;
+pub mod cross;
 pub mod predict;
 pub mod radius95;
 pub mod reset;

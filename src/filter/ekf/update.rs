@@ -126,7 +126,7 @@ pub fn apply_gated_with<const M: usize>(
 /// definite: closed forms for the scalar and 2-D measurements (every one the filter makes),
 /// a Cholesky factorisation beyond.
 #[inline]
-fn spd_inverse<const M: usize>(s: &SMatrix<f64, M, M>) -> Option<SMatrix<f64, M, M>> {
+pub(crate) fn spd_inverse<const M: usize>(s: &SMatrix<f64, M, M>) -> Option<SMatrix<f64, M, M>> {
     let mut inv = SMatrix::<f64, M, M>::zeros();
     match M {
         1 => {

@@ -160,7 +160,7 @@ impl Fusion {
             return Outcome::Rejected(Rejection::Numerical);
         }
         self.frame = Some(frame);
-        self.core = Some(Core::new(st));
+        self.core = Some(Core::new(st, self.smoothing));
         self.last_fix_t_s = Some(fix.t_s);
         self.last_fix_seen_t_s = Some(fix.t_s);
         self.acquire.clear();

@@ -10,7 +10,7 @@ use crate::angle::wrap_rad_pi;
 use crate::filter::HeadingObs;
 use crate::filter::ekf::reset::set_heading;
 use crate::filter::ekf::state::A;
-use crate::filter::ekf::{update, update_heading};
+use crate::filter::ekf::update_heading;
 use crate::filter::settings::{DisturbedHeading, FusionSettings};
 use crate::math::hypot;
 
@@ -80,13 +80,14 @@ impl Fusion {
             let psi = wrap_rad_pi(z + core.state.x[A]);
             let var_psi = var + core.state.p[(A, A)];
             set_heading(&mut core.state, psi, var_psi);
+            core.break_chain();
             self.heading_known = true;
             self.last_heading_t_s = Some(obs.t_s);
             return Ok(Outcome::Accepted);
         }
         let m = update_heading::heading(&core.state.x, z, var);
         let r_gate = nalgebra::SMatrix::<f64, 1, 1>::new(sigma * sigma);
-        update::apply_gated_with(&mut core.state, &m, &r_gate, self.gates.one)
+        core.apply_gated(&m, &r_gate, self.gates.one)
             .map_err(gates::rejection)?;
         self.last_heading_t_s = Some(obs.t_s);
         Ok(Outcome::Accepted)

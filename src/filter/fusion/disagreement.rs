@@ -126,6 +126,7 @@ impl Fusion {
                 self.heading_from_track(core, &h, fix.t_s, true);
             }
             reset_position(&mut core.state, e, n, sigma * sigma);
+            core.break_chain();
             let dist = hypot(off_e, off_n);
             self.log_reset(fix.t_s, ResetReason::PersistentDisagreement, dist);
             self.track.clear();
@@ -168,6 +169,7 @@ impl Fusion {
                 let psi = if core.state.x[V] < 0.0 { c + PI } else { c };
                 set_heading(&mut core.state, psi, var);
             }
+            core.break_chain();
             self.log_reset(t_s, ResetReason::CourseDisagreement, 0.0);
             self.course_conflicts = 0;
         }

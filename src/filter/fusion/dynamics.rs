@@ -89,7 +89,7 @@ impl Fusion {
         }
         core.last_zero_rate_t_s = Some(t_s);
         let m = update_yaw::zero_rate(&core.state.x, ZERO_RATE_SIGMA_RAD_S * ZERO_RATE_SIGMA_RAD_S);
-        let _ = apply(&mut core.state, &m, self.gates.one);
+        let _ = apply(core, &m, self.gates.one);
     }
 
     /// Horizontal acceleration, m/s²: longitudinal from the speed estimate, lateral `v·ω`.

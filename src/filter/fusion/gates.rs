@@ -2,10 +2,10 @@
 //! weight of readings whose errors are correlated in time, a fix's sigma, physically
 //! impossible motion, and the policy's name for an update the maths refused.
 
+use super::step::Core;
 use crate::filter::Rejection;
 use crate::filter::ekf::chi2;
-use crate::filter::ekf::state::State;
-use crate::filter::ekf::update::{self, Linearised, UpdateError};
+use crate::filter::ekf::update::{Linearised, UpdateError};
 use crate::filter::settings::FusionSettings;
 use crate::gnss::GnssFix;
 
@@ -67,12 +67,12 @@ pub fn rejection(e: UpdateError) -> Rejection {
 }
 
 /// Applies a linearised measurement with the policy's rejection mapping.
-pub fn apply<const M: usize>(
-    st: &mut State,
+pub(super) fn apply<const M: usize>(
+    core: &mut Core,
     m: &Linearised<M>,
     gate: f64,
 ) -> Result<(), Rejection> {
-    match update::apply(st, m, gate) {
+    match core.apply_gated(m, &m.r, gate) {
         Ok(_) => Ok(()),
         Err(e) => Err(rejection(e)),
     }

@@ -10,7 +10,7 @@ use super::{Fusion, Rejection, sq};
 use crate::angle::wrap_rad_pi;
 use crate::filter::ekf::reset::flip_speed;
 use crate::filter::ekf::state::{E, NO, PSI, V, W};
-use crate::filter::ekf::{update, update_gnss};
+use crate::filter::ekf::update_gnss;
 use crate::gnss::GnssFix;
 use crate::math::{hypot, sqrt};
 use core::f64::consts::PI;
@@ -52,7 +52,8 @@ impl Fusion {
         };
         if verdict.is_ok() {
             let r_gate = nalgebra::SMatrix::<f64, 2, 2>::identity() * (sigma * sigma) + along;
-            verdict = update::apply_gated_with(&mut core.state, &m, &r_gate, self.gates.two)
+            verdict = core
+                .apply_gated(&m, &r_gate, self.gates.two)
                 .map(|_| ())
                 .map_err(gates::rejection);
         }
@@ -98,7 +99,7 @@ impl Fusion {
         let speed = fix.speed_mps.filter(|v| v.is_finite() && *v >= 0.0);
         if let Some(sp) = speed {
             let m = update_gnss::speed(&core.state.x, sp, sq(s.gnss_speed_sigma_mps));
-            let _ = apply(&mut core.state, &m, self.gates.one);
+            let _ = apply(core, &m, self.gates.one);
             if sp < s.stop_speed_mps && !Self::recent(self.last_speed_t_s, fix.t_s) {
                 self.zero_rate(core, fix.t_s);
             }
@@ -120,7 +121,7 @@ impl Fusion {
         } else {
             let m = update_gnss::course(&core.state.x, c, var, s.gnss_latency_s);
             let opposite = m.y[0].abs() > 0.75 * PI;
-            let accepted = !opposite && apply(&mut core.state, &m, self.gates.one).is_ok();
+            let accepted = !opposite && apply(core, &m, self.gates.one).is_ok();
             self.course_verdict(core, fix.t_s, accepted, opposite, (c, var));
         }
         // Without speed or heading sensors reverse cannot be told from a U-turn: forward.
@@ -131,6 +132,7 @@ impl Fusion {
         {
             flip_speed(&mut core.state);
             core.state.x[PSI] = wrap_rad_pi(core.state.x[PSI] + PI);
+            core.break_chain();
         }
         self.bias_start(core, fix.t_s, c);
     }

@@ -79,6 +79,7 @@ impl Fusion {
             if backwards { wrap_rad_pi(c + PI) } else { c },
             var,
         );
+        core.break_chain();
         self.heading_known = true;
         self.course_conflicts = 0;
     }
@@ -118,6 +119,7 @@ impl Fusion {
             return false;
         };
         reset_position(&mut core.state, e, n, sigma * sigma);
+        core.break_chain();
         self.log_reset(fix.t_s, ResetReason::PersistentDisagreement, dist);
         self.fix_taken(core, fix);
         true
@@ -182,6 +184,7 @@ impl Fusion {
                 st.x[V] = if forward { h.speed_mps } else { -h.speed_mps };
             }
         }
+        core.break_chain();
         self.heading_known = true;
         self.course_conflicts = 0;
         if log {
@@ -220,6 +223,7 @@ impl Fusion {
             }
             st.x[A] = mean;
             st.p[(A, A)] = sq(self.settings.init_heading_bias_sigma_deg * d2r);
+            core.break_chain();
             self.bias_known = true;
         }
     }

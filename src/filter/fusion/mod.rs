@@ -27,6 +27,7 @@ mod gnss;
 mod heading_bootstrap;
 pub mod mode;
 pub mod motion_batch;
+mod smoothing;
 mod step;
 pub mod track;
 
@@ -140,6 +141,8 @@ pub struct Fusion {
     track: Track,
     /// The last resets.
     reset_log: ResetLog,
+    /// Whether a smoother records the run ([`Fusion::track_for_smoothing`]).
+    smoothing: bool,
 }
 
 impl Fusion {
@@ -197,6 +200,7 @@ impl Fusion {
             disagree_track: Track::default(),
             track: Track::default(),
             reset_log: ResetLog::default(),
+            smoothing: false,
         })
     }
 
@@ -368,8 +372,22 @@ impl Navigator for Fusion {
     }
 
     fn estimate(&self, t_s: f64) -> Option<Estimate> {
+        let core = self.core_at(t_s)?;
+        let latency_var = sq(self.speed_at_fix_mps * self.settings.gnss_latency_sigma_s);
+        self.describe(
+            &core.state,
+            latency_var,
+            self.heading_known,
+            core.dist_since_fix_m,
+        )
+    }
+}
+
+impl Fusion {
+    /// The filter's state predicted to `t_s` (the waiting motion samples fused), as the
+    /// estimate at `t_s` sees it; `None` before initialisation or past the horizon.
+    fn core_at(&self, t_s: f64) -> Option<Core> {
         let saved = self.core?;
-        let frame = self.frame.as_ref()?;
         if self
             .input_t_s()
             .is_some_and(|t0| t_s - t0 > self.settings.dr_horizon_s)
@@ -386,7 +404,20 @@ impl Navigator for Fusion {
         if t_s.is_finite() {
             self.predict_to(&mut core, t_s);
         }
-        let st = &core.state;
+        Some(core)
+    }
+
+    /// The estimate a state `st` gives: `latency_var` (m², per axis) the fixes' unknown
+    /// latency adds to the position's variance, `heading_known` whether the heading is,
+    /// `dist_since_fix_m` driven since the last fix.
+    fn describe(
+        &self,
+        st: &State,
+        latency_var: f64,
+        heading_known: bool,
+        dist_since_fix_m: f64,
+    ) -> Option<Estimate> {
+        let frame = self.frame.as_ref()?;
         if !state::all_finite(&st.x) || !state::all_finite(&st.p) {
             return None;
         }
@@ -395,12 +426,11 @@ impl Navigator for Fusion {
         // Fixes with an unknown latency place the track behind or ahead of the truth by the
         // speed at the fix × latency sigma: a bias the filter cannot see in its own covariance,
         // added to the reported uncertainty (per axis, as its direction is the fix's).
-        let lat_var = sq(self.speed_at_fix_mps * self.settings.gnss_latency_sigma_s);
-        let (ee, nn) = (p[(E, E)] + lat_var, p[(NO, NO)] + lat_var);
+        let (ee, nn) = (p[(E, E)] + latency_var, p[(NO, NO)] + latency_var);
         let mut r95 = radius95_m(ee, p[(E, NO)], nn);
-        if !self.heading_known {
+        if !heading_known {
             // Without a heading the vehicle may be anywhere it could have driven to.
-            r95 = r95.max(core.dist_since_fix_m);
+            r95 = r95.max(dist_since_fix_m);
         }
         let since = self.last_fix_t_s.map_or(0.0, |t| (st.t_s - t).max(0.0));
         let est = Estimate {
@@ -415,7 +445,7 @@ impl Navigator for Fusion {
             radius95_m: r95,
             mode: mode::mode(since, r95, &self.settings),
             since_fix_s: since,
-            dist_since_fix_m: core.dist_since_fix_m,
+            dist_since_fix_m,
             counters: self.counters,
         };
         let finite = [

@@ -187,7 +187,7 @@ impl Fusion {
             let var = sq(self.settings.speed_sigma_mps) / f64::from(batch.speed.n);
             let m = update_speed::speed(&core.state.x, mps, var);
             // Each sample passed its own gate.
-            apply(&mut core.state, &m, f64::INFINITY)?;
+            apply(core, &m, f64::INFINITY)?;
         }
         if let Some(rad_s) = batch.yaw.mean() {
             // With a gyro the turn rate is held through the prediction (no yaw-acceleration
@@ -202,7 +202,7 @@ impl Fusion {
             let sigma = self.settings.yaw_rate_sigma_dps * PI / 180.0;
             let var = sigma * sigma / f64::from(batch.yaw.n);
             let m = update_yaw::gyro(&core.state.x, rad_s, var);
-            apply(&mut core.state, &m, f64::INFINITY)?;
+            apply(core, &m, f64::INFINITY)?;
         }
         Ok(())
     }

@@ -8,9 +8,12 @@ use super::dynamics::AccelTracker;
 use super::motion_batch::{Flush, MotionBatch};
 use super::{Fusion, Outcome, Rejection, Source, sq};
 use crate::filter::Input;
-use crate::filter::ekf::predict;
+use crate::filter::ekf::cross::Cross;
+use crate::filter::ekf::predict::{self, ProcessNoise};
 use crate::filter::ekf::state::{self, PSI, State, V, W};
+use crate::filter::ekf::update::{self, Linearised, UpdateError};
 use core::f64::consts::PI;
+use nalgebra::SMatrix;
 
 /// Prediction steps of at most `max_predict_step_s` at the start of a gap (at the default
 /// 0.2 s, the first 200 s: every ordinary gap is predicted in full steps).
@@ -37,11 +40,16 @@ pub(super) struct Core {
     pub(super) last_zero_rate_t_s: Option<f64>,
     /// Latest gyro sample fused (the end of the last yaw-rate batch), s.
     pub(super) last_gyro_fused_t_s: Option<f64>,
+    /// What a smoother needs since its last epoch, when one is recording the run
+    /// ([`Fusion::track_for_smoothing`]).
+    pub(super) cross: Option<Cross>,
 }
 
 impl Core {
     /// The filter just started at `state`: nothing driven, nothing waiting.
-    pub(super) fn new(state: State) -> Self {
+    /// `track`: a smoother records the run (the chain starts broken: nothing before
+    /// this state belongs to it).
+    pub(super) fn new(state: State, track: bool) -> Self {
         Self {
             state,
             dist_since_fix_m: 0.0,
@@ -49,6 +57,45 @@ impl Core {
             accel: AccelTracker::default(),
             last_zero_rate_t_s: None,
             last_gyro_fused_t_s: None,
+            cross: track.then(|| {
+                let mut c = Cross::start(&state);
+                c.break_chain();
+                c
+            }),
+        }
+    }
+
+    /// The time update by `dt`, carried to the smoother's cross-covariance.
+    #[inline]
+    pub(super) fn predict(&mut self, dt: f64, q: &ProcessNoise) {
+        if let Some(c) = &mut self.cross {
+            c.predict(&self.state.x, dt);
+        }
+        predict::predict(&mut self.state, dt, q);
+    }
+
+    /// A measurement update ([`update::apply_gated_with`]), carried to the smoother's
+    /// cross-covariance when it was applied.
+    #[inline]
+    pub(super) fn apply_gated<const M: usize>(
+        &mut self,
+        m: &Linearised<M>,
+        r_gate: &SMatrix<f64, M, M>,
+        gate: f64,
+    ) -> Result<f64, UpdateError> {
+        let p_before = self.cross.as_ref().map(|_| self.state.p);
+        let result = update::apply_gated_with(&mut self.state, m, r_gate, gate);
+        if let (Ok(_), Some(p), Some(c)) = (&result, p_before, &mut self.cross) {
+            c.update(&p, m);
+        }
+        result
+    }
+
+    /// Part of the state was set outright (a reset): the smoother's chain breaks here.
+    #[inline]
+    pub(super) fn break_chain(&mut self) {
+        if let Some(c) = &mut self.cross {
+            c.break_chain();
         }
     }
 }
@@ -70,7 +117,7 @@ impl Fusion {
         for (n, dt) in step_plan(gap, self.settings.max_predict_step_s) {
             for _ in 0..n {
                 core.dist_since_fix_m += core.state.x[V].abs() * dt;
-                predict::predict(&mut core.state, dt, q);
+                core.predict(dt, q);
             }
         }
         core.state.t_s = t_s;
@@ -97,6 +144,7 @@ impl Fusion {
             // about it means nothing any more. Start it afresh from the next course or compass.
             self.heading_known = false;
             forget_heading(&mut core.state);
+            core.break_chain();
         }
         let result = if !state::all_finite(&core.state.x) || !state::all_finite(&core.state.p) {
             // Defence in depth: never let a broken state out; fall back to the last good one.

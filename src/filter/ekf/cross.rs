@@ -1,0 +1,230 @@
+//! The cross-covariance a fixed-interval smoother needs between two of its epochs (maths
+//! only).
+//!
+//! Between the smoother's epochs `k` and `j` the forward filter predicts and fuses many
+//! inputs (every motion batch, fix and heading). Rather than storing each of them, the
+//! forward pass carries, beside its own state `x`, the earlier epoch's state given every
+//! input since (`x_k|now`, `P_k|now`) and the cross-covariance `M = Cov(x_now, x_k)`:
+//!
+//! - a time update `x ← f(x)` with Jacobian `F`: `M ← F M`;
+//! - a measurement `z = h(x) + r` with `H`, `S = H P Hᵀ + R`, innovation `y` and gain `K`:
+//!   with `B = H M = Cov(z, x_k)`, `x_k ← x_k + Bᵀ S⁻¹ y`, `P_k ← P_k − Bᵀ S⁻¹ B` and
+//!   `M ← M − K B`;
+//! - a sign change of one state (reverse gear): that row of `M` changes sign.
+//!
+//! At the next epoch `j` this gives `x_k|j`, `P_k|j` and `Cov(x_k, x_j | j) = Mᵀ`: what
+//! the backward pass ([`smoother`](crate::filter::smoother)) needs, and exact for the
+//! linearised model (inputs after `j` depend on `x_k` only through `x_j`). A reset that sets
+//! part of the state outright has no such form: it breaks the chain, and the smoother starts
+//! a new segment there.
+
+use super::predict::jacobian;
+use super::state::{A, Matrix, PSI, State, Vector, symmetrise};
+use super::update::{Linearised, spd_inverse};
+use crate::angle::wrap_rad_pi;
+use nalgebra::SMatrix;
+
+/// The earlier epoch's state given every input since, and its cross-covariance with the
+/// current state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cross {
+    /// The epoch's state and covariance given every input up to now (`x_k|now`, `P_k|now`).
+    pub epoch: State,
+    /// `Cov(x_now, x_k)`.
+    pub m: Matrix,
+    /// Whether the chain from the epoch to now is unbroken (no reset since).
+    pub joined: bool,
+}
+
+impl Cross {
+    /// An epoch at `now`: the earlier state is the current one.
+    pub fn start(now: &State) -> Self {
+        Self {
+            epoch: *now,
+            m: now.p,
+            joined: true,
+        }
+    }
+
+    /// The current state was predicted by `dt` from `x_before`.
+    pub fn predict(&mut self, x_before: &Vector, dt: f64) {
+        let f = jacobian(x_before, dt);
+        self.m = f * self.m;
+    }
+
+    /// The current state, whose covariance was `p_before`, took the measurement `m` (its
+    /// update used `m.r`). A singular `S` breaks the chain.
+    pub fn update<const D: usize>(&mut self, p_before: &Matrix, m: &Linearised<D>) {
+        let ht = m.h.transpose();
+        let u = p_before * ht;
+        let Some(s_inv) = spd_inverse(&(m.h * u + m.r)) else {
+            self.joined = false;
+            return;
+        };
+        let b: SMatrix<f64, D, { super::state::N }> = m.h * self.m;
+        let bt_s = b.transpose() * s_inv;
+        self.epoch.x += bt_s * m.y;
+        self.epoch.x[PSI] = wrap_rad_pi(self.epoch.x[PSI]);
+        self.epoch.x[A] = wrap_rad_pi(self.epoch.x[A]);
+        self.epoch.p -= bt_s * b;
+        symmetrise(&mut self.epoch.p);
+        let k = u * s_inv;
+        self.m -= k * b;
+    }
+
+    /// State `i` of the current state changed sign.
+    pub fn negate(&mut self, i: usize) {
+        let mut row = self.m.row_mut(i);
+        row.neg_mut();
+    }
+
+    /// Part of the current state was set outright: the chain is broken.
+    pub fn break_chain(&mut self) {
+        self.joined = false;
+    }
+
+    /// The epoch at the current state `now`, whose state predicted to the output time is `at`;
+    /// the tracking starts again from `now`.
+    pub fn close(&mut self, now: &State, at: &State) -> SmoothingEpoch {
+        let epoch = SmoothingEpoch {
+            filtered: *now,
+            previous: self.epoch,
+            cross: self.m.transpose(),
+            joined: self.joined,
+            at: *at,
+        };
+        *self = Self::start(now);
+        epoch
+    }
+}
+
+/// What the forward pass hands the smoother at one output time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmoothingEpoch {
+    /// The forward state at its own latest time `t_j` (`x_j|j`, `P_j|j`).
+    pub filtered: State,
+    /// The previous epoch's state given every input up to `t_j` (`x_k|j`, `P_k|j`).
+    pub previous: State,
+    /// `Cov(x_k, x_j | inputs up to t_j)`.
+    pub cross: Matrix,
+    /// Whether the chain from the previous epoch is unbroken; `false` starts a new segment.
+    pub joined: bool,
+    /// The forward state predicted to the output time (motion samples still batched
+    /// included), `t_s` the output time.
+    pub at: State,
+}
+
+#[cfg(test)]
+mod tests {
+    //! The tracker against the filter run on the augmented state `[x_now; x_k]` (26 states),
+    //! where the cross-covariance is a block of the joint covariance.
+    use super::*;
+    use crate::filter::ekf::predict::{ProcessNoise, predict, process_noise, transition};
+    use crate::filter::ekf::state::{E, N, NO, V, W};
+    use crate::filter::ekf::update::apply;
+    use crate::filter::ekf::update_gnss::position;
+    use crate::filter::ekf::update_speed::speed;
+    use nalgebra::{SMatrix, SVector};
+
+    type Joint = SMatrix<f64, 26, 26>;
+
+    fn q() -> ProcessNoise {
+        ProcessNoise {
+            accel: 1.0,
+            yaw_accel: 0.5,
+            yaw_accel_into_heading: true,
+            heading: 1e-4,
+            position: 1e-3,
+            speed_scale: 1e-6,
+            heading_bias: 1e-7,
+            deviation: 1e-8,
+            gyro_bias: 1e-9,
+            gyro_scale: 1e-8,
+        }
+    }
+
+    fn start() -> State {
+        let mut x = Vector::zeros();
+        x[V] = 12.0;
+        x[W] = 0.05;
+        x[PSI] = 0.7;
+        x[super::super::state::K] = 1.0;
+        let mut p = Matrix::identity() * 0.01;
+        p[(E, E)] = 4.0;
+        p[(NO, NO)] = 4.0;
+        p[(E, NO)] = 0.5;
+        p[(NO, E)] = 0.5;
+        State { t_s: 0.0, x, p }
+    }
+
+    /// One linear KF update of the joint state with the measurement's `H` on `x_now`.
+    fn joint_update<const D: usize>(z: &mut SVector<f64, 26>, pj: &mut Joint, m: &Linearised<D>) {
+        let mut h = SMatrix::<f64, D, 26>::zeros();
+        h.fixed_view_mut::<D, N>(0, 0).copy_from(&m.h);
+        let s = h * *pj * h.transpose() + m.r;
+        let k = *pj * h.transpose() * s.try_inverse().expect("S invertible");
+        *z += k * m.y;
+        *pj = (Joint::identity() - k * h) * *pj;
+        *pj = 0.5 * (*pj + pj.transpose());
+    }
+
+    #[test]
+    fn tracker_matches_the_augmented_filter() {
+        let mut st = start();
+        let mut cross = Cross::start(&st);
+        let mut z = SVector::<f64, 26>::zeros();
+        z.fixed_rows_mut::<N>(0).copy_from(&st.x);
+        z.fixed_rows_mut::<N>(N).copy_from(&st.x);
+        let mut pj = Joint::zeros();
+        for (r, c) in [(0, 0), (0, N), (N, 0), (N, N)] {
+            pj.fixed_view_mut::<N, N>(r, c).copy_from(&st.p);
+        }
+        let q = q();
+        for step in 0..40 {
+            let dt = 0.1;
+            // Time update: x_now moves, x_k stays.
+            let f = jacobian(&st.x, dt);
+            let qd = process_noise(&st.x, dt, &q);
+            let x_before = st.x;
+            predict(&mut st, dt, &q);
+            cross.predict(&x_before, dt);
+            let mut fj = Joint::identity();
+            fj.fixed_view_mut::<N, N>(0, 0).copy_from(&f);
+            let xn = transition(&z.fixed_rows::<N>(0).into_owned(), dt);
+            z.fixed_rows_mut::<N>(0).copy_from(&xn);
+            pj = fj * pj * fj.transpose();
+            let mut qj = Joint::zeros();
+            qj.fixed_view_mut::<N, N>(0, 0).copy_from(&qd);
+            pj += qj;
+            // Measurements: a speed every step, a position every fourth.
+            let p_before = st.p;
+            let m = speed(&st.x, 12.3, 0.04);
+            apply(&mut st, &m, f64::INFINITY).expect("speed update");
+            cross.update(&p_before, &m);
+            joint_update(&mut z, &mut pj, &m);
+            if step % 4 == 3 {
+                let p_before = st.p;
+                let m = position(&st.x, st.x[E] + 1.5, st.x[NO] - 0.8, 2.0, 0.0);
+                apply(&mut st, &m, f64::INFINITY).expect("position update");
+                cross.update(&p_before, &m);
+                joint_update(&mut z, &mut pj, &m);
+            }
+        }
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 1e-6 * (1.0 + b.abs()),
+                "{what}: {a} against {b}"
+            );
+        };
+        for i in 0..N {
+            close(cross.epoch.x[i], z[N + i], "x_k");
+            close(st.x[i], z[i], "x_now");
+            for j in 0..N {
+                close(cross.epoch.p[(i, j)], pj[(N + i, N + j)], "P_k");
+                close(cross.m[(i, j)], pj[(i, N + j)], "Cov(x_now, x_k)");
+                close(st.p[(i, j)], pj[(i, j)], "P_now");
+            }
+        }
+        assert!(cross.joined);
+    }
+}
