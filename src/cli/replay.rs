@@ -1,6 +1,7 @@
 //! `deadreckon replay FILE|- [--format ...] [--mount ...] [--cal FILE] [--every SECONDS]
 //! [--method fusion|hold|cv|paper] [--out PATH.csv|PATH.geojson|PATH.gpx]`: an estimate every
-//! `--every` seconds, during outages too, as CSV on stdout.
+//! `--every` seconds, during outages too, as CSV on stdout. `--smooth`: the fixed-interval
+//! smoother over the fusion filter's forward pass, on the same grid and header.
 
 use super::args::{InputArgs, NavigatorArg, YawSource};
 use super::config::{dr_error, pipeline_config};
@@ -9,10 +10,14 @@ use super::input::Source;
 use super::output::summary_tail;
 use super::track::{self, Point};
 use clap::Args;
-use deadreckon::filter::{FusionSettings, Method};
+use deadreckon::filter::{AnyNavigator, Fusion, FusionSettings, Method};
 use deadreckon::log::{Merge, Reader};
-use deadreckon::pipeline::{DeadReckoner, Grid, Mounting, Pipeline, Sample};
+use deadreckon::pipeline::{
+    DeadReckoner, DeadReckonerStats, Grid, Mounting, Pipeline, PipelineConfig, Sample,
+};
 use deadreckon::replay::{READ_AHEAD, Replay};
+use deadreckon::sample::Record;
+use deadreckon::smoothing::SmoothedReplay;
 use std::io::{self, BufWriter, IsTerminal, Read, Write};
 
 /// Arguments of `replay`.
@@ -47,6 +52,85 @@ pub struct ReplayArgs {
     /// time, s; older ones are counted `late`.
     #[arg(long, value_name = "S", default_value_t = 1.5)]
     pub reorder_window_s: f64,
+    /// Smooth: every outage constrained at both ends (a Rauch–Tung–Striebel pass backwards
+    /// over the fusion filter's run). The mode and the time and distance since the last
+    /// fix stay as the forward pass saw them.
+    #[arg(long)]
+    pub smooth: bool,
+}
+
+/// The forward replay or the smoothed one.
+enum Estimates<I: Iterator> {
+    Forward(Replay<I, AnyNavigator>),
+    Smoothed(SmoothedReplay<I>),
+}
+
+impl<I: Iterator> Estimates<I> {
+    fn records(&self) -> &I {
+        match self {
+            Estimates::Forward(r) => r.records(),
+            Estimates::Smoothed(r) => r.records(),
+        }
+    }
+
+    /// The source, the counters and the pipeline (its mounting) at the end.
+    fn into_parts(self) -> (I, DeadReckonerStats, Pipeline) {
+        match self {
+            Estimates::Forward(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats(), dr.pipeline().clone())
+            }
+            Estimates::Smoothed(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats(), dr.pipeline().clone())
+            }
+        }
+    }
+}
+
+impl<I, E> Iterator for Estimates<I>
+where
+    I: Iterator<Item = Result<Record, E>>,
+{
+    type Item = Result<Sample, E>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        match self {
+            Estimates::Forward(r) => r.next(),
+            Estimates::Smoothed(r) => r.next(),
+        }
+    }
+}
+
+/// What runs the records: the navigator of `--method` on `grid`, or the smoother.
+struct Plan {
+    cfg: PipelineConfig,
+    settings: FusionSettings,
+    method: Method,
+    grid: Grid,
+    smooth: bool,
+}
+
+impl Plan {
+    /// `read_ahead`: records read before they are fused (forward replay).
+    fn start<I: Iterator>(self, records: I, read_ahead: usize) -> Result<Estimates<I>, CliError> {
+        let latency = |e| {
+            CliError::Usage(format!(
+                "--gnss-latency-s {}: {e}",
+                self.settings.gnss_latency_s
+            ))
+        };
+        if self.smooth {
+            let fusion = Fusion::new(self.settings).map_err(latency)?;
+            let r = SmoothedReplay::new(records, self.cfg, fusion, self.grid).map_err(dr_error)?;
+            return Ok(Estimates::Smoothed(r));
+        }
+        let nav = self.method.navigator(&self.settings).map_err(latency)?;
+        let dr = DeadReckoner::with_schedule(self.cfg, nav, self.grid).map_err(dr_error)?;
+        Ok(Estimates::Forward(Replay::with_read_ahead(
+            records, dr, read_ahead,
+        )))
+    }
 }
 
 /// Reads `Read` and counts the bytes, for the progress bar.
@@ -111,10 +195,19 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         gnss_latency_s: a.gnss_latency_s,
         ..FusionSettings::default()
     };
-    let nav = Method::from(a.method)
-        .navigator(&settings)
-        .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
-    let dr = DeadReckoner::with_schedule(cfg, nav, grid).map_err(dr_error)?;
+    let method = Method::from(a.method);
+    if a.smooth && method != Method::Fusion {
+        return Err(CliError::Usage(format!(
+            "--smooth smooths the fusion filter's run: not --method {method}"
+        )));
+    }
+    let plan = Plan {
+        cfg,
+        settings,
+        method,
+        grid,
+        smooth: a.smooth,
+    };
 
     let stdout = io::stdout();
     let mut out = BufWriter::new(stdout.lock());
@@ -136,18 +229,18 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         Ok(())
     };
 
-    let (stats, dr) = match Source::open(&a.input)? {
+    let (stats, dr, pipeline) = match Source::open(&a.input)? {
         Source::Dir(dir) => {
             let merged = Merge::open_dir(&dir, &o).map_err(|e| CliError::Io(e.to_string()))?;
             for (p, why) in merged.skipped() {
                 eprintln!("deadreckon: {}: skipped: {why}", p.display());
             }
-            let mut replay = Replay::new(merged, dr);
+            let mut replay = plan.start(merged, READ_AHEAD)?;
             for s in replay.by_ref() {
                 write(&s.map_err(|e| CliError::Io(e.to_string()))?)?;
             }
-            let (merged, dr) = replay.into_parts();
-            (merged.stats(), dr)
+            let (merged, dr, pipeline) = replay.into_parts();
+            (merged.stats(), dr, pipeline)
         }
         src => {
             // A file is read in batches (`replay::READ_AHEAD`); stdin may be a live source,
@@ -166,7 +259,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
                 }
                 _ => (Box::new(io::stdin().lock()), None, 1),
             };
-            let mut replay = Replay::with_read_ahead(Reader::new(reader, &o), dr, read_ahead);
+            let mut replay = plan.start(Reader::new(reader, &o), read_ahead)?;
             let mut failed = None;
             for s in replay.by_ref() {
                 match s {
@@ -184,8 +277,8 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
                 eprintln!("{}", replay.records().stats().summary_line());
                 return Err(CliError::Io(e.to_string()));
             }
-            let (reader, dr) = replay.into_parts();
-            (reader.into_stats(), dr)
+            let (reader, dr, pipeline) = replay.into_parts();
+            (reader.into_stats(), dr, pipeline)
         }
     };
     out.flush()
@@ -211,14 +304,14 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     for r in stats.examples.iter().take(5) {
         eprintln!("line {}: {}: {}", r.line, r.reason, r.excerpt);
     }
-    for w in mount_warnings(dr.pipeline(), a.read.mount.as_deref()) {
+    for w in mount_warnings(&pipeline, a.read.mount.as_deref()) {
         eprintln!("{w}");
     }
     eprintln!(
         "{}{} mount={}",
         stats.summary_line(),
-        summary_tail(&dr.stats()),
-        mount_text(dr.pipeline().mounting())
+        summary_tail(&dr),
+        mount_text(pipeline.mounting())
     );
     Ok(())
 }
