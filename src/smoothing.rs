@@ -89,13 +89,10 @@ impl<I, S: Schedule> SmoothedReplay<I, S> {
             return Err(DeadReckonerError::ReorderWindow(window_s));
         }
         fusion.track_for_smoothing();
-        let in_order = PipelineConfig {
-            reorder_window_s: 0.0,
-            ..config
-        };
         Ok(Self {
             records,
-            dr: DeadReckoner::new(in_order, fusion)?,
+            // Records reach it in fusion order, so it never goes back to a checkpoint.
+            dr: DeadReckoner::new(config, fusion)?,
             schedule,
             window_s,
             waiting: BinaryHeap::new(),

@@ -19,7 +19,7 @@
 //! a new segment there.
 
 use super::predict::jacobian;
-use super::state::{A, Matrix, PSI, State, Vector, symmetrise};
+use super::state::{A, E, Matrix, N, NO, PSI, State, V, Vector, W, symmetrise};
 use super::update::{Linearised, spd_inverse};
 use crate::angle::wrap_rad_pi;
 use nalgebra::SMatrix;
@@ -46,10 +46,30 @@ impl Cross {
         }
     }
 
-    /// The current state was predicted by `dt` from `x_before`.
+    /// The current state was predicted by `dt` from `x_before`: `M ← F M`, with `F = I + G`
+    /// and `G` nonzero only in rows `e`, `n`, `ψ` and columns `ψ`, `v`, `ω`
+    /// ([`jacobian`]), so only those three rows change.
     pub fn predict(&mut self, x_before: &Vector, dt: f64) {
         let f = jacobian(x_before, dt);
-        self.m = f * self.m;
+        let rows = [E, NO, PSI];
+        let cols = [PSI, V, W];
+        let mut gm = [[0.0f64; N]; 3];
+        for (a, &r) in rows.iter().enumerate() {
+            for (j, out) in gm[a].iter_mut().enumerate() {
+                *out = cols
+                    .iter()
+                    .map(|&c| {
+                        let g = if c == r { f[(r, c)] - 1.0 } else { f[(r, c)] };
+                        g * self.m[(c, j)]
+                    })
+                    .sum::<f64>();
+            }
+        }
+        for (a, &r) in rows.iter().enumerate() {
+            for (j, g) in gm[a].iter().enumerate() {
+                self.m[(r, j)] += g;
+            }
+        }
     }
 
     /// The current state, whose covariance was `p_before`, took the measurement `m` (its
