@@ -191,6 +191,49 @@ fn calibrate_a_synthetic_drive_and_use_it() {
     assert!(String::from_utf8_lossy(&text.stdout).contains("deviation:"));
 }
 
+/// A level drive without a place: the z offset is unobserved, and `calibrate` says so and
+/// what it costs at 10° of tilt; with a place the model gives it and nothing is said.
+#[test]
+fn calibrate_warns_when_the_z_offset_is_unobserved() {
+    let log = tmp("level.log");
+    std::fs::write(&log, synthetic_log(0.0)).unwrap();
+    let out = run(&["calibrate", log.to_str().unwrap()]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("warning: the z offset is unobserved"))
+        .unwrap_or_else(|| panic!("no warning in {err:?}"));
+    assert!(
+        line.contains("at 10° tilt") && line.contains("--lat/--lon"),
+        "{line}"
+    );
+    // the per-unit cost: the fit's horizontal field is 1 input unit per unit of its radius
+    let per_unit: f64 = line
+        .split("turns the heading by up to ")
+        .nth(1)
+        .and_then(|r| r.split('°').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no cost in {line}"));
+    assert!(per_unit > 0.0 && per_unit < 10.0, "{line}");
+    let placed = run(&[
+        "calibrate",
+        log.to_str().unwrap(),
+        "--lat",
+        "48.137",
+        "--lon",
+        "11.575",
+        "--date",
+        "2026-06-01",
+    ]);
+    assert!(placed.status.success());
+    assert!(
+        !String::from_utf8_lossy(&placed.stderr).contains("warning:"),
+        "{}",
+        String::from_utf8_lossy(&placed.stderr)
+    );
+}
+
 #[test]
 fn calibrate_bad_input_is_a_clear_error() {
     let empty = tmp("empty.log");

@@ -63,6 +63,7 @@ pub fn fit_ellipse(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
         ],
         radius_in,
         dims: 2,
+        hard_iron_sigma_in: None,
     };
     if fit.soft_unit.iter().flatten().all(|v| v.is_finite()) && radius_in.is_finite() {
         Ok(fit)

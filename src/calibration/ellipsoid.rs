@@ -6,7 +6,7 @@
 //! centre `u₀ = −M⁻¹g`, `k = 1 + u₀ᵀMu₀`, `A = M/k` must be positive definite, `S = √A`.
 
 use super::error::CalibrationError;
-use super::lm::levenberg_marquardt;
+use super::lm::{levenberg_marquardt, parameter_sigmas};
 use super::normalise::{Normaliser, solve_normal};
 use super::unit_fit::{UnitFit, cbrt_pos, sym3_sqrt, to_rows};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
@@ -97,7 +97,9 @@ pub fn fit_ellipsoid(samples: &[[f64; 3]], model: SoftIron) -> Result<UnitFit, C
         s0[(1, 2)],
     ]);
     let full = model == SoftIron::Full;
-    let (x, _) = levenberg_marquardt(x0, 50, |x, mut jac| {
+    let mut eval = |x: &SVector<f64, 9>,
+                    mut jac: Option<(&mut SMatrix<f64, 9, 9>, &mut SVector<f64, 9>)>|
+     -> f64 {
         if let Some((jtj, jtr)) = jac.as_mut() {
             jtj.fill(0.0);
             jtr.fill(0.0);
@@ -141,7 +143,13 @@ pub fn fit_ellipsoid(samples: &[[f64; 3]], model: SoftIron) -> Result<UnitFit, C
             }
         }
         cost
-    });
+    };
+    let (x, _) = levenberg_marquardt(x0, 50, &mut eval);
+    let (mut jtj, mut jtr) = (SMatrix::<f64, 9, 9>::zeros(), SVector::<f64, 9>::zeros());
+    let cost = eval(&x, Some((&mut jtj, &mut jtr)));
+    // the diagonal model's pinned cross terms are not parameters
+    let free = if full { 9 } else { 6 };
+    let sigma = parameter_sigmas(&jtj, cost, nz.n + 9 - free, None);
     if !x.iter().all(|v| v.is_finite()) {
         return Err(CalibrationError::NotConverged);
     }
@@ -166,5 +174,6 @@ pub fn fit_ellipsoid(samples: &[[f64; 3]], model: SoftIron) -> Result<UnitFit, C
         soft_unit: to_rows(&s_in),
         radius_in,
         dims: 3,
+        hard_iron_sigma_in: sigma.map(|s| [s[0] * nz.scale, s[1] * nz.scale, s[2] * nz.scale]),
     })
 }

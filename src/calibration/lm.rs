@@ -52,6 +52,36 @@ pub fn levenberg_marquardt<const N: usize>(
     (x, cost)
 }
 
+/// One-sigma uncertainties of the parameters at a least-squares solution: the square roots
+/// of the diagonal of `σ²·(JᵀJ)⁻¹`, with `σ² = cost / (n_obs − N)` the residual variance
+/// (the usual linearised covariance; it understates the spread of a fit that is nearly
+/// degenerate, so use it to tell well-determined parameters from poorly determined ones,
+/// not as an exact error). Pass `residual_variance` `Some(1.0)` when the residuals are
+/// already in units of their sigma. `None` when `JᵀJ` is singular or there are no
+/// degrees of freedom.
+pub fn parameter_sigmas<const N: usize>(
+    jtj: &SMatrix<f64, N, N>,
+    cost: f64,
+    n_obs: usize,
+    residual_variance: Option<f64>,
+) -> Option<SVector<f64, N>> {
+    let var = match residual_variance {
+        Some(v) => v,
+        None if n_obs > N => cost / (n_obs - N) as f64,
+        None => return None,
+    };
+    let inv = jtj.cholesky()?.inverse();
+    let out = SVector::<f64, N>::from_fn(|i, _| crate::math::sqrt((inv[(i, i)] * var).max(0.0)));
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
+
+/// The covariance `(JᵀJ)⁻¹` of a fit whose residuals are in units of their sigma, `None`
+/// when `JᵀJ` is singular.
+pub fn covariance<const N: usize>(jtj: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+    let inv = jtj.cholesky()?.inverse();
+    inv.iter().all(|v| v.is_finite()).then_some(inv)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -83,5 +113,25 @@ mod tests {
             "{x}"
         );
         assert!(cost < 1e-10);
+    }
+
+    #[test]
+    fn sigmas_of_a_line_fit_match_the_textbook_formula() {
+        // y = 2t + 1 + e with e = ±0.1 alternating: σ² = Σe²/(n − 2), σ_a² = σ²/Σ(t − t̄)²
+        let ts: [f64; 6] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        let mut jtj = SMatrix::<f64, 2, 2>::zeros();
+        for &t in &ts {
+            let j = SVector::<f64, 2>::new(t, 1.0);
+            jtj += j * j.transpose();
+        }
+        let cost = 6.0 * 0.01;
+        let s = parameter_sigmas(&jtj, cost, 6, None).unwrap();
+        let var = cost / 4.0;
+        let sxx: f64 = ts.iter().map(|t| (t - 2.5) * (t - 2.5)).sum();
+        assert!((s[0] - (var / sxx).sqrt()).abs() < 1e-12);
+        assert!(parameter_sigmas(&jtj, cost, 2, None).is_none());
+        assert!(parameter_sigmas(&SMatrix::<f64, 2, 2>::zeros(), cost, 6, None).is_none());
+        let c = covariance(&jtj).unwrap();
+        assert!((c[(0, 0)] - 1.0 / sxx).abs() < 1e-12);
     }
 }

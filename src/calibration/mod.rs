@@ -24,15 +24,18 @@ pub mod report;
 pub mod samples;
 pub mod sphere;
 pub mod unit_fit;
+pub mod vertical;
+pub mod z_offset;
 
 #[cfg(test)]
 mod tests;
 
 pub use deviation::{DeviationFit, DeviationGate, MIN_DEVIATION_PAIRS, SectorTable};
 pub use error::CalibrationError;
-pub use fit::{Calibration, FitMethod, FitSettings, fit, fit_auto};
+pub use fit::{Calibration, FitMethod, FitSettings, fit, fit_auto, z_observed};
 pub use online::{OnlineCalibrator, OnlineOutcome, OnlineSettings};
 pub use pairs::{DeviationPairs, deviation_pairs};
 pub use report::CalibrationReport;
 #[cfg(feature = "std")]
 pub use samples::CalibrationSamples;
+pub use z_offset::ZOffset;

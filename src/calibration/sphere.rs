@@ -2,7 +2,7 @@
 //! Gauss–Newton/Levenberg–Marquardt on the geometric residual `|u − h| − r`.
 
 use super::error::CalibrationError;
-use super::lm::levenberg_marquardt;
+use super::lm::{levenberg_marquardt, parameter_sigmas};
 use super::normalise::{Normaliser, solve_normal};
 use super::unit_fit::UnitFit;
 use crate::math::sqrt;
@@ -33,7 +33,9 @@ pub fn fit_sphere(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
         return Err(CalibrationError::NotPositiveDefinite { min_eigenvalue: r2 });
     }
     let x0 = SVector::<f64, 4>::from([x[0], x[1], x[2], sqrt(r2)]);
-    let (x, _) = levenberg_marquardt(x0, 30, |x, mut jac| {
+    let mut eval = |x: &SVector<f64, 4>,
+                    mut jac: Option<(&mut SMatrix<f64, 4, 4>, &mut SVector<f64, 4>)>|
+     -> f64 {
         if let Some((jtj, jtr)) = jac.as_mut() {
             jtj.fill(0.0);
             jtr.fill(0.0);
@@ -52,7 +54,11 @@ pub fn fit_sphere(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
             }
         }
         cost
-    });
+    };
+    let (x, _) = levenberg_marquardt(x0, 30, &mut eval);
+    let (mut jtj, mut jtr) = (SMatrix::<f64, 4, 4>::zeros(), SVector::<f64, 4>::zeros());
+    let cost = eval(&x, Some((&mut jtj, &mut jtr)));
+    let sigma = parameter_sigmas(&jtj, cost, nz.n, None);
     let r = x[3];
     if !(r > 0.0 && x.iter().all(|v| v.is_finite())) {
         return Err(CalibrationError::NotConverged);
@@ -68,5 +74,6 @@ pub fn fit_sphere(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
         soft_unit: [[s, 0.0, 0.0], [0.0, s, 0.0], [0.0, 0.0, s]],
         radius_in,
         dims: 3,
+        hard_iron_sigma_in: sigma.map(|s| [s[0] * nz.scale, s[1] * nz.scale, s[2] * nz.scale]),
     })
 }

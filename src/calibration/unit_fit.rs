@@ -15,6 +15,9 @@ pub struct UnitFit {
     pub radius_in: f64,
     /// 2 for the horizontal fits (min/max, ellipse), 3 for sphere and ellipsoid.
     pub dims: usize,
+    /// One-sigma uncertainty of `hard_iron` from the fit's linearised covariance, input
+    /// unit (3-D fits; `None` for the 2-D fits and when the covariance is singular).
+    pub hard_iron_sigma_in: Option<[f64; 3]>,
 }
 
 /// Eigenvalues of a symmetric 2×2, ascending.

@@ -10,8 +10,10 @@ use super::output::emit;
 use clap::Args;
 use deadreckon::calibration::file::{CalibrationFile, PlaceJson};
 use deadreckon::calibration::samples::{CalibrationSamples, looks_like_xyz, parse_xyz};
+use deadreckon::calibration::z_offset::heading_error_from_z_error_deg;
 use deadreckon::calibration::{
-    DeviationFit, DeviationGate, FitSettings, MIN_DEVIATION_PAIRS, fit, fit_auto,
+    Calibration, DeviationFit, DeviationGate, FitSettings, MIN_DEVIATION_PAIRS, ZOffset, fit,
+    fit_auto, z_observed,
 };
 use deadreckon::compass::ExpectedField;
 use std::io::Read as _;
@@ -78,6 +80,40 @@ fn read_input(a: &CalibrateArgs) -> Result<CalibrationSamples, CliError> {
     Ok(CalibrationSamples::from_records(records))
 }
 
+/// The tilt at which the `warning:` line prices a z offset error, degrees.
+const WARN_TILT_DEG: f64 = 10.0;
+
+/// What the calibration does not know of its z offset, when that matters: a level fit
+/// without a place (the z offset unobserved, left at 0), or a 3-D fit whose z offset the
+/// data do not pin ([`z_observed`]). With the heading it costs at [`WARN_TILT_DEG`] of tilt.
+fn z_warning(cal: &Calibration, settings: &FitSettings) -> Option<String> {
+    let per_unit = cal.heading_cost_per_input_unit_deg(WARN_TILT_DEG);
+    let h_in = cal.report.fitted_horizontal_ut / cal.correction.soft_iron[2][2].abs();
+    let as_large = heading_error_from_z_error_deg(1.0, 1.0, WARN_TILT_DEG);
+    match cal.z_offset {
+        ZOffset::Unobserved { .. } => Some(format!(
+            "the z offset is unobserved: the data are too level to tell it from the vertical \
+             field and no place was given, so it is left at 0; each input unit of error in it \
+             turns the heading by up to {per_unit:.2}° at {WARN_TILT_DEG:.0}° tilt (a z hard \
+             iron as large as the horizontal field, {h_in:.2} input units: up to \
+             {as_large:.1}°); give --lat/--lon to take it from the World Magnetic Model"
+        )),
+        ZOffset::Fitted { sigma_in } if !z_observed(cal, settings) => {
+            let cost = match (sigma_in, cal.z_heading_cost_deg(WARN_TILT_DEG)) {
+                (Some(s), Some(d)) => format!("±{s:.2} input units (1σ), up to {d:.2}°"),
+                _ => "unbounded".to_string(),
+            };
+            Some(format!(
+                "the z offset is poorly observed by this 3-D fit: the data tilt too little; \
+                 its error costs the heading at {WARN_TILT_DEG:.0}° tilt: {cost} (each input \
+                 unit {per_unit:.2}°); --method auto with --lat/--lon fits it in 2-D \
+                 with the World Magnetic Model's field"
+            ))
+        }
+        _ => None,
+    }
+}
+
 /// Runs `deadreckon calibrate`.
 pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
     let d = read_input(a)?;
@@ -110,6 +146,9 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
         Some(m) => fit(&samples, m, expected, &settings),
     }
     .map_err(|e| CliError::Usage(format!("{}: {e}", a.input)))?;
+    if let Some(w) = z_warning(&cal, &settings) {
+        eprintln!("warning: {w}");
+    }
 
     let gate = DeviationGate {
         min_speed_mps: a.min_speed_mps,
