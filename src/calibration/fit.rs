@@ -13,7 +13,7 @@ use super::vertical::{
 };
 use super::z_offset::ZOffset;
 use crate::compass::{ExpectedField, IronCorrection, MinMax, PaperCalibration};
-use crate::math::sqrt;
+use crate::math::{sin, sqrt};
 
 /// A calibration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -250,9 +250,18 @@ fn level_correction(
         ..VerticalSettings::default()
     };
     if method == FitMethod::Ellipse {
-        if let Some(m) = fit_with_model(samples, &hz, k0, field, &vs)
-            .filter(|m| keeps_coverage(samples, &m.correction, &rule))
-        {
+        // the horizontal part refined; when that wanders, the z row alone on the level fit
+        let z_row_only = VerticalSettings { rounds: 0, ..vs };
+        let refined = fit_with_model(samples, &hz, k0, field, &vs).filter(|m| {
+            keeps_coverage(samples, &m.correction, &rule)
+                && stays_near(
+                    &m.correction,
+                    &rule,
+                    u.radius_in,
+                    refine_allowance(field, m.tilt_rms_deg),
+                )
+        });
+        if let Some(m) = refined.or_else(|| fit_with_model(samples, &hz, k0, field, &z_row_only)) {
             return Ok((
                 m.correction,
                 ZOffset::Model {
@@ -294,6 +303,43 @@ fn keeps_coverage(samples: &[[f64; 3]], refined: &IronCorrection, rule: &IronCor
     let (r8, r16) = of(refined);
     let (l8, l16) = of(rule);
     r8 >= l8 && r16 >= l16
+}
+
+/// How far, as a fraction, the refinement may move the level fit's horizontal part
+/// (the check that the refined horizontal part stays near the level fit's).
+pub const MAX_REFINE_SHIFT: f64 = 0.1;
+
+/// How far the refinement may move the level fit at a place of field `field` on data
+/// tilting by `tilt_rms_deg`: [`MAX_REFINE_SHIFT`] plus twice the tilt's displacement of
+/// the horizontal components, `2·|Z|·sin τ / H`, the bias it gives a conic fit at most.
+fn refine_allowance(field: ModelField, tilt_rms_deg: f64) -> f64 {
+    let h = field.horizontal();
+    let tilt = if h > 0.0 {
+        2.0 * field.down.abs() * sin(tilt_rms_deg.to_radians()).abs() / h
+    } else {
+        0.0
+    };
+    MAX_REFINE_SHIFT + if tilt.is_finite() { tilt } else { 0.0 }
+}
+
+/// Whether the refined correction's horizontal block and centre stay within `allowance`
+/// ([`refine_allowance`]) of the level fit's (of its mean horizontal scale, and of the
+/// horizontal radius `radius_in` in the input unit). The refinement corrects the bias the
+/// tilt gives a conic fit and fits the z row; a larger move is the fit wandering along a
+/// direction the near-level data do not pin (seen on drives with field anomalies and few
+/// full circles), and only the z row is fitted then, on the level fit's horizontal part.
+fn stays_near(
+    refined: &IronCorrection,
+    rule: &IronCorrection,
+    radius_in: f64,
+    allowance: f64,
+) -> bool {
+    let (a, b) = (&refined.soft_iron, &rule.soft_iron);
+    let scale = sqrt((b[0][0] * b[1][1] - b[0][1] * b[1][0]).abs());
+    let s_ok = (0..2).all(|i| (0..2).all(|j| (a[i][j] - b[i][j]).abs() <= allowance * scale));
+    let h_ok =
+        (0..2).all(|i| (refined.hard_iron[i] - rule.hard_iron[i]).abs() <= allowance * radius_in);
+    s_ok && h_ok
 }
 
 /// The one-sigma uncertainty of the z offset a 3-D fit would give on these samples (full

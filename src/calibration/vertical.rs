@@ -230,7 +230,7 @@ pub struct ModelFit {
 pub const MIN_TILT_SNR: f64 = 1.0;
 
 /// The fitted z scale is kept only within this many prior sigmas of the mean horizontal
-/// scale ([`z_row`]).
+/// scale (the z row fitted from the tilt).
 pub const MAX_PRIOR_SIGMAS: f64 = 2.0;
 
 /// The z row with the model: z scale, couplings, and the variance of the true body z field.
@@ -338,7 +338,7 @@ fn z_row(
     // but something else moving z with heading or time (a sloped floor, a field anomaly on
     // the drive): the prior's k₀ is kept.
     let dev = (1.0 / beta - k0).abs() / (prior_sigma * k0);
-    if !(beta > 0.0 && dev <= MAX_PRIOR_SIGMAS) || !th.iter().all(|v| v.is_finite()) {
+    if !(beta > 0.0 && dev <= MAX_PRIOR_SIGMAS && th.iter().all(|v| v.is_finite())) {
         return Some(fallback);
     }
     let sigma_b = sqrt((inv[(3, 3)] * var_z).max(0.0));
@@ -401,7 +401,7 @@ impl Problem<'_> {
     fn residual(c: &IronCorrection, p: &[f64; 3], f: f64) -> f64 {
         let m = c.apply(*p);
         let n = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-        if !(n > 0.0) {
+        if n.is_nan() || n <= 0.0 {
             return f64::INFINITY;
         }
         let s = &c.soft_iron;
@@ -532,7 +532,7 @@ fn refine_horizontal(
 
 /// The level calibration refined against the model's field (module docs): starts from the
 /// horizontal fit `hz` and the z scale `k0` (the mean horizontal scale), and alternates the
-/// z row ([`z_row`]: couplings, z scale) and the horizontal refinement, `settings.rounds`
+/// z row (couplings, z scale) and the horizontal refinement, `settings.rounds`
 /// times.
 ///
 /// `None` when there are fewer than 8 samples or a step does not give a finite fit: the
@@ -547,7 +547,8 @@ pub fn fit_with_model(
     let means = means(samples)?;
     if means.n < 8
         || !(k0 > 0.0 && field.total > 0.0 && field.total.is_finite() && field.down.is_finite())
-        || !(settings.z_scale_prior_sigma > 0.0)
+        || settings.z_scale_prior_sigma.is_nan()
+        || settings.z_scale_prior_sigma <= 0.0
     {
         return None;
     }

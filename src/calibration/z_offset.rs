@@ -115,7 +115,7 @@ impl ZOffset {
 /// assert!((e - 0.4715).abs() < 1e-3);
 /// ```
 pub fn heading_error_from_z_error_deg(z_error: f64, horizontal: f64, tilt_deg: f64) -> f64 {
-    if !(horizontal > 0.0) || !z_error.is_finite() || !tilt_deg.is_finite() {
+    if horizontal.is_nan() || horizontal <= 0.0 || !z_error.is_finite() || !tilt_deg.is_finite() {
         return 90.0;
     }
     let x = (z_error.abs() * sin(tilt_deg.to_radians()).abs() / horizontal).min(1.0);
