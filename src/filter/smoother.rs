@@ -84,7 +84,16 @@ impl<T> Smoother<T> {
     /// Takes the next epoch of the forward run; smoothed outputs go to `out` in time order
     /// whenever a segment ends (a broken chain, or a full segment).
     pub fn push(&mut self, epoch: SmoothingEpoch, payload: T, out: &mut impl FnMut(Smoothed<T>)) {
-        if !epoch.joined || self.epochs.len() >= self.max_epochs {
+        if !epoch.joined {
+            // The last epoch as the inputs up to the break made it.
+            let last = self
+                .epochs
+                .last()
+                .map(|(e, _)| e.filtered.t_s)
+                .filter(|t| *t == epoch.previous.t_s)
+                .map(|_| epoch.previous);
+            self.close_from(last, out);
+        } else if self.epochs.len() >= self.max_epochs {
             self.close(out);
         }
         self.epochs.push((epoch, payload));
@@ -92,13 +101,19 @@ impl<T> Smoother<T> {
 
     /// Ends the open segment: smooths it and hands every output to `out`, in time order.
     pub fn close(&mut self, out: &mut impl FnMut(Smoothed<T>)) {
+        self.close_from(None, out);
+    }
+
+    /// [`close`](Self::close), the last epoch's smoothed state `last` (its filtered state
+    /// without it).
+    fn close_from(&mut self, last: Option<State>, out: &mut impl FnMut(Smoothed<T>)) {
         let n = self.epochs.len();
         if n == 0 {
             return;
         }
         // Smoothed states at the epochs' own times, last first.
         let mut smoothed: Vec<State> = Vec::with_capacity(n);
-        smoothed.push(self.epochs[n - 1].0.filtered);
+        smoothed.push(last.unwrap_or(self.epochs[n - 1].0.filtered));
         for j in (1..n).rev() {
             let later = smoothed
                 .last()

@@ -16,7 +16,8 @@
 //! the backward pass ([`smoother`](crate::filter::smoother)) needs, and exact for the
 //! linearised model (inputs after `j` depend on `x_k` only through `x_j`). A reset that sets
 //! part of the state outright has no such form: it breaks the chain, and the smoother starts
-//! a new segment there.
+//! a new segment there; `x_k` given the inputs up to the break (the fix the filter reset to
+//! included) is then the smoothed state of the old segment's last epoch.
 
 use super::predict::jacobian;
 use super::state::{A, E, Matrix, N, NO, PSI, State, V, Vector, W, symmetrise};
@@ -50,6 +51,9 @@ impl Cross {
     /// and `G` nonzero only in rows `e`, `n`, `ψ` and columns `ψ`, `v`, `ω`
     /// ([`jacobian`]), so only those three rows change.
     pub fn predict(&mut self, x_before: &Vector, dt: f64) {
+        if !self.joined {
+            return;
+        }
         let f = jacobian(x_before, dt);
         let rows = [E, NO, PSI];
         let cols = [PSI, V, W];
@@ -75,6 +79,9 @@ impl Cross {
     /// The current state, whose covariance was `p_before`, took the measurement `m` (its
     /// update used `m.r`). A singular `S` breaks the chain.
     pub fn update<const D: usize>(&mut self, p_before: &Matrix, m: &Linearised<D>) {
+        if !self.joined {
+            return;
+        }
         let ht = m.h.transpose();
         let u = p_before * ht;
         let Some(s_inv) = spd_inverse(&(m.h * u + m.r)) else {
@@ -94,11 +101,15 @@ impl Cross {
 
     /// State `i` of the current state changed sign.
     pub fn negate(&mut self, i: usize) {
+        if !self.joined {
+            return;
+        }
         let mut row = self.m.row_mut(i);
         row.neg_mut();
     }
 
-    /// Part of the current state was set outright: the chain is broken.
+    /// Part of the current state was set outright: the chain is broken, and the epoch's
+    /// state stays as every input up to here made it (the smoother's value for it).
     pub fn break_chain(&mut self) {
         self.joined = false;
     }

@@ -8,6 +8,7 @@ use super::track::TrackPoint;
 use super::{Fusion, Rejection};
 use crate::filter::ekf::reset::{flip_speed, reset_position, set_heading};
 use crate::filter::ekf::state::{PSI, State, V};
+use crate::filter::ekf::update_gnss;
 use crate::gnss::GnssFix;
 use crate::math::{hypot, sqrt};
 use core::f64::consts::PI;
@@ -119,6 +120,15 @@ impl Fusion {
             self.disagree_track.extend(point, f64::INFINITY);
         }
         if self.disagree.duration_s() >= self.settings.reset_after_s {
+            // A smoother's epochs before the reset still learn where this fix puts the
+            // vehicle, before the chain breaks.
+            core.absorb(&update_gnss::position(
+                &core.state.x,
+                e,
+                n,
+                sigma * sigma,
+                self.settings.gnss_latency_s,
+            ));
             // The fixes that disagreed moved in some direction: when the heading is
             // unknown, or contradicts it, the heading was wrong, not (only) the
             // position.

@@ -91,6 +91,15 @@ impl Core {
         result
     }
 
+    /// A measurement the filter does not apply (it resets to it instead), taken by the
+    /// smoother's last epoch before the chain breaks.
+    #[inline]
+    pub(super) fn absorb<const M: usize>(&mut self, m: &Linearised<M>) {
+        if let Some(c) = &mut self.cross {
+            c.update(&self.state.p, m);
+        }
+    }
+
     /// Part of the state was set outright (a reset): the smoother's chain breaks here.
     #[inline]
     pub(super) fn break_chain(&mut self) {
