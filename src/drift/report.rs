@@ -1,5 +1,5 @@
-//! The benchmark's figures: a table for people (stdout) and JSON for machines, with exactly
-//! the keys the issue names:
+//! The benchmark's figures: a table for people (stdout) and JSON for machines, with these
+//! keys:
 //!
 //! ```text
 //! {"outages": N, "methods": {"<method>": {"<outage seconds>": {"count", "err_end_median_m",

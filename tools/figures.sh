@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The figures the README quotes, as one JSON object on stdout:
+#
+#     tools/figures.sh > docs/figures.json
+#
+# Two runs of the drift benchmark on simulated drives (nothing outside the repository is
+# read): the default 30-minute mixed drive with seed 1 and 60 s outages, and eight drives
+# (seeds 1-8) pooled with 30, 60 and 120 s outages. Every key under "drift" is what
+# `deadreckon drift --json` writes for that run. DEADRECKON names the binary to run
+# (default: a release build of this repository). tests/figures.rs runs this script and
+# compares its output with docs/figures.json.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin="${DEADRECKON:-}"
+if [ -z "$bin" ]; then
+  cargo build --release --quiet
+  bin=target/release/deadreckon
+fi
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+seed1="drift --outage 60"
+drives8="drift --drives 8 --outage 30,60,120"
+# shellcheck disable=SC2086 # the arguments are split on purpose
+"$bin" $seed1 --json "$tmp/seed1.json" >/dev/null 2>&1
+# shellcheck disable=SC2086
+"$bin" $drives8 --json "$tmp/drives8.json" >/dev/null 2>&1
+
+printf '{\n"generated_by": "tools/figures.sh",\n"drift": {\n'
+printf '"seed1_60s": {"command": "deadreckon %s", "figures": %s},\n' "$seed1" "$(cat "$tmp/seed1.json")"
+printf '"drives8": {"command": "deadreckon %s", "figures": %s}\n' "$drives8" "$(cat "$tmp/drives8.json")"
+printf '}\n}\n'
