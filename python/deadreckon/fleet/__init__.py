@@ -103,6 +103,7 @@ def iter_drift(
     engine: str = "dask",
     client: Any = None,
     workers: Optional[int] = None,
+    processes: bool = False,
     **options: Any,
 ) -> Iterator[Tuple[int, List[dict]]]:
     """``(index, rows)`` for each log as soon as it is scored (in completion order under
@@ -115,17 +116,19 @@ def iter_drift(
         return
     if engine != "dask":
         raise deadreckon.UsageError(f"engine {engine!r}: want 'dask' or 'local'")
-    yield from _dask(logs, outs, ms, options, client, workers)
+    yield from _dask(logs, outs, ms, options, client, workers, processes)
 
 
-def _dask(logs, outs, ms, options, client, workers) -> Iterator[Tuple[int, List[dict]]]:
+def _dask(logs, outs, ms, options, client, workers, processes) -> Iterator[Tuple[int, List[dict]]]:
     from distributed import Client, LocalCluster, as_completed
 
     own = client is None
     cluster = None
     if own:
         n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
+        # Threads by default: a log is scored in Rust without the GIL, so workers in this
+        # process run in parallel, and they start in a fraction of the time a process takes.
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0")
         client = Client(cluster)
     try:
         nthreads = sum(client.nthreads().values()) or 1
@@ -170,6 +173,7 @@ def drift_many(
     engine: str = "dask",
     client: Any = None,
     workers: Optional[int] = None,
+    processes: bool = False,
     **options: Any,
 ) -> pd.DataFrame:
     """The drift benchmark over many logs: one row per (log, method, outage length).
@@ -183,19 +187,22 @@ def drift_many(
 
     ``engine="dask"`` runs the logs on a Dask cluster: ``client`` (a
     ``dask.distributed.Client``, local or many machines: nothing else changes), or, with
-    ``client=None``, a local cluster of ``workers`` processes (default: one per core) started
-    and closed here. ``engine="local"`` runs them one after another in this process.
+    ``client=None``, a local cluster of ``workers`` workers (default: one per core) started
+    and closed here: threads of this process (the scoring runs in Rust without the GIL), or
+    processes with ``processes=True``. ``engine="local"`` runs them one after another in this process.
     ``options`` are :func:`deadreckon.drift`'s (``seed``, ``every``, ``cal``, reader
     options, ...), the same for every log.
     """
     logs = [os.fspath(p) for p in paths]
     got: Dict[int, List[dict]] = {}
-    for i, rows in iter_drift(logs, outages, methods, engine, client, workers, **options):
+    for i, rows in iter_drift(logs, outages, methods, engine, client, workers, processes, **options):
         got[i] = rows
     rows = [r for i in range(len(logs)) for r in got.get(i, [])]
     df = pd.DataFrame(rows)
     if df.empty:
         df = pd.DataFrame(columns=[*COLUMNS, "error"])
+    if "count" in df.columns:
+        df["count"] = df["count"].astype("Int64")  # a failed log's row has none
     lead = [*COLUMNS]
     rest = [c for c in df.columns if c not in lead and c != "error"]
     return df[lead + rest + ["error"]]

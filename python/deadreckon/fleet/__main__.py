@@ -54,6 +54,7 @@ def parser() -> argparse.ArgumentParser:
     a.add_argument("--engine", choices=("dask", "local"), default="dask", help="dask (default) or local (in this process)")
     a.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler (tcp://host:8786); default: a local cluster")
     a.add_argument("--workers", type=int, default=None, help="workers of the local cluster (default: one per core)")
+    a.add_argument("--processes", action="store_true", help="local cluster of processes instead of threads")
     a.add_argument("--out", default=None, help="results.parquet or results.csv (default: CSV on stdout)")
     return a
 
@@ -92,6 +93,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             engine=args.engine,
             client=client,
             workers=args.workers,
+            processes=args.processes,
             **options,
         )
     except deadreckon.UsageError as e:
