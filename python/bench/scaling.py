@@ -9,8 +9,9 @@ and alternating so that the machine's load weighs on both alike:
      started and closed inside the call (its start-up counted);
   3. the same with `processes=True`: W worker processes;
   1, 2 and 3 again; and checks that the figures are the CLI's, log by log. Memory: the peak
-RSS of a fresh Python process that runs `drift_many` (threads) over `--small` logs, and over
-all N (flat in the number of logs when each log is dropped once scored).
+resident set of a fresh Python process while `drift_many` (threads) scores 2 logs, then
+while it scores `--small` logs, or all N (flat in the number of logs when each log is dropped
+once scored).
 
 Beside the wall times, the CPU time each way took (this process and its children): on a
 machine shared with other work, CPU / wall shows how much of the two cores the run got.
@@ -32,16 +33,44 @@ from common import cli_path, load
 from deadreckon.fleet import drift_many
 
 
-def peak_rss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+class RssSampler:
+    """The largest resident set of this process seen while it runs, sampled every 20 ms."""
+
+    def __init__(self):
+        import threading
+
+        import psutil
+
+        self.proc = psutil.Process()
+        self.high = 0
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self.run, daemon=True)
+
+    def run(self):
+        while not self.stop.is_set():
+            self.high = max(self.high, self.proc.memory_info().rss)
+            self.stop.wait(0.02)
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.stop.set()
+        self.thread.join()
+        self.high = max(self.high, self.proc.memory_info().rss)
 
 
 def memory_only(folder: str, n: int, workers: int) -> None:
-    logs = sorted(str(p) for p in Path(folder).glob("drive-*.log"))[:n]
-    before = peak_rss_mb()
-    df = drift_many(logs, outages=(60,), workers=workers)
-    assert df["error"].isna().all()
-    print(f"{before:.1f} {peak_rss_mb():.1f}")
+    """Prints the resident set while scoring 2 logs (cluster started, everything warm) and
+    then while scoring `n`, in MB."""
+    logs = sorted(str(p) for p in Path(folder).glob("drive-*.log"))
+    with RssSampler() as warm:
+        drift_many(logs[:2], outages=(60,), workers=workers)
+    with RssSampler() as full:
+        df = drift_many(logs[:n], outages=(60,), workers=workers)
+    assert df["error"].isna().all() and len(df) == 4 * n
+    print(f"{warm.high / 2**20:.1f} {full.high / 2**20:.1f}")
 
 
 def cpu_s() -> float:
@@ -131,8 +160,8 @@ def main() -> None:
             out = subprocess.run([sys.executable, __file__, "--workers", str(args.workers),
                                   "--memory-only", str(d), str(n)],
                                  capture_output=True, text=True, check=True).stdout.split()
-            print(f"memory: drift_many over {n} logs in a fresh process: peak RSS {out[1]} MB "
-                  f"({out[0]} MB after the imports)")
+            print(f"memory: a fresh process scoring 2 logs, then {n}: largest resident set "
+                  f"{out[0]} MB, then {out[1]} MB")
 
 
 if __name__ == "__main__":
