@@ -9,6 +9,7 @@ pub mod filter;
 pub mod geodesy;
 pub mod gnss;
 pub mod math;
+pub mod nmea_out;
 pub mod pipeline;
 pub mod sample;
 
@@ -16,12 +17,16 @@ pub use pipeline::DeadReckoner;
 
 #[cfg(feature = "std")]
 pub mod drift;
+#[cfg(all(feature = "std", unix))]
+pub mod live;
 #[cfg(feature = "std")]
 pub mod log;
 #[cfg(feature = "std")]
 pub mod replay;
 #[cfg(feature = "std")]
 pub mod sim;
+#[cfg(feature = "std")]
+pub mod smoothing;
 
 /// The crate's conventions: frames, signs, units and time. Every type that depends on one
 /// links here.

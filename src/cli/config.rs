@@ -6,7 +6,7 @@ use super::error::CliError;
 use chrono::NaiveDate;
 use deadreckon::calibration::file::CalibrationFile;
 use deadreckon::compass::{ExpectedField, wmm_field};
-use deadreckon::pipeline::PipelineConfig;
+use deadreckon::pipeline::{DeadReckonerError, PipelineConfig};
 use deadreckon::sim::SimConfig;
 
 /// Today's date, UTC.
@@ -62,6 +62,14 @@ pub fn sim_config(minutes: f64, gnss_hz: f64) -> Result<SimConfig, CliError> {
     };
     cfg.gnss.rate_hz = gnss_hz;
     Ok(cfg)
+}
+
+/// A dead reckoner's construction error as a usage error.
+pub fn dr_error(e: DeadReckonerError) -> CliError {
+    match e {
+        DeadReckonerError::ReorderWindow(_) => CliError::Usage(format!("--reorder-window-s: {e}")),
+        DeadReckonerError::Compass(_) => CliError::Usage(e.to_string()),
+    }
 }
 
 #[cfg(test)]

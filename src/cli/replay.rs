@@ -1,17 +1,23 @@
 //! `deadreckon replay FILE|- [--format ...] [--mount ...] [--cal FILE] [--every SECONDS]
 //! [--method fusion|hold|cv|paper] [--out PATH.csv|PATH.geojson|PATH.gpx]`: an estimate every
-//! `--every` seconds, during outages too, as CSV on stdout.
+//! `--every` seconds, during outages too, as CSV on stdout. `--smooth`: the fixed-interval
+//! smoother over the fusion filter's forward pass, on the same grid and header.
 
 use super::args::{InputArgs, NavigatorArg, YawSource};
-use super::config::pipeline_config;
+use super::config::{dr_error, pipeline_config};
 use super::error::CliError;
 use super::input::Source;
+use super::output::summary_tail;
 use super::track::{self, Point};
 use clap::Args;
-use deadreckon::filter::{Counters, FusionSettings, Method};
+use deadreckon::filter::{AnyNavigator, Fusion, FusionSettings, Method};
 use deadreckon::log::{Merge, Reader};
-use deadreckon::pipeline::{DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Sample};
-use deadreckon::replay::Replay;
+use deadreckon::pipeline::{
+    DeadReckoner, DeadReckonerStats, Grid, Mounting, Pipeline, PipelineConfig, Sample,
+};
+use deadreckon::replay::{READ_AHEAD, Replay};
+use deadreckon::sample::Record;
+use deadreckon::smoothing::SmoothedReplay;
 use std::io::{self, BufWriter, IsTerminal, Read, Write};
 
 /// Arguments of `replay`.
@@ -46,6 +52,85 @@ pub struct ReplayArgs {
     /// time, s; older ones are counted `late`.
     #[arg(long, value_name = "S", default_value_t = 1.5)]
     pub reorder_window_s: f64,
+    /// Smooth: every outage constrained at both ends (a Rauch–Tung–Striebel pass backwards
+    /// over the fusion filter's run). The mode and the time and distance since the last
+    /// fix stay as the forward pass saw them.
+    #[arg(long)]
+    pub smooth: bool,
+}
+
+/// The forward replay or the smoothed one.
+enum Estimates<I: Iterator> {
+    Forward(Replay<I, AnyNavigator>),
+    Smoothed(SmoothedReplay<I>),
+}
+
+impl<I: Iterator> Estimates<I> {
+    fn records(&self) -> &I {
+        match self {
+            Estimates::Forward(r) => r.records(),
+            Estimates::Smoothed(r) => r.records(),
+        }
+    }
+
+    /// The source, the counters and the pipeline (its mounting) at the end.
+    fn into_parts(self) -> (I, DeadReckonerStats, Pipeline) {
+        match self {
+            Estimates::Forward(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats(), dr.pipeline().clone())
+            }
+            Estimates::Smoothed(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats(), dr.pipeline().clone())
+            }
+        }
+    }
+}
+
+impl<I, E> Iterator for Estimates<I>
+where
+    I: Iterator<Item = Result<Record, E>>,
+{
+    type Item = Result<Sample, E>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        match self {
+            Estimates::Forward(r) => r.next(),
+            Estimates::Smoothed(r) => r.next(),
+        }
+    }
+}
+
+/// What runs the records: the navigator of `--method` on `grid`, or the smoother.
+struct Plan {
+    cfg: PipelineConfig,
+    settings: FusionSettings,
+    method: Method,
+    grid: Grid,
+    smooth: bool,
+}
+
+impl Plan {
+    /// `read_ahead`: records read before they are fused (forward replay).
+    fn start<I: Iterator>(self, records: I, read_ahead: usize) -> Result<Estimates<I>, CliError> {
+        let latency = |e| {
+            CliError::Usage(format!(
+                "--gnss-latency-s {}: {e}",
+                self.settings.gnss_latency_s
+            ))
+        };
+        if self.smooth {
+            let fusion = Fusion::new(self.settings).map_err(latency)?;
+            let r = SmoothedReplay::new(records, self.cfg, fusion, self.grid).map_err(dr_error)?;
+            return Ok(Estimates::Smoothed(r));
+        }
+        let nav = self.method.navigator(&self.settings).map_err(latency)?;
+        let dr = DeadReckoner::with_schedule(self.cfg, nav, self.grid).map_err(dr_error)?;
+        Ok(Estimates::Forward(Replay::with_read_ahead(
+            records, dr, read_ahead,
+        )))
+    }
 }
 
 /// Reads `Read` and counts the bytes, for the progress bar.
@@ -77,22 +162,6 @@ fn progress(len: u64) -> Option<indicatif::ProgressBar> {
     Some(bar)
 }
 
-/// The filter's counters as ` key=value` pairs for the summary line.
-pub fn counters_summary(c: &Counters) -> String {
-    format!(
-        " gnss_accepted={} gnss_rejected={} heading_accepted={} heading_rejected={} speed_accepted={} speed_rejected={} yaw_rate_accepted={} yaw_rate_rejected={} resets={}",
-        c.gnss.accepted,
-        c.gnss.rejected,
-        c.heading.accepted,
-        c.heading.rejected,
-        c.speed.accepted,
-        c.speed.rejected,
-        c.yaw_rate.accepted,
-        c.yaw_rate.rejected,
-        c.resets
-    )
-}
-
 enum OutKind {
     Csv,
     GeoJson,
@@ -118,17 +187,27 @@ fn out_kind(path: &str) -> Result<OutKind, CliError> {
 pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let grid = Grid::new(a.every).map_err(|e| CliError::Usage(format!("--every: {e}")))?;
     let kind = a.out.as_deref().map(out_kind).transpose()?;
-    let o = a.read.read_options()?;
+    let o = a.read.read_options_unmounted()?;
     let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
     cfg.reorder_window_s = a.reorder_window_s;
+    cfg.mount = a.read.mount_mode()?;
     let settings = FusionSettings {
         gnss_latency_s: a.gnss_latency_s,
         ..FusionSettings::default()
     };
-    let nav = Method::from(a.method)
-        .navigator(&settings)
-        .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
-    let dr = DeadReckoner::with_schedule(cfg, nav, grid).map_err(dr_error)?;
+    let method = Method::from(a.method);
+    if a.smooth && method != Method::Fusion {
+        return Err(CliError::Usage(format!(
+            "--smooth smooths the fusion filter's run: not --method {method}"
+        )));
+    }
+    let plan = Plan {
+        cfg,
+        settings,
+        method,
+        grid,
+        smooth: a.smooth,
+    };
 
     let stdout = io::stdout();
     let mut out = BufWriter::new(stdout.lock());
@@ -150,21 +229,23 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         Ok(())
     };
 
-    let (stats, dr) = match Source::open(&a.input)? {
+    let (stats, dr, pipeline) = match Source::open(&a.input)? {
         Source::Dir(dir) => {
             let merged = Merge::open_dir(&dir, &o).map_err(|e| CliError::Io(e.to_string()))?;
             for (p, why) in merged.skipped() {
                 eprintln!("deadreckon: {}: skipped: {why}", p.display());
             }
-            let mut replay = Replay::new(merged, dr);
+            let mut replay = plan.start(merged, READ_AHEAD)?;
             for s in replay.by_ref() {
                 write(&s.map_err(|e| CliError::Io(e.to_string()))?)?;
             }
-            let (merged, dr) = replay.into_parts();
-            (merged.stats(), dr)
+            let (merged, dr, pipeline) = replay.into_parts();
+            (merged.stats(), dr, pipeline)
         }
         src => {
-            let (reader, bar): (Box<dyn Read>, _) = match src {
+            // A file is read in batches (`replay::READ_AHEAD`); stdin may be a live source,
+            // whose estimates should not wait for the records after them.
+            let (reader, bar, read_ahead): (Box<dyn Read>, _, _) = match src {
                 Source::File(f, len) => {
                     let bar = progress(len);
                     (
@@ -173,11 +254,12 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
                             bar: bar.clone(),
                         }),
                         bar,
+                        READ_AHEAD,
                     )
                 }
-                _ => (Box::new(io::stdin().lock()), None),
+                _ => (Box::new(io::stdin().lock()), None, 1),
             };
-            let mut replay = Replay::new(Reader::new(reader, &o), dr);
+            let mut replay = plan.start(Reader::new(reader, &o), read_ahead)?;
             let mut failed = None;
             for s in replay.by_ref() {
                 match s {
@@ -195,8 +277,8 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
                 eprintln!("{}", replay.records().stats().summary_line());
                 return Err(CliError::Io(e.to_string()));
             }
-            let (reader, dr) = replay.into_parts();
-            (reader.into_stats(), dr)
+            let (reader, dr, pipeline) = replay.into_parts();
+            (reader.into_stats(), dr, pipeline)
         }
     };
     out.flush()
@@ -222,31 +304,38 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     for r in stats.examples.iter().take(5) {
         eprintln!("line {}: {}: {}", r.line, r.reason, r.excerpt);
     }
-    eprintln!("{}{}", stats.summary_line(), summary_tail(&dr.stats()));
+    for w in mount_warnings(&pipeline, a.read.mount.as_deref()) {
+        eprintln!("{w}");
+    }
+    eprintln!(
+        "{}{} mount={}",
+        stats.summary_line(),
+        summary_tail(&dr),
+        mount_text(pipeline.mounting())
+    );
     Ok(())
 }
 
-/// A dead reckoner's construction error as a usage error.
-pub fn dr_error(e: DeadReckonerError) -> CliError {
-    match e {
-        DeadReckonerError::ReorderWindow(_) => CliError::Usage(format!("--reorder-window-s: {e}")),
-        DeadReckonerError::Compass(_) => CliError::Usage(e.to_string()),
-    }
+/// The mounting for the summary line: its `--mount` form, `unknown` while not found.
+pub fn mount_text(m: Option<Mounting>) -> String {
+    m.map_or_else(|| "unknown".into(), |m| m.to_string())
 }
 
-/// The dead reckoner's counters after the reader's on the summary line.
-pub fn summary_tail(s: &DeadReckonerStats) -> String {
-    let p = &s.pipeline;
-    format!(
-        "{} invalid_sensor={} stuck={} saturated={} stale_fix={} speed_disagrees_gnss={} heading_disturbed={} late={} reordered={}",
-        counters_summary(&s.navigator),
-        p.invalid_sensor,
-        p.stuck,
-        p.saturated,
-        p.stale_fix,
-        p.speed_disagrees_gnss,
-        p.disturbed,
-        s.order.late,
-        s.order.reordered
-    )
+/// `warning:` lines about the mounting: a given one that the data contradict, an automatic
+/// one that could not be found.
+pub fn mount_warnings(p: &Pipeline, given: Option<&str>) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(found) = p.mount_contradiction() {
+        out.push(format!(
+            "warning: --mount {} contradicts the data: they show mount={found} (down from gravity, forward from the speed changes, the yaw sign from the GNSS course rate)",
+            given.unwrap_or("")
+        ));
+    }
+    let waited = p.stats().awaiting_mount;
+    if p.mounting().is_none() {
+        out.push(format!(
+            "warning: the sensor mounting could not be found from the data ({waited} sensor samples unused): give --mount"
+        ));
+    }
+    out
 }
