@@ -1,12 +1,13 @@
 """Python's overhead over the CLI for `replay` of a 1-hour log.
 
-    python python/bench/overhead.py [--minutes 60] [--runs 7] [--log PATH]
+    python python/bench/overhead.py [--minutes 60] [--runs 7] [--log PATH] [--smooth]
 
 Simulates a mixed drive (or takes --log), then alternates, run by run, the CLI
 (`deadreckon replay LOG > /dev/null`) and `deadreckon.replay(LOG)` in this process (the
 DataFrame built), and prints the medians and their ratio. Also the whole Python process
 (`python -c "import deadreckon; deadreckon.replay(LOG)"`), interpreter start and imports
 included, against the same CLI runs, and that start alone (`python -c "import deadreckon"`).
+With --smooth, `replay --smooth` against `deadreckon.replay(LOG, smooth=True)`.
 """
 
 from __future__ import annotations
@@ -26,16 +27,19 @@ def main() -> None:
     a.add_argument("--minutes", type=float, default=60)
     a.add_argument("--runs", type=int, default=7)
     a.add_argument("--log", default=None)
+    a.add_argument("--smooth", action="store_true", help="the smoothed replay")
     args = a.parse_args()
     cli = cli_path()
     with tempfile.TemporaryDirectory() as d:
         log = args.log or deadreckon.simulate("mixed", minutes=args.minutes, seed=1, out=Path(d) / "drive.log")
         size_mb = Path(log).stat().st_size / 1e6
         devnull = subprocess.DEVNULL
-        run_cli = lambda: subprocess.run([cli, "replay", log], stdout=devnull, stderr=devnull, check=True)
-        run_py = lambda: deadreckon.replay(log)
+        flags = ["--smooth"] if args.smooth else []
+        run_cli = lambda: subprocess.run([cli, "replay", log, *flags], stdout=devnull, stderr=devnull, check=True)
+        run_py = lambda: deadreckon.replay(log, smooth=args.smooth)
         run_py_proc = lambda: subprocess.run(
-            [sys.executable, "-c", f"import deadreckon; deadreckon.replay({str(log)!r})"], check=True
+            [sys.executable, "-c", f"import deadreckon; deadreckon.replay({str(log)!r}, smooth={args.smooth})"],
+            check=True,
         )
         run_import = lambda: subprocess.run([sys.executable, "-c", "import deadreckon"], check=True)
         rows = len(run_py())  # warm the page cache and the imports
@@ -46,7 +50,7 @@ def main() -> None:
             t_py.append(timed(run_py))
             t_proc.append(timed(run_py_proc))
             t_imp.append(timed(run_import))
-        print(f"log: {log} ({size_mb:.1f} MB, {rows} replay rows); {load()}")
+        print(f"log: {log} ({size_mb:.1f} MB, {rows} replay rows{', smoothed' if args.smooth else ''}); {load()}")
         print(f"CLI replay           median {median(t_cli):.3f} s  runs {', '.join(f'{x:.3f}' for x in t_cli)}")
         print(f"deadreckon.replay()  median {median(t_py):.3f} s  runs {', '.join(f'{x:.3f}' for x in t_py)}")
         print(f"python -c replay     median {median(t_proc):.3f} s  runs {', '.join(f'{x:.3f}' for x in t_proc)}")

@@ -36,6 +36,7 @@ __all__ = [
     "replay",
     "simulate",
     "METHODS",
+    "DRIFT_METHODS",
     "SCENARIOS",
     "READER_OPTIONS",
 ]
@@ -44,6 +45,9 @@ __version__ = "0.1.0"
 
 #: The navigators, in the order the drift benchmark reports them.
 METHODS = tuple(_native.METHODS)
+#: What the drift benchmark scores by default, in its order: the navigators, then
+#: ``"smoothed"`` (the fixed-interval smoother over the fusion filter's run).
+DRIFT_METHODS = tuple(_native.DRIFT_METHODS)
 #: The simulator's scenarios.
 SCENARIOS = tuple(_native.SCENARIOS)
 #: The keyword arguments every log-reading function takes (the command line's reader
@@ -85,17 +89,22 @@ def replay(
     outages too, exactly as ``deadreckon replay`` computes them (full precision here; the
     CLI rounds when it prints).
 
-    ``method``: ``"fusion"``, ``"hold"``, ``"cv"`` or ``"paper"``. ``mount``: the sensor
-    mounting (``"x=-z,y=x,z=-y"`` or ``"rpy=R,P,Y"``). ``cal``: a calibration file from
-    ``deadreckon calibrate``. ``gnss_latency_s``: the receiver's latency (default 0).
-    Also ``yaw_source`` (``"z"`` or ``"gravity"``), ``reorder_window_s`` and the reader
-    options (:data:`READER_OPTIONS`). ``smooth=True`` raises ``NotImplementedError``:
-    smoothing does not exist yet.
+    ``method``: ``"fusion"``, ``"hold"``, ``"cv"`` or ``"paper"``. ``smooth=True``: the
+    fixed-interval smoother over the fusion filter's run (``replay --smooth``; fusion
+    only), every outage constrained at both ends; ``mode``, ``since_fix_s`` and
+    ``dist_since_fix_m`` stay as the forward pass saw them. ``mount``: the sensor mounting,
+    ``"auto"`` (the default: found from the data) or fixed (``"x=-z,y=x,z=-y"``,
+    ``"rpy=R,P,Y"``, optionally with ``";acc=-"``, ``";gyr=-"``). ``cal``: a calibration
+    file from ``deadreckon calibrate``. ``gnss_latency_s``: the receiver's latency
+    (default 0). Also ``yaw_source`` (``"z"`` or ``"gravity"``), ``reorder_window_s`` and
+    the reader options (:data:`READER_OPTIONS`).
 
     Columns: ``time`` (UTC), ``lat``, ``lon``, ``heading_deg``, ``speed_mps``,
     ``sigma_e_m``, ``sigma_n_m``, ``radius95_m``, ``mode`` (category: init, gnss, dr,
     degraded), ``since_fix_s``, ``dist_since_fix_m``, then ``t_s`` (the log's clock, s).
-    ``df.attrs`` holds the reader's and the dead reckoner's counters.
+    ``df.attrs`` holds the reader's and the dead reckoner's counters, ``mount`` (the
+    mounting used, as the CLI's summary line ends) and ``warnings`` (the CLI's
+    ``warning:`` lines about the mounting).
     """
     kw = dict(reader_options)
     if mount is not None:
@@ -120,14 +129,16 @@ def drift(
     """The drift benchmark: the same dict as ``deadreckon drift [FILE] --json`` writes.
 
     With ``path``, the log is replayed with GNSS withheld in outage windows of each length
-    in ``outages`` (seconds), and every method in ``methods`` (default: all) is scored
+    in ``outages`` (seconds), and every method in ``methods`` (default: all of
+    :data:`DRIFT_METHODS`, ``"smoothed"`` included, as the CLI) is scored
     against the log's truth records, or the withheld fixes. Without it, a simulated drive
     (``scenario="mixed"``, ``minutes=30``, ``gnss_hz=1``, ``sim_cal="fitted"``,
     ``drives=1``). Other options, as the CLI's: ``every``, ``cal``, ``gnss_latency_s``,
-    ``yaw_source``, ``reorder_window_s`` and the reader options.
+    ``yaw_source``, ``reorder_window_s``, ``sensors`` (``"gnss,speed,gyro"``: the others'
+    records left out) and the reader options (``mount`` is ``"auto"`` by default).
 
     ``{"outages": N, "methods": {method: {"60": {"count", "err_end_median_m",
-    "err_end_max_m", "d_over_s_median_pct", "d_over_s_p95_pct", "cep50_m", "cep95_m",
+    "err_end_max_m", "err_mean_m", "d_over_s_median_pct", "d_over_s_p95_pct", "cep50_m", "cep95_m",
     "err_at_s": {"10": m, ...}, "heading_err_rms_deg", "consistency"}}}}``
     """
     p = None if path is None else os.fspath(path)

@@ -12,12 +12,16 @@ use deadreckon::drift::{self, DriftConfig, report};
 use deadreckon::filter::Method;
 use deadreckon::log::{ReadOptions, Record};
 use deadreckon::pipeline::PipelineConfig;
+use deadreckon::sample::Sensors;
 use deadreckon::sim::{Scenario, SimCalibration, SimConfig, simulate};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
+/// The smoother over the fusion filter's run, as `--methods` and the JSON name it.
+pub const SMOOTHED: &str = "smoothed";
+
 /// The methods' names as `--methods` takes them.
-const METHOD_NAMES: [&str; 4] = ["fusion", "hold", "cv", "paper"];
+const METHOD_NAMES: [&str; 5] = ["fusion", "hold", "cv", "paper", SMOOTHED];
 
 /// Outage lengths: numbers, or a comma-separated string, checked as `--outage`.
 fn outages(v: Option<Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
@@ -62,10 +66,11 @@ fn outages(v: Option<Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
     Ok(out)
 }
 
-/// Methods: names, or a comma-separated string, each once in its order; all without.
-fn methods(v: Option<Bound<'_, PyAny>>) -> PyResult<Vec<Method>> {
+/// Methods: names, or a comma-separated string; the navigators each once in its order, and
+/// whether `smoothed` is named. All of them without.
+fn methods(v: Option<Bound<'_, PyAny>>) -> PyResult<(Vec<Method>, bool)> {
     let Some(v) = v else {
-        return Ok(Method::ALL.to_vec());
+        return Ok((Method::ALL.to_vec(), true));
     };
     let names: Vec<String> = if v.is_instance_of::<PyString>() {
         let s: String = v.extract()?;
@@ -74,17 +79,35 @@ fn methods(v: Option<Bound<'_, PyAny>>) -> PyResult<Vec<Method>> {
         v.try_iter()?.map(|x| text(&x?)).collect::<PyResult<_>>()?
     };
     let mut out: Vec<Method> = Vec::new();
+    let mut smoothed = false;
+    let mut given = 0;
     for n in names.iter().map(|s| s.trim()).filter(|s| !s.is_empty()) {
         let n = choose("methods", "METHODS", n, &METHOD_NAMES, true)?;
+        given += 1;
+        if n == SMOOTHED {
+            smoothed = true;
+            continue;
+        }
         let m = Method::from_name(n).ok_or_else(|| usage(format!("unknown method {n}")))?;
         if !out.contains(&m) {
             out.push(m);
         }
     }
-    if out.is_empty() {
+    if given == 0 {
         return Err(usage("--methods: none given").into());
     }
-    Ok(out)
+    Ok((out, smoothed))
+}
+
+/// `sensors`: the sensors the vehicle has (`"gnss,speed,compass,accel,gyro"`), checked as
+/// `--sensors`; all without.
+fn sensors(v: Option<String>) -> Result<Sensors, Failure> {
+    match v {
+        None => Ok(Sensors::default()),
+        Some(s) => s
+            .parse::<Sensors>()
+            .map_err(|e| usage(format!("invalid value '{s}' for '--sensors <LIST>': {e}"))),
+    }
 }
 
 /// The simulated drives' settings (without a path).
@@ -169,7 +192,7 @@ fn parse<'py>(
     let outages_s = outages(kw.any("outages")?)?;
     let every = kw.f64("every")?.unwrap_or(1.0);
     let seed = kw.u64("seed")?.unwrap_or(1);
-    let methods = methods(kw.any("methods")?)?;
+    let (methods, smoothed) = methods(kw.any("methods")?)?;
     let scenario = kw.str("scenario")?.unwrap_or_else(|| "mixed".into());
     let minutes = kw.f64("minutes")?.unwrap_or(30.0);
     let gnss_hz = kw.f64("gnss_hz")?.unwrap_or(1.0);
@@ -177,6 +200,7 @@ fn parse<'py>(
     let drives = kw.u64("drives")?.unwrap_or(1);
     let latency = kw.f64("gnss_latency_s")?;
     let reorder_window_s = kw.f64("reorder_window_s")?.unwrap_or(1.5);
+    let sensors = sensors(kw.str("sensors")?)?;
     if !(every.is_finite() && every > 0.0 && every <= 60.0) {
         return Err(usage(format!("--every must be in (0, 60] s, got {every}")).into());
     }
@@ -189,12 +213,13 @@ fn parse<'py>(
     let drives = u32::try_from(drives).unwrap_or(u32::MAX);
     let input = match path {
         Some(path) => {
-            let read = read_options(&mut kw)?;
+            let reading = read_options(&mut kw)?;
             let mut pipeline = pipeline_config(&mut kw)?;
             pipeline.reorder_window_s = reorder_window_s;
+            pipeline.mount = reading.mount;
             Input::Log {
                 path,
-                read,
+                read: reading.unmounted(),
                 pipeline,
                 drives,
             }
@@ -241,6 +266,8 @@ fn parse<'py>(
         every_s: every,
         seed,
         fusion,
+        sensors,
+        smoothed,
         ..DriftConfig::default()
     };
     Ok((input, methods, cfg))

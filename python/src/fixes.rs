@@ -93,7 +93,7 @@ pub fn read_fixes<'py>(
 ) -> PyResult<Bound<'py, PyTuple>> {
     let path = crate::kwargs::text(path)?;
     let mut kw = Kwargs::new(py, kwargs, "read_fixes")?;
-    let o = read_options(&mut kw)?;
+    let o = read_options(&mut kw)?.options;
     kw.finish()?;
     let (fixes, st, skipped) = py.detach(|| read(&path, &o))?;
     let attrs = PyDict::new(py);

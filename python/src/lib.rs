@@ -37,6 +37,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "METHODS",
         deadreckon::filter::Method::ALL.map(|m| m.as_str()).to_vec(),
     )?;
+    let mut drift_methods: Vec<&str> = deadreckon::filter::Method::ALL.map(|m| m.as_str()).to_vec();
+    drift_methods.push(drift::SMOOTHED);
+    m.add("DRIFT_METHODS", drift_methods)?;
     m.add(
         "SCENARIOS",
         deadreckon::sim::Scenario::ALL.map(|s| s.as_str()).to_vec(),

@@ -8,7 +8,7 @@ use chrono::NaiveDate;
 use deadreckon::calibration::file::CalibrationFile;
 use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::{CsvMapping, Format, Mount, ReadOptions};
-use deadreckon::pipeline::PipelineConfig;
+use deadreckon::pipeline::{MountMode, PipelineConfig};
 use deadreckon::sim::SimConfig;
 use pyo3::prelude::*;
 
@@ -62,8 +62,41 @@ fn parse_date(flag: &str, metavar: &str, s: &str) -> Result<NaiveDate, Failure> 
     })
 }
 
-/// The reader options in `kw` (the defaults for those not given).
-pub fn read_options(kw: &mut Kwargs<'_>) -> PyResult<ReadOptions> {
+/// The reader options in `kw` (the defaults for those not given) and the mounting `mount`
+/// names.
+pub struct Reading {
+    /// The reader options, a fixed `mount` applied by the reader (as `fixes` applies it).
+    pub options: ReadOptions,
+    /// `auto` (the default) or the fixed mounting.
+    pub mount: MountMode,
+    /// `mount` as given, for the warnings.
+    pub mount_given: Option<String>,
+}
+
+impl Reading {
+    /// The reader options for a pipeline that applies the mounting itself (`replay`,
+    /// `drift`): the reader leaves the samples as logged.
+    pub fn unmounted(&self) -> ReadOptions {
+        let mut o = self.options.clone();
+        o.mount = Mount::IDENTITY;
+        o
+    }
+}
+
+/// `mount`: `auto` (any case, the default) or a mounting, as `--mount` reads it.
+fn mount_mode(given: Option<&str>) -> Result<MountMode, Failure> {
+    match given.map(str::trim) {
+        None => Ok(MountMode::Auto),
+        Some(m) if m.eq_ignore_ascii_case("auto") => Ok(MountMode::Auto),
+        Some(m) => m
+            .parse::<Mount>()
+            .map(MountMode::Fixed)
+            .map_err(|e| usage(format!("--mount {m}: {e}"))),
+    }
+}
+
+/// The reader options and the mounting in `kw`, checked in the command line's order.
+pub fn read_options(kw: &mut Kwargs<'_>) -> PyResult<Reading> {
     let mut o = ReadOptions::default();
     if let Some(f) = kw.str("format")? {
         let names = ["auto", "nmea", "log", "gnsslogger", "csv"];
@@ -100,15 +133,19 @@ pub fn read_options(kw: &mut Kwargs<'_>) -> PyResult<ReadOptions> {
         }
         o.time_jump_s = j;
     }
-    if let Some(m) = kw.str("mount")? {
-        o.mount = m
-            .parse::<Mount>()
-            .map_err(|e| usage(format!("--mount {m}: {e}")))?;
+    let mount_given = kw.str("mount")?;
+    let mount = mount_mode(mount_given.as_deref())?;
+    if let MountMode::Fixed(m) = mount {
+        o.mount = m;
     }
     if let Some(m) = kw.str("map")? {
         o.csv = Some(parse_map(&m)?);
     }
-    Ok(o)
+    Ok(Reading {
+        options: o,
+        mount,
+        mount_given,
+    })
 }
 
 /// `map`: a mapping, or `@FILE` holding one.

@@ -1,6 +1,7 @@
 //! `replay(path, method, every, smooth, mount, cal, gnss_latency_s, **options)`: a log
-//! through a navigator, an estimate every `every` seconds, as `deadreckon replay` gives it:
-//! the same library calls in the same order, so the same numbers, at full precision.
+//! through a navigator (or, `smooth=True`, the smoother over the fusion filter's run), an
+//! estimate every `every` seconds, as `deadreckon replay` gives it: the same library calls in
+//! the same order, so the same numbers, at full precision.
 
 use crate::columns::{Columns, Values, code, ns};
 use crate::errors::{Failure, usage};
@@ -8,27 +9,18 @@ use crate::kwargs::{Kwargs, text};
 use crate::options::{method, pipeline_config, read_options};
 use crate::source::Records;
 use crate::stats;
-use deadreckon::filter::{AnyNavigator, FusionSettings};
+use deadreckon::filter::{AnyNavigator, Fusion, FusionSettings, Method};
 use deadreckon::log::Stats;
-use deadreckon::pipeline::{DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Sample};
+use deadreckon::pipeline::{
+    DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Pipeline, PipelineConfig, Sample,
+};
 use deadreckon::replay::Replay;
+use deadreckon::smoothing::SmoothedReplay;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 /// The modes' names, in `Mode` order.
 pub const MODES: [&str; 4] = ["init", "gnss", "dr", "degraded"];
-
-/// Smoothing is not there yet: the one place that refuses it.
-fn smoothing(smooth: bool) -> Result<(), Failure> {
-    if smooth {
-        return Err(Failure::NotImplemented(
-            "smooth=True: smoothing (a backward pass over the replay) is not implemented yet; \
-             replay gives the forward filter's estimates (smooth=False)"
-                .into(),
-        ));
-    }
-    Ok(())
-}
 
 /// A dead reckoner's construction error, as the CLI words it.
 pub fn dr_error(e: DeadReckonerError) -> Failure {
@@ -91,21 +83,112 @@ impl Rows {
     }
 }
 
-type Run = (Rows, Stats, DeadReckonerStats, Vec<(String, String)>);
+/// The forward replay or the smoothed one, over a log's records.
+enum Estimates {
+    Forward(Replay<Records, AnyNavigator>),
+    Smoothed(SmoothedReplay<Records>),
+}
 
-fn run(
-    path: &str,
-    o: &deadreckon::log::ReadOptions,
-    dr: DeadReckoner<AnyNavigator, Grid>,
-) -> Result<Run, Failure> {
+impl Estimates {
+    /// The records, the dead reckoner's counters and the pipeline (its mounting) at the end.
+    fn into_parts(self) -> (Records, DeadReckonerStats, Pipeline) {
+        match self {
+            Estimates::Forward(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats(), dr.pipeline().clone())
+            }
+            Estimates::Smoothed(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats(), dr.pipeline().clone())
+            }
+        }
+    }
+}
+
+impl Iterator for Estimates {
+    type Item = Result<Sample, deadreckon::log::ReadError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        match self {
+            Estimates::Forward(r) => r.next(),
+            Estimates::Smoothed(r) => r.next(),
+        }
+    }
+}
+
+/// What runs the records, as the CLI's plan: the navigator of `method` on `grid`, or the
+/// smoother.
+struct Plan {
+    cfg: PipelineConfig,
+    settings: FusionSettings,
+    method: Method,
+    grid: Grid,
+    smooth: bool,
+}
+
+impl Plan {
+    fn start(self, records: Records) -> Result<Estimates, Failure> {
+        let latency = |e| {
+            usage(format!(
+                "--gnss-latency-s {}: {e}",
+                self.settings.gnss_latency_s
+            ))
+        };
+        if self.smooth {
+            let fusion = Fusion::new(self.settings).map_err(latency)?;
+            let r = SmoothedReplay::new(records, self.cfg, fusion, self.grid).map_err(dr_error)?;
+            return Ok(Estimates::Smoothed(r));
+        }
+        let nav = self.method.navigator(&self.settings).map_err(latency)?;
+        let dr = DeadReckoner::with_schedule(self.cfg, nav, self.grid).map_err(dr_error)?;
+        Ok(Estimates::Forward(Replay::new(records, dr)))
+    }
+}
+
+/// The mounting for the summary line: its `mount` form, `unknown` while not found.
+fn mount_text(p: &Pipeline) -> String {
+    p.mounting()
+        .map_or_else(|| "unknown".into(), |m| m.to_string())
+}
+
+/// The CLI's `warning:` lines about the mounting: a given one the data contradict, an
+/// automatic one that could not be found.
+fn mount_warnings(p: &Pipeline, given: Option<&str>) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(found) = p.mount_contradiction() {
+        out.push(format!(
+            "warning: --mount {} contradicts the data: they show mount={found} (down from gravity, forward from the speed changes, the yaw sign from the GNSS course rate)",
+            given.unwrap_or("")
+        ));
+    }
+    if p.mounting().is_none() {
+        out.push(format!(
+            "warning: the sensor mounting could not be found from the data ({} sensor samples unused): give --mount",
+            p.stats().awaiting_mount
+        ));
+    }
+    out
+}
+
+/// What a run leaves: the rows, the reader's and the dead reckoner's counters, the skipped
+/// files of a directory, and the pipeline.
+type Run = (
+    Rows,
+    Stats,
+    DeadReckonerStats,
+    Vec<(String, String)>,
+    Pipeline,
+);
+
+fn run(path: &str, o: &deadreckon::log::ReadOptions, plan: Plan) -> Result<Run, Failure> {
     let src = Records::open(path, o, false)?;
     let mut rows = Rows::default();
-    let mut replay = Replay::new(src, dr);
-    for s in replay.by_ref() {
+    let mut estimates = plan.start(src)?;
+    for s in estimates.by_ref() {
         rows.push(&s.map_err(|e| Failure::Io(e.to_string()))?);
     }
-    let (src, dr) = replay.into_parts();
-    Ok((rows, src.stats(), dr.stats(), src.skipped()))
+    let (src, drs, pipeline) = estimates.into_parts();
+    Ok((rows, src.stats(), drs, src.skipped(), pipeline))
 }
 
 /// `(columns, attrs)` for `deadreckon.replay`.
@@ -120,26 +203,42 @@ pub fn replay<'py>(
     let mut kw = Kwargs::new(py, kwargs, "replay")?;
     let name = kw.str("method")?.unwrap_or_else(|| "fusion".into());
     let every = kw.f64("every")?.unwrap_or(1.0);
-    smoothing(kw.bool("smooth")?.unwrap_or(false))?;
+    let smooth = kw.bool("smooth")?.unwrap_or(false);
     let latency_s = kw.f64("gnss_latency_s")?.unwrap_or(0.0);
     // The command line's order of checks: the method, --every, the reader, the pipeline,
-    // the navigator.
+    // --smooth with the method, the navigator.
     let m = method(&name)?;
     let grid = Grid::new(every).map_err(|e| usage(format!("--every: {e}")))?;
-    let o = read_options(&mut kw)?;
-    let cfg = pipeline_config(&mut kw)?;
+    let reading = read_options(&mut kw)?;
+    let mut cfg = pipeline_config(&mut kw)?;
+    cfg.mount = reading.mount;
     kw.finish()?;
-    let settings = FusionSettings {
-        gnss_latency_s: latency_s,
-        ..FusionSettings::default()
+    if smooth && m != Method::Fusion {
+        return Err(usage(format!(
+            "--smooth smooths the fusion filter's run: not --method {m}"
+        ))
+        .into());
+    }
+    let plan = Plan {
+        cfg,
+        settings: FusionSettings {
+            gnss_latency_s: latency_s,
+            ..FusionSettings::default()
+        },
+        method: m,
+        grid,
+        smooth,
     };
-    let nav = m
-        .navigator(&settings)
-        .map_err(|e| usage(format!("--gnss-latency-s {latency_s}: {e}")))?;
-    let dr = DeadReckoner::with_schedule(cfg, nav, grid).map_err(dr_error)?;
-    let (rows, st, drs, skipped) = py.detach(|| run(&path, &o, dr))?;
+    let o = reading.unmounted();
+    let (rows, st, drs, skipped, pipeline) = py.detach(|| run(&path, &o, plan))?;
     let attrs = PyDict::new(py);
     attrs.set_item("method", m.as_str())?;
+    attrs.set_item("smooth", smooth)?;
+    attrs.set_item("mount", mount_text(&pipeline))?;
+    attrs.set_item(
+        "warnings",
+        mount_warnings(&pipeline, reading.mount_given.as_deref()),
+    )?;
     attrs.set_item("reader", stats::reader(py, &st)?)?;
     attrs.set_item("dead_reckoner", stats::dead_reckoner(py, &drs)?)?;
     attrs.set_item("skipped", skipped)?;

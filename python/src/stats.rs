@@ -81,6 +81,7 @@ pub fn dead_reckoner<'py>(py: Python<'py>, s: &DeadReckonerStats) -> PyResult<Bo
         ("saturated", p.saturated),
         ("stale_fix", p.stale_fix),
         ("speed_disagrees_gnss", p.speed_disagrees_gnss),
+        ("awaiting_mount", p.awaiting_mount),
     ] {
         pipe.set_item(k, v)?;
     }

@@ -20,7 +20,29 @@ def test_a_log_gives_the_clis_json(cli, drives, tmp_path):
     assert ours["outages"] >= 2
     fusion = ours["methods"]["fusion"]["60"]
     assert fusion["count"] >= 1 and fusion["d_over_s_median_pct"] is not None
-    assert set(ours["methods"]) == set(deadreckon.METHODS)
+    # The default is the CLI's: every navigator, then the smoother.
+    assert set(ours["methods"]) == set(deadreckon.DRIFT_METHODS)
+    assert deadreckon.DRIFT_METHODS == (*deadreckon.METHODS, "smoothed")
+    smoothed = ours["methods"]["smoothed"]["60"]
+    assert smoothed["count"] == fusion["count"] and smoothed["err_mean_m"] is not None
+
+
+def test_smoothed_among_the_methods(cli, drives, tmp_path):
+    ours = deadreckon.drift(drives[2], outages=(30,), methods=["hold", "Smoothed", "fusion"])
+    want = cli_json(cli, tmp_path, drives[2], "--outage", "30", "--methods", "hold,Smoothed,fusion")
+    assert ours == want
+    assert set(ours["methods"]) == {"hold", "fusion", "smoothed"}
+    alone = deadreckon.drift(drives[2], outages=(30,), methods="smoothed")
+    assert alone == cli_json(cli, tmp_path, drives[2], "--outage", "30", "--methods", "smoothed")
+    assert list(alone["methods"]) == ["smoothed"]
+
+
+def test_sensors_and_mount_as_the_cli_takes_them(cli, drives, tmp_path):
+    ours = deadreckon.drift(drives[0], outages=(60,), methods="fusion,cv", sensors="gnss,speed,gyro", mount="x=x,y=y,z=z")
+    want = cli_json(cli, tmp_path, drives[0], "--outage", "60", "--methods", "fusion,cv", "--sensors", "gnss,speed,gyro", "--mount", "x=x,y=y,z=z")
+    assert ours == want
+    sim = deadreckon.drift(outages=(60,), methods="fusion", scenario="city", minutes=6, sensors="gnss,gyro")
+    assert sim == cli_json(cli, tmp_path, "--outage", "60", "--methods", "fusion", "--scenario", "city", "--minutes", "6", "--sensors", "gnss,gyro")
 
 
 def test_options_and_methods_as_the_cli_takes_them(cli, drives, tmp_path):
@@ -46,6 +68,10 @@ def test_a_simulated_drive_without_a_path(cli, tmp_path):
         ({"methods": ","}, ["--methods", ","]),
         ({"every": 100}, ["--every", "100"]),
         ({"drives": 2}, ["--drives", "2"]),
+        ({"methods": "fusion,rts"}, ["--methods", "fusion,rts"]),
+        ({"sensors": "speed,gyro"}, ["--sensors", "speed,gyro"]),
+        ({"sensors": "gnss,radar"}, ["--sensors", "gnss,radar"]),
+        ({"mount": "x=q"}, ["--mount", "x=q"]),
     ],
 )
 def test_bad_arguments_raise_the_clis_message(cli, drives, kwargs, args):

@@ -11,7 +11,7 @@ import pytest
 import deadreckon
 from deadreckon.fleet import drift_many
 
-FIGURES = ["count", "err_end_median_m", "err_end_max_m", "d_over_s_median_pct", "d_over_s_p95_pct", "cep50_m", "cep95_m", "heading_err_rms_deg", "consistency"]
+FIGURES = ["count", "err_end_median_m", "err_end_max_m", "err_mean_m", "d_over_s_median_pct", "d_over_s_p95_pct", "cep50_m", "cep95_m", "heading_err_rms_deg", "consistency"]
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +41,9 @@ def check_against_cli(df, cli, logs, outages, tmp_path):
         cli("drift", log, "--outage", ",".join(str(o) for o in outages), "--json", out)
         want = json.loads(out.read_text())
         rows = df[df["log"] == log]
-        assert len(rows) == len(deadreckon.METHODS) * len(outages)
+        # The default methods are the CLI's: the navigators and the smoother.
+        assert list(rows["method"].unique()) == list(deadreckon.DRIFT_METHODS)
+        assert len(rows) == len(deadreckon.DRIFT_METHODS) * len(outages)
         for _, r in rows.iterrows():
             s = want["methods"][r["method"]][str(int(r["outage_s"]))]
             for k in FIGURES:
@@ -59,7 +61,7 @@ def test_local_engine_gives_the_clis_figures_and_error_rows(cli, fleet, tmp_path
     assert {"count", "err_end_median_m", "d_over_s_median_pct", "d_over_s_p95_pct", "cep50_m", "err_at_s.10"} <= set(df.columns)
     ok = df[df["error"].isna()]
     assert list(ok["log"].unique()) == fleet[:3]
-    assert len(ok) == 3 * 4 * 2
+    assert len(ok) == 3 * 5 * 2
     check_against_cli(ok, cli, fleet[:3], (30, 60), tmp_path)
     bad = df[df["error"].notna()].set_index("log")
     assert set(bad.index) == set(fleet[3:])

@@ -45,6 +45,17 @@ def test_replay_and_fixes_as_the_cli(cli, rel):
     assert (fx["lat"] - want["lat"]).abs().max() <= 5e-10 + 1e-11
 
 
+@pytest.mark.parametrize("rel", [LOGS[0], LOGS[4]])
+def test_smoothed_replay_and_the_mounting_as_the_cli(cli, rel):
+    p = path(rel)
+    df = deadreckon.replay(p, smooth=True)
+    _, out, err = cli("replay", p, "--smooth")
+    assert_same(df, pd.read_csv(io.StringIO(out)))
+    lines = err.strip().splitlines()
+    assert lines[-1].endswith(f" mount={df.attrs['mount']}")
+    assert df.attrs["warnings"] == [l for l in lines if l.startswith("warning:")]
+
+
 @pytest.mark.parametrize("rel", LOGS[:3])
 def test_drift_as_the_cli(cli, rel, tmp_path):
     p = path(rel)

@@ -57,6 +57,8 @@ def test_the_same_numbers_as_the_cli(cli, golden, log, method, every):
     assert f" late={order['late']} reordered={order['reordered']}" in summary
     nav = df.attrs["dead_reckoner"]["navigator"]
     assert f"gnss_accepted={nav['gnss']['accepted']} " in summary
+    assert summary.endswith(f" mount={df.attrs['mount']}")
+    assert df.attrs["smooth"] is False
 
 
 def test_outages_are_dead_reckoned(golden):
@@ -77,9 +79,41 @@ def test_options_reach_the_pipeline(cli, drives, tmp_path):
     assert not np.allclose(base["lat"], df["lat"], rtol=0, atol=1e-9)
 
 
-def test_smoothing_is_not_there_yet(golden):
-    with pytest.raises(NotImplementedError, match="smoothing"):
-        deadreckon.replay(golden / "city-2min.log", smooth=True)
+@pytest.mark.parametrize("log, every", [("tunnel-4min.log", 1.0), ("city-2min.log", 0.5)])
+def test_smoothing_gives_the_numbers_of_replay_smooth(cli, golden, log, every):
+    path = golden / log
+    df = deadreckon.replay(path, smooth=True, every=every)
+    want, summary = cli_replay(cli, path, "--smooth", "--every", every)
+    assert_same(df, want)
+    assert df.attrs["smooth"] is True
+    assert summary.endswith(f" mount={df.attrs['mount']}")
+    # The smoother moves the estimates inside the outages, not the grid or the modes.
+    forward = deadreckon.replay(path, every=every)
+    assert (forward["t_s"].to_numpy() == df["t_s"].to_numpy()).all()
+    assert (forward["mode"].astype(str) == df["mode"].astype(str)).all()
+    assert not np.allclose(forward["lat"], df["lat"], rtol=0, atol=1e-9)
+
+
+def test_smoothing_a_simulated_drive_with_options(cli, drives):
+    path = drives[2]
+    df = deadreckon.replay(path, smooth=True, gnss_latency_s=0.15, every=2.0)
+    want, _ = cli_replay(cli, path, "--smooth", "--gnss-latency-s", "0.15", "--every", "2")
+    assert_same(df, want)
+
+
+def test_the_mounting_is_found_and_reported_as_the_cli(cli, drives):
+    path = drives[0]
+    df = deadreckon.replay(path)
+    _, _, err = cli("replay", path)
+    lines = err.strip().splitlines()
+    assert lines[-1].endswith(f" mount={df.attrs['mount']}")
+    assert df.attrs["warnings"] == [l for l in lines if l.startswith("warning:")]
+    fixed = deadreckon.replay(path, mount="x=x,y=y,z=z")
+    want, summary = cli_replay(cli, path, "--mount", "x=x,y=y,z=z")
+    assert_same(fixed, want)
+    assert summary.endswith(f" mount={fixed.attrs['mount']}")
+    auto = deadreckon.replay(path, mount=" AUTO ")
+    assert (auto["lat"].to_numpy() == df["lat"].to_numpy()).all()
 
 
 @pytest.mark.parametrize(
@@ -94,6 +128,9 @@ def test_smoothing_is_not_there_yet(golden):
         ({"yaw_source": "foo"}, ["--yaw-source", "foo"]),
         ({"gnss_latency_s": 5.0}, ["--gnss-latency-s", "5"]),
         ({"time_jump_s": 0}, ["--time-jump-s", "0"]),
+        ({"smooth": True, "method": "paper"}, ["--smooth", "--method", "paper"]),
+        ({"smooth": True, "gnss_latency_s": 5.0}, ["--smooth", "--gnss-latency-s", "5"]),
+        ({"smooth": True, "reorder_window_s": 100}, ["--smooth", "--reorder-window-s", "100"]),
     ],
 )
 def test_bad_arguments_raise_the_clis_message(cli, golden, kwargs, args):

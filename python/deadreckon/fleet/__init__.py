@@ -27,9 +27,10 @@ Path = Union[str, "os.PathLike[str]"]
 
 
 def _methods(methods: Optional[Union[str, Sequence[str]]]) -> List[str]:
-    """The method names in the order asked (the report's order by default)."""
+    """The method names in the order asked (the report's order, ``smoothed`` included, by
+    default)."""
     if methods is None:
-        return list(deadreckon.METHODS)
+        return list(deadreckon.DRIFT_METHODS)
     names = methods.split(",") if isinstance(methods, str) else list(methods)
     out: List[str] = []
     for n in (str(x).strip().lower() for x in names):
@@ -180,10 +181,11 @@ def drift_many(
 
     Columns: ``log`` (the path as given), ``method``, ``outage_s``, then the drift JSON's
     keys for that method and outage (``count``, ``err_end_median_m``, ``err_end_max_m``,
-    ``d_over_s_median_pct``, ``d_over_s_p95_pct``, ``cep50_m``, ``cep95_m``,
+    ``err_mean_m``, ``d_over_s_median_pct``, ``d_over_s_p95_pct``, ``cep50_m``, ``cep95_m``,
     ``err_at_s.10``, ..., ``heading_err_rms_deg``, ``consistency``), and ``error``: None,
     or why the log could not be scored (its one row then has no figures). The figures are
-    those of ``deadreckon drift LOG --json``, log by log.
+    those of ``deadreckon drift LOG --json``, log by log. ``methods=None``: what the CLI
+    scores by default, :data:`deadreckon.DRIFT_METHODS` (``smoothed`` included).
 
     ``engine="dask"`` runs the logs on a Dask cluster: ``client`` (a
     ``dask.distributed.Client``, local or many machines: nothing else changes), or, with

@@ -43,7 +43,7 @@ def parser() -> argparse.ArgumentParser:
     )
     a.add_argument("logs", nargs="+", metavar="LOG_OR_GLOB", help="log files, directories of per-sensor files, or globs")
     a.add_argument("--outage", default="60", help="outage lengths, s, comma-separated (default 60)")
-    a.add_argument("--methods", default=None, help="methods, comma-separated (default: all)")
+    a.add_argument("--methods", default=None, help="methods, comma-separated: fusion, hold, cv, paper, smoothed (default: all)")
     a.add_argument("--seed", type=int, default=1, help="seed of the outage placement (default 1)")
     a.add_argument("--every", type=float, default=1.0, help="sampling interval inside outages, s (default 1)")
     a.add_argument("--cal", default=None, help="compass calibration file, for every log")
