@@ -127,6 +127,9 @@ pub struct Summary {
     pub heading_err_rms_deg: Option<f64>,
     /// Share of outage epochs whose error is within the estimate's radius95, 0–1.
     pub consistency: Option<f64>,
+    /// Median over outage epochs of radius95 / error (epochs with a nonzero error): how
+    /// many times the error the reported radius is; near 2 for an honest Gaussian radius.
+    pub radius_ratio_median: Option<f64>,
     /// Outage epochs scored.
     pub epochs: usize,
 }
@@ -151,6 +154,11 @@ pub fn summarize(length_s: f64, scores: &[OutageScore], tol_s: f64) -> Summary {
         (!h.is_empty()).then(|| (h.iter().map(|x| x * x).sum::<f64>() / h.len() as f64).sqrt());
     let consistency = (!all.is_empty())
         .then(|| all.iter().filter(|e| e.err_m <= e.radius95_m).count() as f64 / all.len() as f64);
+    let ratios: Vec<f64> = all
+        .iter()
+        .filter(|e| e.err_m > 0.0 && e.radius95_m.is_finite())
+        .map(|e| e.radius95_m / e.err_m)
+        .collect();
     Summary {
         count: scored.len(),
         err_end_median_m: median(&ends),
@@ -169,6 +177,7 @@ pub fn summarize(length_s: f64, scores: &[OutageScore], tol_s: f64) -> Summary {
         err_max_m: scored.iter().filter_map(|s| s.err_max_m()).reduce(f64::max),
         heading_err_rms_deg,
         consistency,
+        radius_ratio_median: median(&ratios),
         epochs: all.len(),
     }
 }
@@ -255,6 +264,8 @@ mod tests {
         };
         let s = summarize(30.0, &[o], 1.0);
         assert!((s.consistency.unwrap() - 2.0 / 3.0).abs() < 1e-12);
+        // Ratios 2, 2/3 and 1: median 1.
+        assert_eq!(s.radius_ratio_median, Some(1.0));
         assert_eq!(s.err_end_max_m, Some(2.0));
         assert_eq!(s.err_max_m, Some(3.0));
         assert_eq!(s.heading_err_rms_deg, None);

@@ -4,7 +4,7 @@
 //! ```text
 //! {"outages": N, "methods": {"<method>": {"<outage seconds>": {"count", "err_end_median_m",
 //!   "err_end_max_m", "err_mean_m", "d_over_s_median_pct", "d_over_s_p95_pct", "cep50_m", "cep95_m",
-//!   "err_at_s": {"10": m, "30": m, ...}, "heading_err_rms_deg", "consistency"}}}}
+//!   "err_at_s": {"10": m, "30": m, ...}, "heading_err_rms_deg", "consistency", "radius_ratio_median"}}}}
 //! ```
 //!
 //! A figure that cannot be computed (no outage of that length, no heading) is `null`.
@@ -48,6 +48,7 @@ fn summary_json(s: &Summary) -> Value {
         "err_at_s": Value::Object(at),
         "heading_err_rms_deg": num(s.heading_err_rms_deg, 3),
         "consistency": num(s.consistency, 4),
+        "radius_ratio_median": num(s.radius_ratio_median, 3),
     })
 }
 
@@ -118,7 +119,7 @@ fn write_rows<W: Write>(w: &mut W, rows: &[(&str, &Summary)]) -> io::Result<()> 
         };
         writeln!(
             w,
-            "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
+            "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>7} {:>8} {:>7}",
             name,
             s.count,
             cell(s.err_end_median_m, 1),
@@ -134,6 +135,7 @@ fn write_rows<W: Write>(w: &mut W, rows: &[(&str, &Summary)]) -> io::Result<()> 
             cell(at(120.0), 1),
             cell(s.heading_err_rms_deg, 2),
             cell(s.consistency, 3),
+            cell(s.radius_ratio_median, 2),
             cell(ratio(ds_of("paper")), 3),
             cell(ratio(ds_of("hold")), 3),
         )?;
@@ -158,7 +160,7 @@ pub fn write_table<W: Write>(w: &mut W, r: &DriftResult) -> io::Result<()> {
         r.outage_count()
     )?;
     let header = format!(
-        "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8} {:>7}",
+        "{:<8} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>7} {:>8} {:>7}",
         "method",
         "n",
         "end_med_m",
@@ -174,6 +176,7 @@ pub fn write_table<W: Write>(w: &mut W, r: &DriftResult) -> io::Result<()> {
         "@120s_m",
         "hdg_rms°",
         "r95_cov",
+        "r95/err",
         "vs_paper",
         "vs_hold"
     );
@@ -274,7 +277,8 @@ mod tests {
                 "err_end_max_m",
                 "err_end_median_m",
                 "err_mean_m",
-                "heading_err_rms_deg"
+                "heading_err_rms_deg",
+                "radius_ratio_median"
             ]
         );
         assert_eq!(s["d_over_s_median_pct"], 1.0);

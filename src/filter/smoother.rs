@@ -182,6 +182,7 @@ mod tests {
             deviation: 1e-8,
             gyro_bias: 1e-9,
             gyro_scale: 1e-8,
+            yaw_rate_tau_s: f64::INFINITY,
         }
     }
 

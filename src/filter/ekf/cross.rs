@@ -18,7 +18,7 @@
 //! part of the state outright has no such form: it breaks the chain, and the smoother starts
 //! a new segment there.
 
-use super::predict::jacobian;
+use super::predict::jacobian_with;
 use super::state::{A, Matrix, PSI, State, Vector, symmetrise};
 use super::update::{Linearised, spd_inverse};
 use crate::angle::wrap_rad_pi;
@@ -48,7 +48,13 @@ impl Cross {
 
     /// The current state was predicted by `dt` from `x_before`.
     pub fn predict(&mut self, x_before: &Vector, dt: f64) {
-        let f = jacobian(x_before, dt);
+        self.predict_with(x_before, dt, f64::INFINITY);
+    }
+
+    /// As [`Cross::predict`], the turn rate reverting with time constant `yaw_rate_tau_s`
+    /// ([`super::predict::jacobian_with`]).
+    pub fn predict_with(&mut self, x_before: &Vector, dt: f64, yaw_rate_tau_s: f64) {
+        let f = jacobian_with(x_before, dt, yaw_rate_tau_s);
         self.m = f * self.m;
     }
 
@@ -119,7 +125,7 @@ mod tests {
     //! The tracker against the filter run on the augmented state `[x_now; x_k]` (26 states),
     //! where the cross-covariance is a block of the joint covariance.
     use super::*;
-    use crate::filter::ekf::predict::{ProcessNoise, predict, process_noise, transition};
+    use crate::filter::ekf::predict::{ProcessNoise, jacobian, predict, process_noise, transition};
     use crate::filter::ekf::state::{E, N, NO, V, W};
     use crate::filter::ekf::update::apply;
     use crate::filter::ekf::update_gnss::position;
@@ -140,6 +146,7 @@ mod tests {
             deviation: 1e-8,
             gyro_bias: 1e-9,
             gyro_scale: 1e-8,
+            yaw_rate_tau_s: f64::INFINITY,
         }
     }
 

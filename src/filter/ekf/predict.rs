@@ -3,6 +3,12 @@
 //! Midpoint-heading integration over one step `dt`:
 //! `ψm = ψ + ω dt/2`, `e' = e + v sin ψm dt`, `n' = n + v cos ψm dt`, `ψ' = ψ + ω dt`;
 //! every other state is a random walk. See `docs/filter.md`.
+//!
+//! Without any motion sensor the turn rate is instead a first-order Gauss-Markov process
+//! with time constant `τ` ([`ProcessNoise::yaw_rate_tau_s`]): over a step it decays by
+//! `a = exp(−dt/τ)`, the heading turns by `ω h` with `h = τ (1 − a)` (the integral of the
+//! decaying rate), and the midpoint heading is `ψ + ω h/2`. `τ = ∞` is the random walk above
+//! (`a = 1`, `h = dt`), computed exactly as before.
 
 use super::state::{A, BG, DB, DC, DD, DE, E, K, Matrix, N, NO, PSI, SG, State, V, Vector, W};
 use crate::angle::wrap_rad_pi;
@@ -35,34 +41,66 @@ pub struct ProcessNoise {
     pub gyro_bias: f64,
     /// Gyro scale, 1/s.
     pub gyro_scale: f64,
+    /// Time constant of the turn rate's mean reversion towards zero, s; `f64::INFINITY`
+    /// makes it a random walk (with a gyro, whose samples it follows).
+    pub yaw_rate_tau_s: f64,
 }
 
-/// The state after `dt` seconds of motion (no noise).
+/// The turn rate's decay `a = exp(−dt/τ)` and the heading's lever `h = τ (1 − a)` over a
+/// step of `dt` (`(1, dt)` for `τ = ∞`).
+#[inline]
+pub fn yaw_rate_decay(dt: f64, tau_s: f64) -> (f64, f64) {
+    if tau_s.is_finite() && tau_s > 0.0 {
+        let a = crate::math::exp(-dt / tau_s);
+        (a, tau_s * (1.0 - a))
+    } else {
+        (1.0, dt)
+    }
+}
+
+/// The state after `dt` seconds of motion (no noise), the turn rate a random walk.
 #[inline]
 pub fn transition(x: &Vector, dt: f64) -> Vector {
-    let mut y = *x;
-    let psi_m = x[PSI] + 0.5 * x[W] * dt;
-    let (s, c) = sin_cos(psi_m);
-    y[E] += x[V] * s * dt;
-    y[NO] += x[V] * c * dt;
-    y[PSI] = wrap_rad_pi(x[PSI] + x[W] * dt);
-    y
+    transition_with(x, dt, f64::INFINITY)
 }
 
 /// Jacobian `∂transition/∂x` at `x`.
 #[inline]
 pub fn jacobian(x: &Vector, dt: f64) -> Matrix {
+    jacobian_with(x, dt, f64::INFINITY)
+}
+
+/// The state after `dt` seconds of motion (no noise), the turn rate reverting to zero with
+/// time constant `yaw_rate_tau_s` (`f64::INFINITY`: [`transition`]).
+#[inline]
+pub fn transition_with(x: &Vector, dt: f64, yaw_rate_tau_s: f64) -> Vector {
+    let (a, h) = yaw_rate_decay(dt, yaw_rate_tau_s);
+    let mut y = *x;
+    let psi_m = x[PSI] + 0.5 * x[W] * h;
+    let (s, c) = sin_cos(psi_m);
+    y[E] += x[V] * s * dt;
+    y[NO] += x[V] * c * dt;
+    y[PSI] = wrap_rad_pi(x[PSI] + x[W] * h);
+    y[W] = a * x[W];
+    y
+}
+
+/// Jacobian `∂transition_with/∂x` at `x`.
+#[inline]
+pub fn jacobian_with(x: &Vector, dt: f64, yaw_rate_tau_s: f64) -> Matrix {
+    let (a, h) = yaw_rate_decay(dt, yaw_rate_tau_s);
     let mut f = Matrix::identity();
-    let psi_m = x[PSI] + 0.5 * x[W] * dt;
+    let psi_m = x[PSI] + 0.5 * x[W] * h;
     let (s, c) = sin_cos(psi_m);
     let v = x[V];
     f[(E, PSI)] = v * c * dt;
     f[(E, V)] = s * dt;
-    f[(E, W)] = 0.5 * v * c * dt * dt;
+    f[(E, W)] = 0.5 * v * c * dt * h;
     f[(NO, PSI)] = -v * s * dt;
     f[(NO, V)] = c * dt;
-    f[(NO, W)] = -0.5 * v * s * dt * dt;
-    f[(PSI, W)] = dt;
+    f[(NO, W)] = -0.5 * v * s * dt * h;
+    f[(PSI, W)] = h;
+    f[(W, W)] = a;
     f
 }
 
@@ -72,7 +110,8 @@ pub fn jacobian(x: &Vector, dt: f64) -> Matrix {
 #[inline]
 pub fn process_noise(x: &Vector, dt: f64, q: &ProcessNoise) -> Matrix {
     let mut m = Matrix::zeros();
-    let (s, c) = sin_cos(x[PSI] + 0.5 * x[W] * dt);
+    let (_, h) = yaw_rate_decay(dt, q.yaw_rate_tau_s);
+    let (s, c) = sin_cos(x[PSI] + 0.5 * x[W] * h);
     add_process_noise(&mut m, s, c, dt, q);
     m
 }
@@ -116,47 +155,49 @@ fn add_process_noise(m: &mut Matrix, s: f64, c: f64, dt: f64, q: &ProcessNoise) 
 
 /// Propagates `state` by `dt` (> 0) in place: `x ← f(x)`, `P ← F P Fᵀ + Q`, symmetrised.
 ///
-/// `F = I + G` with `G` nonzero only in rows `e`, `n`, `ψ` and columns `ψ`, `v`, `ω`
-/// ([`jacobian`]), so `F P Fᵀ = P + G P + (G P)ᵀ + G P Gᵀ` is computed on those rows only.
+/// `F = I + G` with `G` nonzero only in rows `e`, `n`, `ψ`, `ω` and columns `ψ`, `v`, `ω`
+/// ([`jacobian_with`] at `q.yaw_rate_tau_s`), so `F P Fᵀ = P + G P + (G P)ᵀ + G P Gᵀ` is
+/// computed on those rows only.
 #[inline]
 pub fn predict(state: &mut State, dt: f64, q: &ProcessNoise) {
     let x = state.x;
-    let psi_m = x[PSI] + 0.5 * x[W] * dt;
+    let (a, h) = yaw_rate_decay(dt, q.yaw_rate_tau_s);
+    let psi_m = x[PSI] + 0.5 * x[W] * h;
     let (s, c) = sin_cos(psi_m);
     let v = x[V];
-    // G's rows e, n, ψ over its columns ψ, v, ω (as in `jacobian`).
-    let rows = [E, NO, PSI];
+    // G's rows e, n, ψ, ω over its columns ψ, v, ω (as in `jacobian_with`).
+    let rows = [E, NO, PSI, W];
     let cols = [PSI, V, W];
     let g = [
-        [v * c * dt, s * dt, 0.5 * v * c * dt * dt],
-        [-v * s * dt, c * dt, -0.5 * v * s * dt * dt],
-        [0.0, 0.0, dt],
+        [v * c * dt, s * dt, 0.5 * v * c * dt * h],
+        [-v * s * dt, c * dt, -0.5 * v * s * dt * h],
+        [0.0, 0.0, h],
+        [0.0, 0.0, a - 1.0],
     ];
     let p = &mut state.p;
-    // G P: 3×N.
-    let mut gp = [[0.0f64; N]; 3];
+    // G P: 4×N.
+    let mut gp = [[0.0f64; N]; 4];
     for (a, out) in gp.iter_mut().enumerate() {
         for (j, o) in out.iter_mut().enumerate() {
             *o = g[a][0] * p[(cols[0], j)] + g[a][1] * p[(cols[1], j)] + g[a][2] * p[(cols[2], j)];
         }
     }
-    // G P Gᵀ: 3×3, before P changes.
-    let mut gpg = [[0.0f64; 3]; 3];
-    for a in 0..3 {
-        for b in 0..3 {
-            gpg[a][b] =
-                gp[a][cols[0]] * g[b][0] + gp[a][cols[1]] * g[b][1] + gp[a][cols[2]] * g[b][2];
+    // G P Gᵀ: 4×4, before P changes.
+    let mut gpg = [[0.0f64; 4]; 4];
+    for (i, out) in gpg.iter_mut().enumerate() {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = gp[i][cols[0]] * g[k][0] + gp[i][cols[1]] * g[k][1] + gp[i][cols[2]] * g[k][2];
         }
     }
-    for (a, &ra) in rows.iter().enumerate() {
+    for (i, &ri) in rows.iter().enumerate() {
         for j in 0..N {
-            p[(ra, j)] += gp[a][j];
-            p[(j, ra)] += gp[a][j];
+            p[(ri, j)] += gp[i][j];
+            p[(j, ri)] += gp[i][j];
         }
     }
-    for (a, &ra) in rows.iter().enumerate() {
-        for (b, &rb) in rows.iter().enumerate() {
-            p[(ra, rb)] += gpg[a][b];
+    for (i, &ri) in rows.iter().enumerate() {
+        for (k, &rk) in rows.iter().enumerate() {
+            p[(ri, rk)] += gpg[i][k];
         }
     }
     add_process_noise(p, s, c, dt, q);
@@ -165,6 +206,7 @@ pub fn predict(state: &mut State, dt: f64, q: &ProcessNoise) {
     let y = &mut state.x;
     y[E] += v * s * dt;
     y[NO] += v * c * dt;
-    y[PSI] = wrap_rad_pi(x[PSI] + x[W] * dt);
+    y[PSI] = wrap_rad_pi(x[PSI] + x[W] * h);
+    y[W] = a * x[W];
     state.t_s += dt;
 }

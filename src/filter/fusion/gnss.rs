@@ -90,6 +90,8 @@ impl Fusion {
         self.speed_at_fix_mps = core.state.x[V].abs();
         core.dist_since_fix_m = 0.0;
         self.fuse_motion(core, fix);
+        self.spread
+            .observe(fix.t_s, core.state.x[W], core.state.x[V]);
     }
 
     /// Course and speed over ground from an accepted fix; heading and bias starts.

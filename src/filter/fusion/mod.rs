@@ -24,6 +24,7 @@ mod disagreement;
 pub mod dynamics;
 pub mod gates;
 mod gnss;
+mod gnss_only;
 mod heading_bootstrap;
 pub mod mode;
 pub mod motion_batch;
@@ -109,6 +110,8 @@ pub struct Fusion {
     q: ProcessNoise,
     /// Process noise without one (a steadier turn rate).
     q_free: ProcessNoise,
+    /// How the vehicle turns and accelerates, from the fixes ([`gnss_only`]).
+    spread: gnss_only::DrivingSpread,
     gates: Gates,
     frame: Option<LocalFrame>,
     core: Option<Core>,
@@ -166,16 +169,19 @@ impl Fusion {
             deviation: sq(settings.deviation_rw_deg_per_sqrt_s * d2r),
             gyro_bias: sq(settings.gyro_bias_rw_dps_per_sqrt_s * d2r),
             gyro_scale: sq(settings.gyro_scale_rw_per_sqrt_s),
+            yaw_rate_tau_s: f64::INFINITY,
+        };
+        let q_free = ProcessNoise {
+            yaw_accel: sq(settings.yaw_accel_sigma_no_gyro_rads2),
+            yaw_accel_into_heading: true,
+            heading: sq(settings.heading_rw_no_gyro_deg_per_sqrt_s * d2r),
+            ..q
         };
         Ok(Self {
             gates: Gates::new(settings.gate_probability),
             settings,
-            q_free: ProcessNoise {
-                yaw_accel: sq(settings.yaw_accel_sigma_no_gyro_rads2),
-                yaw_accel_into_heading: true,
-                heading: sq(settings.heading_rw_no_gyro_deg_per_sqrt_s * d2r),
-                ..q
-            },
+            q_free,
+            spread: gnss_only::DrivingSpread::default(),
             q,
             frame: None,
             core: None,

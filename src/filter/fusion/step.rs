@@ -5,6 +5,7 @@
 use super::acquisition::INIT_YAW_RATE_SIGMA_RAD_S;
 use super::disagreement::ResetReason;
 use super::dynamics::AccelTracker;
+use super::gnss_only;
 use super::motion_batch::{Flush, MotionBatch};
 use super::{Fusion, Outcome, Rejection, Source, sq};
 use crate::filter::Input;
@@ -69,7 +70,7 @@ impl Core {
     #[inline]
     pub(super) fn predict(&mut self, dt: f64, q: &ProcessNoise) {
         if let Some(c) = &mut self.cross {
-            c.predict(&self.state.x, dt);
+            c.predict_with(&self.state.x, dt, q.yaw_rate_tau_s);
         }
         predict::predict(&mut self.state, dt, q);
     }
@@ -109,18 +110,28 @@ impl Fusion {
         if !gap.is_finite() || gap <= 0.0 {
             return;
         }
-        let q = if Self::recent(self.last_gyro_t_s, core.state.t_s) {
-            &self.q
-        } else {
-            &self.q_free
-        };
         for (n, dt) in step_plan(gap, self.settings.max_predict_step_s) {
             for _ in 0..n {
+                let q = self.process_noise_at(core.state.t_s);
                 core.dist_since_fix_m += core.state.x[V].abs() * dt;
-                core.predict(dt, q);
+                core.predict(dt, &q);
             }
         }
         core.state.t_s = t_s;
+    }
+
+    /// The process noise for a step from `now`: with a gyro; without one but with speed or
+    /// heading samples; with GNSS alone while fixes arrive; with GNSS alone in an outage.
+    fn process_noise_at(&self, now: f64) -> ProcessNoise {
+        if Self::recent(self.last_gyro_t_s, now) {
+            self.q
+        } else if Self::recent(self.last_speed_t_s, now) || Self::recent(self.last_heading_t_s, now)
+        {
+            self.q_free
+        } else {
+            let in_outage = !Self::recent(self.last_fix_t_s, now);
+            gnss_only::process_noise(&self.q_free, &self.spread, in_outage)
+        }
     }
 
     /// One step of the initialised filter at `t`: the waiting speed and yaw-rate samples are

@@ -76,6 +76,24 @@ fn transition_jacobian() {
 }
 
 #[test]
+fn mean_reverting_transition_jacobian() {
+    for tau in [0.5, 2.0, f64::INFINITY] {
+        for dt in [0.01, 0.2, 1.0] {
+            let x = sample_state();
+            let f = predict::jacobian_with(&x, dt, tau);
+            let num = numeric(&x, |x| predict::transition_with(x, dt, tau));
+            assert_close("transition_with", &f, &num);
+        }
+    }
+    // τ = ∞ is the random walk, bit for bit.
+    let x = sample_state();
+    assert_eq!(
+        predict::transition_with(&x, 0.2, f64::INFINITY),
+        predict::transition(&x, 0.2)
+    );
+}
+
+#[test]
 fn gnss_jacobians() {
     let x = sample_state();
     for latency in [0.0, 0.15] {

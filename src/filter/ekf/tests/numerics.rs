@@ -15,6 +15,7 @@ fn noise() -> ProcessNoise {
         deviation: 1e-10,
         gyro_bias: 1e-10,
         gyro_scale: 1e-12,
+        yaw_rate_tau_s: f64::INFINITY,
     }
 }
 
