@@ -19,7 +19,7 @@
 //! a new segment there; `x_k` given the inputs up to the break (the fix the filter reset to
 //! included) is then the smoothed state of the old segment's last epoch.
 
-use super::predict::jacobian;
+use super::predict::jacobian_with;
 use super::state::{A, E, Matrix, N, NO, PSI, State, V, Vector, W, symmetrise};
 use super::update::{Linearised, spd_inverse};
 use crate::angle::wrap_rad_pi;
@@ -49,12 +49,22 @@ impl Cross {
 
     /// The current state was predicted by `dt` from `x_before`: `M ← F M`, with `F = I + G`
     /// and `G` nonzero only in rows `e`, `n`, `ψ` and columns `ψ`, `v`, `ω`
-    /// ([`jacobian`]), so only those three rows change.
+    /// ([`super::predict::jacobian`]), so only those three rows change.
     pub fn predict(&mut self, x_before: &Vector, dt: f64) {
+        self.predict_with(x_before, dt, f64::INFINITY);
+    }
+
+    /// As [`Cross::predict`], the turn rate reverting with time constant `yaw_rate_tau_s`
+    /// ([`super::predict::jacobian_with`]; `F` is then dense in more rows).
+    pub fn predict_with(&mut self, x_before: &Vector, dt: f64, yaw_rate_tau_s: f64) {
         if !self.joined {
             return;
         }
-        let f = jacobian(x_before, dt);
+        let f = jacobian_with(x_before, dt, yaw_rate_tau_s);
+        if yaw_rate_tau_s.is_finite() {
+            self.m = f * self.m;
+            return;
+        }
         let rows = [E, NO, PSI];
         let cols = [PSI, V, W];
         let mut gm = [[0.0f64; N]; 3];
@@ -150,7 +160,7 @@ mod tests {
     //! The tracker against the filter run on the augmented state `[x_now; x_k]` (26 states),
     //! where the cross-covariance is a block of the joint covariance.
     use super::*;
-    use crate::filter::ekf::predict::{ProcessNoise, predict, process_noise, transition};
+    use crate::filter::ekf::predict::{ProcessNoise, jacobian, predict, process_noise, transition};
     use crate::filter::ekf::state::{E, N, NO, V, W};
     use crate::filter::ekf::update::apply;
     use crate::filter::ekf::update_gnss::position;
@@ -171,6 +181,7 @@ mod tests {
             deviation: 1e-8,
             gyro_bias: 1e-9,
             gyro_scale: 1e-8,
+            yaw_rate_tau_s: f64::INFINITY,
         }
     }
 
