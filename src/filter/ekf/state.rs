@@ -97,36 +97,54 @@ pub fn is_spd(p: &Matrix) -> bool {
 }
 
 /// Whether the Cholesky factorisation `P = L Lᵀ` runs to the end with positive pivots: the
-/// test of positive definiteness. Computed as `L D Lᵀ` by symmetric elimination on a stack
-/// copy of the lower triangle (no square roots; the pivots `D` are the squares of `L`'s
-/// diagonal, so they are all positive exactly when the Cholesky factorisation succeeds),
-/// about 400 multiply-adds for 13 states, because it runs once per input. Fails on any
-/// non-finite element of the lower triangle.
+/// test of positive definiteness. Computed as `L D Lᵀ` row by row (Crout's order: no square
+/// roots; the pivots `D` are the squares of `L`'s diagonal, so they are all positive exactly
+/// when the Cholesky factorisation succeeds), about 360 multiply-adds for 13 states, because
+/// it runs once per input: each row is its own instance of [`ldl_row`], so that every loop
+/// bound is a constant and the whole factorisation unrolls. Fails on any non-finite element
+/// of the lower triangle (it reaches a pivot).
 pub fn cholesky_succeeds(p: &Matrix) -> bool {
-    // a[j][i] for i ≥ j: column j of the lower triangle, contiguous below the diagonal.
-    let mut a = [[0.0f64; N]; N];
-    for (j, col) in a.iter_mut().enumerate() {
-        for (i, v) in col.iter_mut().enumerate().skip(j) {
-            *v = p[(i, j)];
+    const { assert!(N == 13, "one ldl_row per state") };
+    // l[j][k], k < j: row j of the unit lower triangle L; inv_d[j] = 1 / D_j.
+    let mut l = [[0.0f64; N]; N];
+    let mut inv_d = [0.0f64; N];
+    ldl_row::<0>(p, &mut l, &mut inv_d)
+        && ldl_row::<1>(p, &mut l, &mut inv_d)
+        && ldl_row::<2>(p, &mut l, &mut inv_d)
+        && ldl_row::<3>(p, &mut l, &mut inv_d)
+        && ldl_row::<4>(p, &mut l, &mut inv_d)
+        && ldl_row::<5>(p, &mut l, &mut inv_d)
+        && ldl_row::<6>(p, &mut l, &mut inv_d)
+        && ldl_row::<7>(p, &mut l, &mut inv_d)
+        && ldl_row::<8>(p, &mut l, &mut inv_d)
+        && ldl_row::<9>(p, &mut l, &mut inv_d)
+        && ldl_row::<10>(p, &mut l, &mut inv_d)
+        && ldl_row::<11>(p, &mut l, &mut inv_d)
+        && ldl_row::<12>(p, &mut l, &mut inv_d)
+}
+
+/// Row `I` of the `L D Lᵀ` factorisation of `p`, the rows before it in `l` and `inv_d`;
+/// `false` when its pivot is not positive and finite.
+#[inline(always)]
+fn ldl_row<const I: usize>(p: &Matrix, l: &mut [[f64; N]; N], inv_d: &mut [f64; N]) -> bool {
+    // t[k] = L_Ik D_k for the columns done so far.
+    let mut t = [0.0f64; I];
+    for j in 0..I {
+        let mut s = p[(I, j)];
+        for k in 0..j {
+            s -= t[k] * l[j][k];
         }
+        t[j] = s;
+        l[I][j] = s * inv_d[j];
     }
-    for k in 0..N {
-        let (done, rest) = a.split_at_mut(k + 1);
-        let ck = &done[k];
-        let d = ck[k];
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let inv = 1.0 / d;
-        // Right-looking update of the trailing columns: a[j][i] −= a[k][i] a[k][j] / d.
-        for (off, cj) in rest.iter_mut().enumerate() {
-            let j = k + 1 + off;
-            let f = ck[j] * inv;
-            for (v, l) in cj[j..].iter_mut().zip(&ck[j..]) {
-                *v -= l * f;
-            }
-        }
+    let mut d = p[(I, I)];
+    for k in 0..I {
+        d -= t[k] * l[I][k];
     }
+    if !(d > 0.0 && d.is_finite()) {
+        return false;
+    }
+    inv_d[I] = 1.0 / d;
     true
 }
 

@@ -208,19 +208,16 @@ impl Fusion {
     }
 
     /// Fuses the waiting samples into `core` (in place) and empties its batch, all or
-    /// nothing: when an update fails (not finite, a variance not positive), `core` goes back
-    /// to what it was, its batch empty, and the samples count as rejected. The Cholesky test
-    /// follows in [`Self::step`].
+    /// nothing: when an update fails (not finite, a variance not positive), the samples count
+    /// as rejected and `core` is left part-fused: the caller ([`Self::step`], which keeps the
+    /// core it copied) restores it with an empty batch. The Cholesky test follows there.
     pub(super) fn flush_batch(&mut self, core: &mut Core) -> Flush {
         if core.batch.is_empty() {
             return Flush::NothingWaited;
         }
-        let before = *core;
         let batch = core.batch;
         core.batch.clear();
         if self.fuse_batch(core, &batch).is_err() {
-            *core = before;
-            core.batch.clear();
             self.reject_batch(&batch);
             return Flush::Rejected;
         }

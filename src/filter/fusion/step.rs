@@ -65,6 +65,37 @@ impl Core {
         }
     }
 
+    /// A copy of `self`. The same as `*self`, but without a smoother's cross-covariance it
+    /// copies only the tag of `cross`, not the 2.8 kB it reserves (a step copies its core).
+    #[inline]
+    pub(super) fn snapshot(&self) -> Self {
+        Self {
+            state: self.state,
+            dist_since_fix_m: self.dist_since_fix_m,
+            batch: self.batch,
+            accel: self.accel,
+            last_zero_rate_t_s: self.last_zero_rate_t_s,
+            last_gyro_fused_t_s: self.last_gyro_fused_t_s,
+            cross: self.cross.as_ref().copied(),
+        }
+    }
+
+    /// `*self = *from`, field by field, as [`Self::snapshot`] copies.
+    #[inline]
+    pub(super) fn assign(&mut self, from: &Self) {
+        self.state = from.state;
+        self.dist_since_fix_m = from.dist_since_fix_m;
+        self.batch = from.batch;
+        self.accel = from.accel;
+        self.last_zero_rate_t_s = from.last_zero_rate_t_s;
+        self.last_gyro_fused_t_s = from.last_gyro_fused_t_s;
+        match (&mut self.cross, &from.cross) {
+            (None, None) => {}
+            (Some(a), Some(b)) => *a = *b,
+            (a, b) => *a = *b,
+        }
+    }
+
     /// The time update by `dt`, carried to the smoother's cross-covariance.
     #[inline]
     pub(super) fn predict(&mut self, dt: f64, q: &ProcessNoise) {
@@ -128,15 +159,19 @@ impl Fusion {
     /// sample that closed the batch) is applied, and the result is checked. A rejected fix
     /// or heading changes nothing: the state as it was, the samples still waiting.
     pub(super) fn step(&mut self, input: &Input, t: f64, source: Source) -> Outcome {
-        let Some(mut saved) = self.core else {
+        // The step works on a copy; `self.core` stays as it was until the step is accepted.
+        let Some(mut core) = self.core.as_ref().map(Core::snapshot) else {
             return Outcome::Ignored;
         };
         let motion = matches!(input, Input::Speed { .. } | Input::YawRate { .. });
-        let mut core = saved;
         let mut flush = self.flush_batch(&mut core);
         if flush == Flush::Rejected {
-            // Rejected for good (counted): not to be restored.
-            saved.batch.clear();
+            // Rejected for good (counted): not to be restored; the step goes on from the
+            // state as it was.
+            if let Some(saved) = &mut self.core {
+                saved.batch.clear();
+                core.assign(saved);
+            }
         }
         self.predict_to(&mut core, t);
         if core.state.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD) {
@@ -173,29 +208,35 @@ impl Fusion {
         };
         let outcome = match result {
             Ok(o) => {
-                self.core = Some(core);
+                if let Some(current) = &mut self.core {
+                    current.assign(&core);
+                }
                 o
             }
             Err(r) => {
-                // The state as it was, the samples still waiting; unless the batch itself
-                // breaks the state (only a numerical failure can say so: then the batch is
-                // fused again to find out), or the input was the batch's own last sample:
-                // then the samples are rejected. A gated fix or heading costs no second fuse.
-                // The check fuses from the gyro time the step's batch left.
-                let batch_breaks = flush == Flush::Fused && matches!(r, Rejection::Numerical) && {
-                    let mut check = Core {
-                        last_gyro_fused_t_s: core.last_gyro_fused_t_s,
-                        ..saved
-                    };
-                    self.fuse_batch(&mut check, &saved.batch).is_err()
-                        || !state::is_healthy_fast(&check.state)
-                };
-                if flush == Flush::Fused && (motion || batch_breaks) {
-                    self.reject_batch(&saved.batch);
-                    saved.batch.clear();
-                    flush = Flush::Rejected;
+                // The state as it was (`self.core`), the samples still waiting; unless the
+                // batch itself breaks the state (only a numerical failure can say so: then the
+                // batch is fused again to find out), or the input was the batch's own last
+                // sample: then the samples are rejected. A gated fix or heading costs no
+                // second fuse. The check fuses from the gyro time the step's batch left.
+                if let Some(saved) = self.core.as_ref().map(Core::snapshot) {
+                    let batch_breaks =
+                        flush == Flush::Fused && matches!(r, Rejection::Numerical) && {
+                            let mut check = Core {
+                                last_gyro_fused_t_s: core.last_gyro_fused_t_s,
+                                ..saved
+                            };
+                            self.fuse_batch(&mut check, &saved.batch).is_err()
+                                || !state::is_healthy_fast(&check.state)
+                        };
+                    if flush == Flush::Fused && (motion || batch_breaks) {
+                        self.reject_batch(&saved.batch);
+                        if let Some(current) = &mut self.core {
+                            current.batch.clear();
+                        }
+                        flush = Flush::Rejected;
+                    }
                 }
-                self.core = Some(saved);
                 Outcome::Rejected(r)
             }
         };

@@ -124,6 +124,35 @@ fn hand_cholesky_agrees_with_nalgebra() {
     let mut nan = st.p;
     nan[(5, 5)] = f64::NAN;
     assert!(!state::cholesky_succeeds(&nan));
+    // Random `B Bᵀ − c I`, definite and indefinite, and a non-finite entry in the last rows
+    // (each row of the factorisation is its own code).
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let (mut definite, mut indefinite) = (0, 0);
+    for trial in 0..400 {
+        let b = Matrix::from_fn(|_, _| uniform());
+        let shift = 0.2 * f64::from(trial % 8) / 8.0;
+        let a = b * b.transpose() - Matrix::identity() * shift;
+        let expected = a.cholesky().is_some();
+        assert_eq!(state::cholesky_succeeds(&a), expected, "trial {trial}");
+        if expected {
+            definite += 1;
+            let mut broken = a;
+            broken[(N - 1, N - 2)] = f64::INFINITY;
+            assert!(!state::cholesky_succeeds(&broken), "trial {trial}");
+        } else {
+            indefinite += 1;
+        }
+    }
+    assert!(
+        definite > 50 && indefinite > 50,
+        "{definite} / {indefinite}"
+    );
 }
 
 #[test]
