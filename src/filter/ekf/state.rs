@@ -100,7 +100,7 @@ pub fn is_spd(p: &Matrix) -> bool {
 /// test of positive definiteness. Computed as `L D Lᵀ` row by row (Crout's order: no square
 /// roots; the pivots `D` are the squares of `L`'s diagonal, so they are all positive exactly
 /// when the Cholesky factorisation succeeds), about 360 multiply-adds for 13 states, because
-/// it runs once per input: each row is its own instance of [`ldl_row`], so that every loop
+/// it runs once per input: each row is its own instance of `ldl_row`, so that every loop
 /// bound is a constant and the whole factorisation unrolls. Fails on any non-finite element
 /// of the lower triangle (it reaches a pivot).
 pub fn cholesky_succeeds(p: &Matrix) -> bool {
