@@ -179,39 +179,12 @@ fn wrap_angles(x: &mut Vector) {
 mod tests {
     use super::*;
     use crate::filter::ekf::cross::Cross;
-    use crate::filter::ekf::predict::{ProcessNoise, predict};
-    use crate::filter::ekf::state::{E, K, N, NO, V, W};
+    use crate::filter::ekf::cross::tests::{q, start};
+    use crate::filter::ekf::predict::predict;
+    use crate::filter::ekf::state::{E, N, NO};
     use crate::filter::ekf::update::apply;
     use crate::filter::ekf::update_gnss::position;
     use crate::filter::ekf::update_speed::speed;
-
-    fn q() -> ProcessNoise {
-        ProcessNoise {
-            accel: 1.0,
-            yaw_accel: 0.5,
-            yaw_accel_into_heading: true,
-            heading: 1e-4,
-            position: 1e-3,
-            speed_scale: 1e-6,
-            heading_bias: 1e-7,
-            deviation: 1e-8,
-            gyro_bias: 1e-9,
-            gyro_scale: 1e-8,
-            yaw_rate_tau_s: f64::INFINITY,
-        }
-    }
-
-    fn start() -> State {
-        let mut x = Vector::zeros();
-        x[V] = 12.0;
-        x[W] = 0.05;
-        x[PSI] = 0.7;
-        x[K] = 1.0;
-        let mut p = Matrix::identity() * 0.01;
-        p[(E, E)] = 4.0;
-        p[(NO, NO)] = 4.0;
-        State { t_s: 0.0, x, p }
-    }
 
     /// A forward run of 40 steps with an epoch every `per_epoch` steps (and at the start), a
     /// speed every step and a fix every fourth step outside steps 12..28 (an outage). Returns

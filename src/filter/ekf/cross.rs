@@ -156,7 +156,7 @@ pub struct SmoothingEpoch {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     //! The tracker against the filter run on the augmented state `[x_now; x_k]` (26 states),
     //! where the cross-covariance is a block of the joint covariance.
     use super::*;
@@ -169,7 +169,8 @@ mod tests {
 
     type Joint = SMatrix<f64, 26, 26>;
 
-    fn q() -> ProcessNoise {
+    /// Process noise of the test runs (here and in the smoother's tests).
+    pub(crate) fn q() -> ProcessNoise {
         ProcessNoise {
             accel: 1.0,
             yaw_accel: 0.5,
@@ -185,7 +186,8 @@ mod tests {
         }
     }
 
-    fn start() -> State {
+    /// The state the test runs start from: 12 m/s in a gentle turn.
+    pub(crate) fn start() -> State {
         let mut x = Vector::zeros();
         x[V] = 12.0;
         x[W] = 0.05;
