@@ -8,6 +8,7 @@
 use chrono::NaiveDate;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deadreckon::compass::{Compass, CompassConfig, IronCorrection, wmm_declination, wmm_field};
+use deadreckon::units::STANDARD_GRAVITY_MPS2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -47,7 +48,7 @@ fn samples() -> Samples {
         let (sr, cr) = roll.sin_cos();
         let b = [cp * v[0] - sp * v[2], v[1], sp * v[0] + cp * v[2]];
         let m = [b[0], cr * b[1] + sr * b[2], -sr * b[1] + cr * b[2]];
-        let g = 9.80665;
+        let g = STANDARD_GRAVITY_MPS2;
         let a = [g * sp, -g * sr * cp, -g * cr * cp];
         s.mag.push([m[0] + 5.0, m[1] - 3.0, m[2] + 1.0]);
         s.accel.push(a);

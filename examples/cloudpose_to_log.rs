@@ -28,6 +28,7 @@ use chrono::{DateTime, NaiveDateTime, Utc};
 use deadreckon::gnss::GnssFix;
 use deadreckon::log::own::write_record;
 use deadreckon::log::{Record, Truth};
+use deadreckon::units::STANDARD_GRAVITY_MPS2;
 use std::collections::HashMap;
 use std::io::{BufWriter, Write};
 
@@ -170,7 +171,7 @@ pub fn merge(
         if let Some(a) = acc {
             out.push(Record::Acc {
                 t_s: t,
-                mps2: [0, 1, 2].map(|k| a[k] * -9.80665),
+                mps2: [0, 1, 2].map(|k| a[k] * -STANDARD_GRAVITY_MPS2),
             });
         }
         let gyr: Option<Vec<f64>> = c_gyr.iter().map(|&i| num(r, i)).collect();

@@ -6,6 +6,7 @@ use chrono::NaiveDate;
 use deadreckon::compass::{
     Compass, CompassConfig, IronCorrection, MinMax, PaperCalibration, eight_point, wmm_field,
 };
+use deadreckon::units::STANDARD_GRAVITY_MPS2;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // What the model expects in Munich in mid-2026.
@@ -60,7 +61,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             level[1],
             p.sin() * level[0] + p.cos() * level[2],
         ];
-        let accel = [9.80665 * p.sin(), 0.0, -9.80665 * p.cos()];
+        let accel = [
+            STANDARD_GRAVITY_MPS2 * p.sin(),
+            0.0,
+            -STANDARD_GRAVITY_MPS2 * p.cos(),
+        ];
         let r = compass.read(distort(body), Some(accel), None)?;
         let m = r.magnetic.ok_or("heading undefined")?;
         let point = eight_point(h * y.cos(), -h * y.sin(), h)?;

@@ -12,6 +12,7 @@ pub mod math;
 pub mod nmea_out;
 pub mod pipeline;
 pub mod sample;
+pub mod units;
 
 pub use pipeline::DeadReckoner;
 

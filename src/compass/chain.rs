@@ -11,8 +11,9 @@ use super::error::CompassError;
 use super::flags::CompassFlags;
 use super::heading::{MagneticHeading, TrueHeading};
 use super::iron::IronCorrection;
-use super::tilt::{STANDARD_GRAVITY_MPS2, level_field_sc};
+use super::tilt::level_field_sc;
 use crate::math::{atan, atan2, sin, sqrt};
+use crate::units::STANDARD_GRAVITY_MPS2;
 
 /// Settings of the [`Compass`], validated once by [`Compass::new`].
 /// Frames and signs: [conventions](crate::conventions).

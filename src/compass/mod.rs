@@ -29,6 +29,6 @@ pub use heading::{MagneticHeading, TrueHeading, heading_atan2, heading_eq3};
 pub use iron::{IronCorrection, IronError, MinMax, PaperCalibration};
 pub use requirement::{heading_resolution_deg, required_sensitivity};
 pub use tilt::{
-    STANDARD_GRAVITY_MPS2, Tilt, heading_vector_deg, level_field, tilt_compensate_an203,
-    tilt_from_accel, vehicle_accel_body,
+    Tilt, heading_vector_deg, level_field, tilt_compensate_an203, tilt_from_accel,
+    vehicle_accel_body,
 };

@@ -9,9 +9,6 @@
 use super::error::CompassError;
 use crate::math::{atan2, cos, sin, sqrt};
 
-/// Standard gravity, m/s².
-pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
-
 /// Roll and pitch, radians, in the crate's [conventions](crate::conventions).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tilt {
@@ -226,6 +223,7 @@ pub(crate) mod tests {
     use super::*;
     use crate::angle::diff_deg;
     use crate::compass::heading::heading_eq3;
+    use crate::units::STANDARD_GRAVITY_MPS2;
     use proptest::prelude::*;
 
     /// Body-frame vector of a navigation-frame (north, east, down) vector at the given

@@ -1,5 +1,7 @@
 //! The gravity direction from a low-passed accelerometer, and the yaw rate about it.
 
+use crate::units::STANDARD_GRAVITY_MPS2;
+
 /// The gravity direction in the sensor frame, low-passed from the accelerometer, and the yaw
 /// rate about it.
 ///
@@ -26,7 +28,7 @@ impl GravityYaw {
     /// latest turn rate `turn_rad_s`, low-passed with time constant `tau_s`.
     pub fn push_accel(&mut self, t_s: f64, f_mps2: [f64; 3], turn_rad_s: f64, tau_s: f64) {
         let norm = crate::math::sqrt(f_mps2.iter().map(|x| x * x).sum());
-        if !norm.is_finite() || (norm - 9.80665).abs() > Self::MAX_G_ERROR_MPS2 {
+        if !norm.is_finite() || (norm - STANDARD_GRAVITY_MPS2).abs() > Self::MAX_G_ERROR_MPS2 {
             return;
         }
         match &mut self.f_mps2 {

@@ -36,9 +36,7 @@
 
 use crate::geodesy::horizontal_distance_m;
 use crate::gnss::GnssFix;
-
-/// Standard gravity, m/s².
-const G_MPS2: f64 = 9.80665;
+use crate::units::STANDARD_GRAVITY_MPS2;
 
 /// Health settings. Units in the names; defaults documented.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,10 +85,10 @@ impl Default for HealthConfig {
             stuck_samples: 100,
             clip_samples: 20,
             mag_full_scale_ut: 4900.0,
-            acc_full_scale_mps2: 16.0 * G_MPS2,
+            acc_full_scale_mps2: 16.0 * STANDARD_GRAVITY_MPS2,
             gyr_full_scale_rad_s: 2000f64.to_radians(),
             mag_clip_ut: 200.0,
-            acc_clip_mps2: 1.5 * G_MPS2,
+            acc_clip_mps2: 1.5 * STANDARD_GRAVITY_MPS2,
             gyr_clip_rad_s: 3.0,
             invalid_factor: 2.0,
             max_wheel_speed_mps: 150.0,

@@ -1,0 +1,6 @@
+//! Unit conversions and defined constants, each written once. Names say what they convert:
+//! `A_PER_B` is how many `A` make one `B`, so `x_b * A_PER_B` is `x` in `A`.
+
+/// Standard gravity g₀ (CGPM 1901, exact), m/s²: the unit `g` of accelerometer ranges, and
+/// the magnitude expected of a specific force at rest.
+pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
