@@ -29,7 +29,6 @@ pub fn fusion_settings(kw: &mut Kwargs<'_>) -> PyResult<FusionSettings> {
             speed_scale_rw_per_sqrt_s,
             heading_bias_rw_deg_per_sqrt_s,
             deviation_rw_deg_per_sqrt_s,
-            gyro_bias_rw_dps_per_sqrt_s,
             gyro_scale_rw_per_sqrt_s,
             init_speed_scale_sigma,
             init_heading_bias_sigma_deg,
@@ -62,6 +61,11 @@ pub fn fusion_settings(kw: &mut Kwargs<'_>) -> PyResult<FusionSettings> {
             motion_window_s,
         ]
     );
+    // Angular rates are keyword arguments in degrees/s, as their names say; the library holds
+    // rad/s.
+    if let Some(v) = kw.f64("gyro_bias_rw_dps_per_sqrt_s")? {
+        s.gyro_bias_rw_rad_s_per_sqrt_s = v.to_radians();
+    }
     s.heading_bias_init_deg = kw.f64("heading_bias_init_deg")?;
     if let Some(n) = kw.u64("heading_bias_init_pairs")? {
         s.heading_bias_init_pairs = u32::try_from(n).unwrap_or(u32::MAX);

@@ -40,8 +40,10 @@ pub struct FusionSettings {
     /// Random walk of the compass deviation coefficients (B, C, D, E), degrees per √s.
     /// Default 0.0005.
     pub deviation_rw_deg_per_sqrt_s: f64,
-    /// Random walk of the gyro bias, degrees/s per √s. Default 0.002 (consumer MEMS).
-    pub gyro_bias_rw_dps_per_sqrt_s: f64,
+    /// Random walk of the gyro bias, rad/s per √s (the simulator's
+    /// `GyroConfig::bias_walk_rad_s_per_sqrt_s` is in the same unit).
+    /// Default 0.002 °/s per √s (consumer MEMS).
+    pub gyro_bias_rw_rad_s_per_sqrt_s: f64,
     /// Random walk of the gyro scale error, 1 per √s. Default 1e-6.
     pub gyro_scale_rw_per_sqrt_s: f64,
 
@@ -151,7 +153,7 @@ impl Default for FusionSettings {
             speed_scale_rw_per_sqrt_s: 1e-5,
             heading_bias_rw_deg_per_sqrt_s: 0.003,
             deviation_rw_deg_per_sqrt_s: 0.0005,
-            gyro_bias_rw_dps_per_sqrt_s: 0.002,
+            gyro_bias_rw_rad_s_per_sqrt_s: 0.002f64.to_radians(),
             gyro_scale_rw_per_sqrt_s: 1e-6,
             init_speed_scale_sigma: 0.05,
             init_heading_bias_sigma_deg: 5.0,
@@ -256,7 +258,10 @@ impl FusionSettings {
                 s.heading_bias_rw_deg_per_sqrt_s,
             ),
             ("deviation_rw_deg_per_sqrt_s", s.deviation_rw_deg_per_sqrt_s),
-            ("gyro_bias_rw_dps_per_sqrt_s", s.gyro_bias_rw_dps_per_sqrt_s),
+            (
+                "gyro_bias_rw_rad_s_per_sqrt_s",
+                s.gyro_bias_rw_rad_s_per_sqrt_s,
+            ),
             ("gyro_scale_rw_per_sqrt_s", s.gyro_scale_rw_per_sqrt_s),
             ("init_deviation_sigma_deg", s.init_deviation_sigma_deg),
             ("heading_correlation_s", s.heading_correlation_s),

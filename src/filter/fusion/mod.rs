@@ -167,7 +167,7 @@ impl Fusion {
             speed_scale: sq(settings.speed_scale_rw_per_sqrt_s),
             heading_bias: sq(settings.heading_bias_rw_deg_per_sqrt_s * d2r),
             deviation: sq(settings.deviation_rw_deg_per_sqrt_s * d2r),
-            gyro_bias: sq(settings.gyro_bias_rw_dps_per_sqrt_s * d2r),
+            gyro_bias: sq(settings.gyro_bias_rw_rad_s_per_sqrt_s),
             gyro_scale: sq(settings.gyro_scale_rw_per_sqrt_s),
             yaw_rate_tau_s: f64::INFINITY,
         };
