@@ -70,8 +70,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "learned:   speed scale {:.4} ± {:.4}, gyro bias {:+.3} ± {:.3} °/s, gyro scale error {:+.3}, heading bias {:+.2} ± {:.2}°",
         learned.speed_scale,
         learned.speed_scale_sigma,
-        learned.gyro_bias_dps,
-        learned.gyro_bias_sigma_dps,
+        learned.gyro_bias_rad_s.to_degrees(),
+        learned.gyro_bias_sigma_rad_s.to_degrees(),
         learned.gyro_scale_error,
         learned.heading_bias_deg,
         learned.heading_bias_sigma_deg

@@ -146,11 +146,16 @@ fn main() {
         .map(|r| format!("{:.0}s {:?} {:.0}m", r.t_s - t_first, r.reason, r.jump_m))
         .collect();
     println!("resets: {n_resets} {list:?}");
-    println!("learned every 60 s: t_s speed_scale heading_bias_deg gyro_bias_dps gyro_scale_error");
+    println!(
+        "learned every 60 s: t_s speed_scale heading_bias_deg gyro_bias_deg_s gyro_scale_error"
+    );
     for (t, l) in &learned_at {
         println!(
             "  {t:6.0} {:.4} {:8.2} {:7.3} {:+.4}",
-            l.speed_scale, l.heading_bias_deg, l.gyro_bias_dps, l.gyro_scale_error
+            l.speed_scale,
+            l.heading_bias_deg,
+            l.gyro_bias_rad_s.to_degrees(),
+            l.gyro_scale_error
         );
     }
     match fusion.learned() {
@@ -162,8 +167,8 @@ fn main() {
             l.heading_bias_sigma_deg,
             l.heading_bias_known,
             l.deviation_deg,
-            l.gyro_bias_dps,
-            l.gyro_bias_sigma_dps,
+            l.gyro_bias_rad_s.to_degrees(),
+            l.gyro_bias_sigma_rad_s.to_degrees(),
             l.gyro_scale_error,
             l.gyro_scale_error_sigma
         ),

@@ -81,12 +81,14 @@ fn cloudpose_deviation_curve_reduces_heading_error() {
         if last_fix.is_some_and(|(t0, _)| t0 == t) {
             continue; // the same fix repeated on the 10 Hz rows
         }
-        let rate = match last_fix {
-            Some((t0, c0)) if t > t0 && course >= 0.0 => diff_deg(course, c0) / (t - t0),
+        let rate_rad_s = match last_fix {
+            Some((t0, c0)) if t > t0 && course >= 0.0 => {
+                (diff_deg(course, c0) / (t - t0)).to_radians()
+            }
             _ => f64::INFINITY,
         };
         last_fix = Some((t, course));
-        if course < 0.0 || !gate.accept(speed, rate) {
+        if course < 0.0 || !gate.accept(speed, rate_rad_s) {
             continue;
         }
         let Some(h) = num(ihd).filter(|h| *h >= 0.0) else {

@@ -122,7 +122,7 @@ fn straight_road_tunnel() {
     let l = f.learned().unwrap();
     assert!((l.speed_scale - 1.02).abs() < 0.003, "{l:?}");
     assert!((l.heading_bias_deg - 3.0).abs() < 2.0, "{l:?}");
-    assert!((l.gyro_bias_dps - 0.3).abs() < 0.05, "{l:?}");
+    assert!((l.gyro_bias_rad_s.to_degrees() - 0.3).abs() < 0.05, "{l:?}");
 }
 
 #[test]
@@ -174,7 +174,7 @@ fn speed_scale_three_percent_and_gyro_bias() {
     check("speed scale 3% + gyro bias", &sc, 1.0);
     let l = f.learned().unwrap();
     assert!((l.speed_scale - 0.97).abs() < 0.003, "{l:?}");
-    assert!((l.gyro_bias_dps - 0.8).abs() < 0.05, "{l:?}");
+    assert!((l.gyro_bias_rad_s.to_degrees() - 0.8).abs() < 0.05, "{l:?}");
 }
 
 #[test]

@@ -22,8 +22,6 @@ pub fn fusion_settings(kw: &mut Kwargs<'_>) -> PyResult<FusionSettings> {
         s,
         [
             accel_sigma_mps2,
-            yaw_accel_sigma_rads2,
-            yaw_accel_sigma_no_gyro_rads2,
             heading_rw_no_gyro_deg_per_sqrt_s,
             position_rw_m_per_sqrt_s,
             speed_scale_rw_per_sqrt_s,
@@ -33,10 +31,8 @@ pub fn fusion_settings(kw: &mut Kwargs<'_>) -> PyResult<FusionSettings> {
             init_speed_scale_sigma,
             init_heading_bias_sigma_deg,
             init_deviation_sigma_deg,
-            init_gyro_bias_sigma_dps,
             init_gyro_scale_sigma,
             speed_sigma_mps,
-            yaw_rate_sigma_dps,
             heading_sigma_floor_deg,
             heading_correlation_s,
             tilt_unreliable_sigma_factor,
@@ -61,10 +57,22 @@ pub fn fusion_settings(kw: &mut Kwargs<'_>) -> PyResult<FusionSettings> {
             motion_window_s,
         ]
     );
-    // Angular rates are keyword arguments in degrees/s, as their names say; the library holds
-    // rad/s.
+    // Keywords kept from before the library's fields were renamed: the rates in degrees/s,
+    // as their names say (the library holds rad/s), and rad/s² spelled `rads2`.
+    if let Some(v) = kw.f64("yaw_accel_sigma_rads2")? {
+        s.yaw_accel_sigma_rad_s2 = v;
+    }
+    if let Some(v) = kw.f64("yaw_accel_sigma_no_gyro_rads2")? {
+        s.yaw_accel_sigma_no_gyro_rad_s2 = v;
+    }
     if let Some(v) = kw.f64("gyro_bias_rw_dps_per_sqrt_s")? {
         s.gyro_bias_rw_rad_s_per_sqrt_s = v.to_radians();
+    }
+    if let Some(v) = kw.f64("init_gyro_bias_sigma_dps")? {
+        s.init_gyro_bias_sigma_rad_s = v.to_radians();
+    }
+    if let Some(v) = kw.f64("yaw_rate_sigma_dps")? {
+        s.yaw_rate_sigma_rad_s = v.to_radians();
     }
     s.heading_bias_init_deg = kw.f64("heading_bias_init_deg")?;
     if let Some(n) = kw.u64("heading_bias_init_pairs")? {
@@ -93,8 +101,9 @@ pub fn learned<'py>(py: Python<'py>, l: &Learned) -> PyResult<Bound<'py, PyDict>
     d.set_item("heading_bias_sigma_deg", l.heading_bias_sigma_deg)?;
     d.set_item("heading_bias_known", l.heading_bias_known)?;
     d.set_item("deviation_deg", l.deviation_deg.to_vec())?;
-    d.set_item("gyro_bias_dps", l.gyro_bias_dps)?;
-    d.set_item("gyro_bias_sigma_dps", l.gyro_bias_sigma_dps)?;
+    // Keys in degrees/s, as their names say (the library's fields are in rad/s).
+    d.set_item("gyro_bias_dps", l.gyro_bias_rad_s.to_degrees())?;
+    d.set_item("gyro_bias_sigma_dps", l.gyro_bias_sigma_rad_s.to_degrees())?;
     d.set_item("gyro_scale_error", l.gyro_scale_error)?;
     d.set_item("gyro_scale_error_sigma", l.gyro_scale_error_sigma)?;
     Ok(d)

@@ -43,27 +43,27 @@ pub const MIN_DEVIATION_PAIRS: usize = 10;
 pub struct DeviationGate {
     /// Slowest speed, m/s: GNSS course is noise below it. Default 5.
     pub min_speed_mps: f64,
-    /// Fastest course change, degrees/s: in turns the compass and course disagree by lag
-    /// and side slip. Default 3.
-    pub max_turn_rate_deg_s: f64,
+    /// Fastest course change, rad/s: in turns the compass and course disagree by lag and
+    /// side slip. Default 3 °/s.
+    pub max_turn_rate_rad_s: f64,
 }
 
 impl Default for DeviationGate {
     fn default() -> Self {
         DeviationGate {
             min_speed_mps: 5.0,
-            max_turn_rate_deg_s: 3.0,
+            max_turn_rate_rad_s: 3f64.to_radians(),
         }
     }
 }
 
 impl DeviationGate {
     /// Whether a pair taken at this speed and course change rate may be used.
-    pub fn accept(&self, speed_mps: f64, turn_rate_deg_s: f64) -> bool {
+    pub fn accept(&self, speed_mps: f64, turn_rate_rad_s: f64) -> bool {
         speed_mps.is_finite()
-            && turn_rate_deg_s.is_finite()
+            && turn_rate_rad_s.is_finite()
             && speed_mps >= self.min_speed_mps
-            && turn_rate_deg_s.abs() <= self.max_turn_rate_deg_s
+            && turn_rate_rad_s.abs() <= self.max_turn_rate_rad_s
     }
 }
 
@@ -380,7 +380,7 @@ mod tests {
         let few = DeviationFit::new();
         assert!(few.solve().is_err());
         assert!(!DeviationGate::default().accept(2.0, 0.0));
-        assert!(!DeviationGate::default().accept(10.0, 5.0));
-        assert!(DeviationGate::default().accept(10.0, 1.0));
+        assert!(!DeviationGate::default().accept(10.0, 5f64.to_radians()));
+        assert!(DeviationGate::default().accept(10.0, 1f64.to_radians()));
     }
 }

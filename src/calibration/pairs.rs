@@ -68,12 +68,12 @@ impl DeviationPairs<'_> {
             self.prev = None;
             return None;
         };
-        let rate = match self.prev {
-            Some((t0, c0)) if f.t_s > t0 => diff_deg(course, c0) / (f.t_s - t0),
+        let rate_rad_s = match self.prev {
+            Some((t0, c0)) if f.t_s > t0 => (diff_deg(course, c0) / (f.t_s - t0)).to_radians(),
             _ => f64::INFINITY,
         };
         self.prev = Some((f.t_s, course));
-        if !self.gate.accept(speed, rate) {
+        if !self.gate.accept(speed, rate_rad_s) {
             return None;
         }
         // The model's declination at the fix; else the receiver's magnetic variation.

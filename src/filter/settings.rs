@@ -23,10 +23,10 @@ pub struct FusionSettings {
     pub accel_sigma_mps2: f64,
     /// Yaw acceleration noise driving the turn-rate state while a yaw-rate gyro reports (the
     /// state must follow the gyro into and out of turns), rad/s² per √Hz. Default 1.0.
-    pub yaw_accel_sigma_rads2: f64,
+    pub yaw_accel_sigma_rad_s2: f64,
     /// The same without a gyro: the turn rate then comes from course or compass changes and is
     /// carried through outages, rad/s² per √Hz. Default 0.3.
-    pub yaw_accel_sigma_no_gyro_rads2: f64,
+    pub yaw_accel_sigma_no_gyro_rad_s2: f64,
     /// Heading random walk without a gyro, so that the heading can follow the start of a turn
     /// faster than the steady turn-rate state does, degrees per √s. Default 1.0.
     pub heading_rw_no_gyro_deg_per_sqrt_s: f64,
@@ -54,8 +54,8 @@ pub struct FusionSettings {
     pub init_heading_bias_sigma_deg: f64,
     /// Initial sigma of each compass deviation coefficient, degrees. Default 2.
     pub init_deviation_sigma_deg: f64,
-    /// Initial gyro-bias sigma, degrees/s. Default 0.5.
-    pub init_gyro_bias_sigma_dps: f64,
+    /// Initial gyro-bias sigma, rad/s. Default 0.5 °/s.
+    pub init_gyro_bias_sigma_rad_s: f64,
     /// Initial gyro-scale-error sigma, 1. Default 0.02.
     pub init_gyro_scale_sigma: f64,
     /// Known heading bias (true heading − compass heading: mounting yaw plus declination for a
@@ -68,8 +68,8 @@ pub struct FusionSettings {
     // --- measurement noise -----------------------------------------------------------
     /// Vehicle-speed noise, m/s (1 sigma per sample). Default 0.1.
     pub speed_sigma_mps: f64,
-    /// Yaw-rate noise, degrees/s (1 sigma per sample). Default 0.3.
-    pub yaw_rate_sigma_dps: f64,
+    /// Yaw-rate noise, rad/s (1 sigma per sample). Default 0.3 °/s.
+    pub yaw_rate_sigma_rad_s: f64,
     /// Smallest compass sigma used, degrees (the compass's own sigma is used when larger).
     /// Default 1.0.
     pub heading_sigma_floor_deg: f64,
@@ -146,8 +146,8 @@ impl Default for FusionSettings {
     fn default() -> Self {
         Self {
             accel_sigma_mps2: 1.0,
-            yaw_accel_sigma_rads2: 1.0,
-            yaw_accel_sigma_no_gyro_rads2: 0.3,
+            yaw_accel_sigma_rad_s2: 1.0,
+            yaw_accel_sigma_no_gyro_rad_s2: 0.3,
             heading_rw_no_gyro_deg_per_sqrt_s: 1.0,
             position_rw_m_per_sqrt_s: 0.05,
             speed_scale_rw_per_sqrt_s: 1e-5,
@@ -158,12 +158,12 @@ impl Default for FusionSettings {
             init_speed_scale_sigma: 0.05,
             init_heading_bias_sigma_deg: 5.0,
             init_deviation_sigma_deg: 2.0,
-            init_gyro_bias_sigma_dps: 0.5,
+            init_gyro_bias_sigma_rad_s: 0.5f64.to_radians(),
             init_gyro_scale_sigma: 0.02,
             heading_bias_init_deg: None,
             heading_bias_init_pairs: 10,
             speed_sigma_mps: 0.1,
-            yaw_rate_sigma_dps: 0.3,
+            yaw_rate_sigma_rad_s: 0.3f64.to_radians(),
             heading_sigma_floor_deg: 1.0,
             heading_correlation_s: 10.0,
             tilt_unreliable_sigma_factor: 2.0,
@@ -275,17 +275,17 @@ impl FusionSettings {
         }
         let positive: [(&'static str, f64); 23] = [
             (
-                "yaw_accel_sigma_no_gyro_rads2",
-                s.yaw_accel_sigma_no_gyro_rads2,
+                "yaw_accel_sigma_no_gyro_rad_s2",
+                s.yaw_accel_sigma_no_gyro_rad_s2,
             ),
             ("accel_sigma_mps2", s.accel_sigma_mps2),
-            ("yaw_accel_sigma_rads2", s.yaw_accel_sigma_rads2),
+            ("yaw_accel_sigma_rad_s2", s.yaw_accel_sigma_rad_s2),
             ("init_speed_scale_sigma", s.init_speed_scale_sigma),
             ("init_heading_bias_sigma_deg", s.init_heading_bias_sigma_deg),
-            ("init_gyro_bias_sigma_dps", s.init_gyro_bias_sigma_dps),
+            ("init_gyro_bias_sigma_rad_s", s.init_gyro_bias_sigma_rad_s),
             ("init_gyro_scale_sigma", s.init_gyro_scale_sigma),
             ("speed_sigma_mps", s.speed_sigma_mps),
-            ("yaw_rate_sigma_dps", s.yaw_rate_sigma_dps),
+            ("yaw_rate_sigma_rad_s", s.yaw_rate_sigma_rad_s),
             ("heading_sigma_floor_deg", s.heading_sigma_floor_deg),
             ("gnss_sigma_default_m", s.gnss_sigma_default_m),
             ("gnss_uere_m", s.gnss_uere_m),

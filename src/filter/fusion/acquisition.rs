@@ -121,7 +121,7 @@ impl Fusion {
             .heading_bias_init_deg
             .map_or(0.0, |b| wrap_rad_pi(b * d2r));
         p[(A, A)] = sq(s.init_heading_bias_sigma_deg * d2r);
-        p[(BG, BG)] = sq(s.init_gyro_bias_sigma_dps * d2r);
+        p[(BG, BG)] = sq(s.init_gyro_bias_sigma_rad_s);
         p[(SG, SG)] = s.init_gyro_scale_sigma * s.init_gyro_scale_sigma;
         for i in [DB, DC, DD, DE] {
             p[(i, i)] = sq(s.init_deviation_sigma_deg * d2r);

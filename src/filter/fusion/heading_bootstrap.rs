@@ -232,7 +232,6 @@ impl Fusion {
 /// The motion states back to their priors after a heading that was wrong: speed `v` with
 /// sigma `v_sigma`, turn rate, speed scale, gyro bias and scale, with no correlations.
 fn restart_motion(st: &mut State, v: f64, v_sigma: f64, s: &FusionSettings) {
-    let d2r = PI / 180.0;
     for r in [V, W, K, BG, SG] {
         for i in 0..state::N {
             st.p[(r, i)] = 0.0;
@@ -246,7 +245,7 @@ fn restart_motion(st: &mut State, v: f64, v_sigma: f64, s: &FusionSettings) {
     st.x[K] = 1.0;
     st.p[(K, K)] = sq(s.init_speed_scale_sigma);
     st.x[BG] = 0.0;
-    st.p[(BG, BG)] = sq(s.init_gyro_bias_sigma_dps * d2r);
+    st.p[(BG, BG)] = sq(s.init_gyro_bias_sigma_rad_s);
     st.x[SG] = 0.0;
     st.p[(SG, SG)] = sq(s.init_gyro_scale_sigma);
 }

@@ -73,10 +73,10 @@ pub struct Learned {
     /// Compass deviation, degrees: Smith's B, C, D, E (deviation = B sin ψ + C cos ψ +
     /// D sin 2ψ + E cos 2ψ).
     pub deviation_deg: [f64; 4],
-    /// Gyro bias, degrees/s.
-    pub gyro_bias_dps: f64,
-    /// Its sigma, degrees/s.
-    pub gyro_bias_sigma_dps: f64,
+    /// Gyro bias, rad/s.
+    pub gyro_bias_rad_s: f64,
+    /// Its sigma, rad/s.
+    pub gyro_bias_sigma_rad_s: f64,
     /// Gyro scale error (gyro = (1 + error) × true rate + bias).
     pub gyro_scale_error: f64,
     /// Its sigma.
@@ -172,7 +172,7 @@ impl Fusion {
             yaw_rate_tau_s: f64::INFINITY,
         };
         let q_free = ProcessNoise {
-            yaw_accel: sq(settings.yaw_accel_sigma_no_gyro_rads2),
+            yaw_accel: sq(settings.yaw_accel_sigma_no_gyro_rad_s2),
             yaw_accel_into_heading: true,
             heading: sq(settings.heading_rw_no_gyro_deg_per_sqrt_s * d2r),
             ..q
@@ -249,8 +249,8 @@ impl Fusion {
                 st.x[DD] * r2d,
                 st.x[DE] * r2d,
             ],
-            gyro_bias_dps: st.x[BG] * r2d,
-            gyro_bias_sigma_dps: sd(BG) * r2d,
+            gyro_bias_rad_s: st.x[BG],
+            gyro_bias_sigma_rad_s: sd(BG),
             gyro_scale_error: st.x[SG],
             gyro_scale_error_sigma: sd(SG),
         })

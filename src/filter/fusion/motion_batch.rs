@@ -15,7 +15,6 @@ use super::{Fusion, Outcome, Rejection, Source, gates::apply, sq};
 use crate::filter::Input;
 use crate::filter::ekf::state::{K, State, V, W};
 use crate::filter::ekf::{update_speed, update_yaw};
-use core::f64::consts::PI;
 
 /// Longest gap between gyro samples over which the turn rate's variance grows, s.
 const MAX_GYRO_GAP_S: f64 = 2.0;
@@ -198,8 +197,8 @@ impl Fusion {
             let since = core.last_gyro_fused_t_s.map_or(MAX_GYRO_GAP_S, |t| {
                 (batch.yaw.last_t_s - t).clamp(0.0, MAX_GYRO_GAP_S)
             });
-            core.state.p[(W, W)] += sq(self.settings.yaw_accel_sigma_rads2) * since;
-            let sigma = self.settings.yaw_rate_sigma_dps * PI / 180.0;
+            core.state.p[(W, W)] += sq(self.settings.yaw_accel_sigma_rad_s2) * since;
+            let sigma = self.settings.yaw_rate_sigma_rad_s;
             let var = sigma * sigma / f64::from(batch.yaw.n);
             let m = update_yaw::gyro(&core.state.x, rad_s, var);
             apply(core, &m, f64::INFINITY)?;
