@@ -38,16 +38,16 @@ pub const TRACKING_ACCEL_PSD: f64 = 36.0;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DrivingSpread {
     last: Option<(f64, f64)>,
-    yaw_rate_ms: f64,
-    accel_ms: f64,
+    yaw_rate_mean_sq_rad2_s2: f64,
+    accel_mean_sq_m2_s4: f64,
 }
 
 impl Default for DrivingSpread {
     fn default() -> Self {
         Self {
             last: None,
-            yaw_rate_ms: YAW_RATE_SIGMA_PRIOR_RAD_S * YAW_RATE_SIGMA_PRIOR_RAD_S,
-            accel_ms: ACCEL_SIGMA_PRIOR_MPS2 * ACCEL_SIGMA_PRIOR_MPS2,
+            yaw_rate_mean_sq_rad2_s2: YAW_RATE_SIGMA_PRIOR_RAD_S * YAW_RATE_SIGMA_PRIOR_RAD_S,
+            accel_mean_sq_m2_s4: ACCEL_SIGMA_PRIOR_MPS2 * ACCEL_SIGMA_PRIOR_MPS2,
         }
     }
 }
@@ -64,8 +64,9 @@ impl DrivingSpread {
             if dt > 0.0 && dt <= 5.0 {
                 let g = (dt / SPREAD_WINDOW_S).min(1.0);
                 let a = (speed_mps - v0) / dt;
-                self.yaw_rate_ms += g * (yaw_rate_rad_s * yaw_rate_rad_s - self.yaw_rate_ms);
-                self.accel_ms += g * (a * a - self.accel_ms);
+                self.yaw_rate_mean_sq_rad2_s2 +=
+                    g * (yaw_rate_rad_s * yaw_rate_rad_s - self.yaw_rate_mean_sq_rad2_s2);
+                self.accel_mean_sq_m2_s4 += g * (a * a - self.accel_mean_sq_m2_s4);
             }
         }
         self.last = Some((t_s, speed_mps));
@@ -73,12 +74,12 @@ impl DrivingSpread {
 
     /// Spread of the turn rate, rad/s.
     pub fn yaw_rate_sigma_rad_s(&self) -> f64 {
-        sqrt(self.yaw_rate_ms).max(YAW_RATE_SIGMA_MIN_RAD_S)
+        sqrt(self.yaw_rate_mean_sq_rad2_s2).max(YAW_RATE_SIGMA_MIN_RAD_S)
     }
 
     /// Spread of the along-track acceleration, m/s².
     pub fn accel_sigma_mps2(&self) -> f64 {
-        sqrt(self.accel_ms).max(ACCEL_SIGMA_MIN_MPS2)
+        sqrt(self.accel_mean_sq_m2_s4).max(ACCEL_SIGMA_MIN_MPS2)
     }
 }
 
