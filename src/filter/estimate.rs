@@ -1,5 +1,10 @@
 //! What every navigator reports: a position with its quality.
 
+/// The heading sigma reported by a navigator without a heading estimate (the `hold`
+/// baseline), degrees: the standard deviation of a heading uniform on the circle,
+/// 360°/√12 = 103.92°, written to 0.1°.
+pub const UNIFORM_HEADING_SIGMA_DEG: f64 = 103.9;
+
 /// The navigator's mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Mode {
@@ -60,7 +65,8 @@ pub struct Estimate {
     pub lon_deg: f64,
     /// True heading of the vehicle's forward axis, degrees, `[0, 360)`.
     pub heading_deg: f64,
-    /// Heading standard deviation, degrees.
+    /// Heading standard deviation, degrees ([`UNIFORM_HEADING_SIGMA_DEG`] from a navigator
+    /// without a heading estimate).
     pub heading_sigma_deg: f64,
     /// Speed, m/s (negative in reverse).
     pub speed_mps: f64,
@@ -78,4 +84,16 @@ pub struct Estimate {
     pub dist_since_fix_m: f64,
     /// Counters of accepted and rejected measurements per source.
     pub counters: Counters,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_heading_sigma_is_that_of_a_uniform_circle() {
+        // Variance of U(0, 360°) is 360²/12.
+        let sd = 360.0 / crate::math::sqrt(12.0);
+        assert!((UNIFORM_HEADING_SIGMA_DEG - sd).abs() < 0.05, "{sd}");
+    }
 }
