@@ -4,3 +4,9 @@
 /// Standard gravity g₀ (CGPM 1901, exact), m/s²: the unit `g` of accelerometer ranges, and
 /// the magnitude expected of a specific force at rest.
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
+
+/// Nanotesla per microtesla: the World Magnetic Model gives nT, magnetometers µT.
+pub const NT_PER_UT: f64 = 1000.0;
+
+/// Microseconds per millisecond.
+pub const US_PER_MS: f64 = 1000.0;

@@ -218,7 +218,7 @@ fn level_correction(
     settings: &FitSettings,
 ) -> Result<(IronCorrection, ZOffset, bool), CalibrationError> {
     let target = match place {
-        Some(e) => e.horizontal_nt / 1000.0,
+        Some(e) => e.horizontal_ut(),
         None => u.radius_in,
     };
     let s = &u.soft_unit;
@@ -241,8 +241,8 @@ fn level_correction(
         ));
     };
     let field = ModelField {
-        total: e.total_nt / 1000.0,
-        down: e.down_nt / 1000.0,
+        total: e.total_ut(),
+        down: e.down_ut(),
     };
     let rule = level_rule(samples, &hz, c, k0, field.down).ok_or(CalibrationError::NotConverged)?;
     let vs = VerticalSettings {
@@ -375,7 +375,7 @@ fn finish(
         level_correction(samples, method, u, place, settings)?
     } else {
         let target = match place {
-            Some(e) => e.total_nt / 1000.0,
+            Some(e) => e.total_ut(),
             None => u.radius_in,
         };
         let mut s = u.soft_unit;
@@ -411,8 +411,8 @@ fn finish(
         &correction,
         if report_3d { 3 } else { 2 },
         radius_in,
-        place.map(|e| e.horizontal_nt / 1000.0),
-        place.map(|e| e.total_nt / 1000.0),
+        place.map(|e| e.horizontal_ut()),
+        place.map(|e| e.total_ut()),
     );
     if rep.coverage_8 < settings.min_sectors_8 {
         return Err(CalibrationError::SingleHeading {

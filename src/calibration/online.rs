@@ -83,7 +83,7 @@ impl OnlineCalibrator {
         expected: &ExpectedField,
         settings: OnlineSettings,
     ) -> Option<Self> {
-        let total_ut = expected.total_nt / 1000.0;
+        let total_ut = expected.total_ut();
         if !(correction.is_finite()
             && total_ut.is_finite()
             && total_ut > 0.0

@@ -257,7 +257,7 @@ impl Compass {
                     ssq(clamp_deg_sin(e.inclination_deg - cfg.dip_tolerance_deg)),
                     ssq(clamp_deg_sin(e.inclination_deg + cfg.dip_tolerance_deg)),
                 ));
-                let total = e.total_nt / 1000.0;
+                let total = e.total_ut();
                 let tol = cfg.field_tolerance_frac * total;
                 let lo = (total - tol).max(0.0);
                 self.field2_band = cfg

@@ -4,6 +4,7 @@
 //! Declination is east-positive: true = magnetic + declination. See the
 //! [conventions](crate::conventions).
 
+use crate::units::NT_PER_UT;
 use chrono::{Datelike, NaiveDate};
 use core::fmt;
 use world_magnetic_model::GeomagneticField;
@@ -91,12 +92,17 @@ impl ExpectedField {
 
     /// Total intensity, µT.
     pub fn total_ut(&self) -> f64 {
-        self.total_nt / 1000.0
+        self.total_nt / NT_PER_UT
     }
 
     /// Horizontal intensity, µT.
     pub fn horizontal_ut(&self) -> f64 {
-        self.horizontal_nt / 1000.0
+        self.horizontal_nt / NT_PER_UT
+    }
+
+    /// Down component, µT.
+    pub fn down_ut(&self) -> f64 {
+        self.down_nt / NT_PER_UT
     }
 }
 

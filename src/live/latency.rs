@@ -1,6 +1,7 @@
 //! Latency from the arrival of the input that made an epoch due to the epoch's bytes being
 //! written: a fixed histogram shared by the output threads (10 µs buckets up to 50 ms).
 
+use crate::units::US_PER_MS;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
@@ -59,14 +60,14 @@ impl Latency {
             .collect();
         let over = self.over.load(Ordering::Relaxed);
         let count = counts.iter().sum::<u64>() + over;
-        let max_ms = self.max_us.load(Ordering::Relaxed) as f64 / 1000.0;
+        let max_ms = self.max_us.load(Ordering::Relaxed) as f64 / US_PER_MS;
         let pct = |p: f64| -> f64 {
             let want = ((count as f64) * p).ceil().max(1.0) as u64;
             let mut acc = 0;
             for (i, c) in counts.iter().enumerate() {
                 acc += c;
                 if acc >= want {
-                    return ((i as u64 + 1) * BUCKET_US) as f64 / 1000.0;
+                    return ((i as u64 + 1) * BUCKET_US) as f64 / US_PER_MS;
                 }
             }
             max_ms
