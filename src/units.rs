@@ -5,6 +5,12 @@
 /// the magnitude expected of a specific force at rest.
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
 
+/// Knots per m/s (one knot is 1852 m per hour).
+pub const KNOTS_PER_MPS: f64 = 3600.0 / 1852.0;
+
+/// km/h per m/s.
+pub const KMH_PER_MPS: f64 = 3.6;
+
 /// Nanotesla per microtesla: the World Magnetic Model gives nT, magnetometers µT.
 pub const NT_PER_UT: f64 = 1000.0;
 

@@ -20,11 +20,12 @@
 //!   altitude is left empty.
 
 use super::Talker;
-use super::fields::{self, KMH_PER_MPS, KNOTS_PER_MPS};
+use super::fields;
 use super::line::Line;
 use super::status::Solution;
 use crate::angle::wrap_deg_360;
 use crate::filter::Estimate;
+use crate::units::{KMH_PER_MPS, KNOTS_PER_MPS};
 use chrono::{DateTime, Utc};
 use core::fmt::Write;
 

@@ -4,11 +4,6 @@
 use chrono::{DateTime, Datelike, Timelike, Utc};
 use core::fmt::{self, Write};
 
-/// Knots per m/s.
-pub const KNOTS_PER_MPS: f64 = 3600.0 / 1852.0;
-/// km/h per m/s.
-pub const KMH_PER_MPS: f64 = 3.6;
-
 /// Decimals of arc minutes written in latitude and longitude (1e-6 minute ≈ 2 mm).
 pub const MINUTE_DECIMALS: u32 = 6;
 

@@ -8,6 +8,7 @@ use chrono::{DateTime, TimeZone, Utc};
 
 use super::SimError;
 use crate::geodesy::Geodetic;
+use crate::units::KMH_PER_MPS;
 
 /// The vehicle's kinematics: how hard it accelerates, brakes, corners and leans.
 #[derive(Debug, Clone, PartialEq)]
@@ -192,7 +193,7 @@ impl Default for SpeedConfig {
             rate_hz: 20.0,
             scale_error: 0.025,
             noise_sigma_mps: 0.05,
-            quantum_mps: 0.1 / 3.6,
+            quantum_mps: 0.1 / KMH_PER_MPS,
             cutoff_mps: 0.4,
         }
     }

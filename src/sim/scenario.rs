@@ -10,6 +10,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::trajectory::{Env, Segment};
+use crate::units::KMH_PER_MPS;
 
 /// A simulated drive's character.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -160,11 +161,15 @@ fn city(road: &mut Vec<Segment>, budget: f64, canyon: bool, rng: &mut ChaCha8Rng
     push_until(road, budget, || {
         let mut out = Vec::new();
         let limit: f64 = if rng.random_bool(0.2) {
-            30.0 / 3.6
+            30.0 / KMH_PER_MPS
         } else {
-            50.0 / 3.6
+            50.0 / KMH_PER_MPS
         };
-        let limit = if canyon { limit.min(40.0 / 3.6) } else { limit };
+        let limit = if canyon {
+            limit.min(40.0 / KMH_PER_MPS)
+        } else {
+            limit
+        };
         let mut block = Segment::straight(rng.random_range(80.0..220.0), limit);
         block.grade_pct = rng.random_range(-2.0..2.0);
         block.env = env;
@@ -221,9 +226,9 @@ fn highway(road: &mut Vec<Segment>, budget: f64, with_tunnel: bool, rng: &mut Ch
     let mut grade: f64 = 0.0;
     while used < budget {
         let limit = if rng.random_bool(0.6) {
-            120.0 / 3.6
+            120.0 / KMH_PER_MPS
         } else {
-            130.0 / 3.6
+            130.0 / KMH_PER_MPS
         };
         grade = (grade + rng.random_range(-1.5..1.5)).clamp(-3.0, 3.0);
         let mut s = Segment::straight(rng.random_range(800.0..3000.0), limit);
@@ -245,9 +250,9 @@ fn highway(road: &mut Vec<Segment>, budget: f64, with_tunnel: bool, rng: &mut Ch
         road.push(c);
         if !tunnel_done && used > budget * 0.4 {
             tunnel_done = true;
-            let mut t = Segment::straight(rng.random_range(900.0..1400.0), 80.0 / 3.6);
+            let mut t = Segment::straight(rng.random_range(900.0..1400.0), 80.0 / KMH_PER_MPS);
             t.env.tunnel = true;
-            let mut t2 = Segment::arc(1500.0, rng.random_range(-12.0..12.0), 80.0 / 3.6);
+            let mut t2 = Segment::arc(1500.0, rng.random_range(-12.0..12.0), 80.0 / KMH_PER_MPS);
             t2.env.tunnel = true;
             used += seg_time(&t) + seg_time(&t2);
             road.push(t);
@@ -266,7 +271,7 @@ fn hills(road: &mut Vec<Segment>, budget: f64, rng: &mut ChaCha8Rng) {
     let mut grade: f64 = 0.0;
     push_until(road, budget, || {
         let mut out = Vec::new();
-        let limit = rng.random_range(60.0..100.0) / 3.6;
+        let limit = rng.random_range(60.0..100.0) / KMH_PER_MPS;
         grade = if grade.abs() > 5.0 {
             -grade.signum() * rng.random_range(2.0..8.0)
         } else {
@@ -286,7 +291,7 @@ fn hills(road: &mut Vec<Segment>, budget: f64, rng: &mut ChaCha8Rng) {
 fn tunnels(road: &mut Vec<Segment>, budget: f64, rng: &mut ChaCha8Rng) {
     push_until(road, budget, || {
         let mut out = Vec::new();
-        let limit = 80.0 / 3.6;
+        let limit = 80.0 / KMH_PER_MPS;
         out.push(Segment::straight(rng.random_range(800.0..2000.0), limit));
         out.push(Segment::arc(
             rng.random_range(300.0..800.0),
