@@ -2,6 +2,11 @@
 
 use crate::math::{exp, sqrt};
 
+/// `√χ²₂(0.95) = √(−2 ln 0.05)`: the 95 % radius of a circular Gaussian, in per-axis sigmas.
+pub const K95_2D: f64 = 2.447_746_830_680_816_6;
+/// `√χ²₁(0.95)`: the 95 % half-width of a 1-D Gaussian, in sigmas.
+pub const K95_1D: f64 = 1.959_963_984_540_054_3;
+
 /// Probability that a zero-mean Gaussian with principal variances `l1`, `l2` lies within `r`,
 /// and its derivative in `r`. With `tan θ = √(l2/l1) tan u` the polar integral becomes
 /// `P(r) = (1/2π) ∫₀^{2π} (1 − exp(−r² / (2 q(u)))) du`, `q(u) = l1 cos²u + l2 sin²u`:
@@ -43,10 +48,10 @@ pub fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
     let d = sqrt((0.5 * (ee - nn)) * (0.5 * (ee - nn)) + en * en);
     let l1 = tr + d;
     let l2 = (tr - d).max(l1 * 1e-12);
-    // 2.4477 = √(−2 ln 0.05): the isotropic answer; the true one lies in [1.96, 2.4477]·√l1.
+    // K95_2D: the isotropic answer; the true one lies in [K95_1D, K95_2D]·√l1.
     // Newton's method from the isotropic answer, kept inside that bracket (bisecting when a
     // step would leave it); it converges in a handful of steps.
-    let (mut lo, mut hi) = (1.959_963_985 * sqrt(l1), 2.447_746_831 * sqrt(l1));
+    let (mut lo, mut hi) = (K95_1D * sqrt(l1), K95_2D * sqrt(l1));
     let mut r = hi;
     let nodes = nodes_for(l2 / l1);
     for _ in 0..40 {
@@ -76,9 +81,16 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_95_constants_are_the_chi_square_quantiles() {
+        use super::super::chi2::{quantile_1dof, quantile_2dof};
+        assert!((K95_2D - sqrt(quantile_2dof(0.95))).abs() < 1e-12);
+        assert!((K95_1D - sqrt(quantile_1dof(0.95))).abs() < 1e-9);
+    }
+
+    #[test]
     fn isotropic_and_elongated() {
         // Isotropic: r = σ √(−2 ln 0.05).
-        assert!((radius95_m(4.0, 0.0, 4.0) - 2.0 * 2.447_746_831).abs() < 1e-6);
+        assert!((radius95_m(4.0, 0.0, 4.0) - 2.0 * K95_2D).abs() < 1e-6);
         // Nearly 1-D: r → 1.96 σ.
         assert!((radius95_m(1.0, 0.0, 1e-10) - 1.959_964).abs() < 2e-2);
         assert!((radius95_m(1.0, 0.0, 1e-4) - 1.960).abs() < 1e-2);
@@ -99,7 +111,7 @@ mod tests {
             let ratio = 10f64.powf(-(k as f64) / 10.0); // 1 … 1e-6
             let (l1, l2) = (4.0, 4.0 * ratio);
             let reference = {
-                let (mut lo, mut hi) = (1.959_963_985 * 2.0, 2.447_746_831 * 2.0);
+                let (mut lo, mut hi) = (K95_1D * 2.0, K95_2D * 2.0);
                 for _ in 0..100 {
                     let mid = 0.5 * (lo + hi);
                     if mass_within(mid, l1, l2, 400).0 < 0.95 {
