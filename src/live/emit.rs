@@ -123,6 +123,10 @@ pub fn gpsd_mode(e: &OutEpoch) -> u8 {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct JsonFormat;
 
+/// `epx` and `epy` in sigmas: the 95 % half-width of a 1-D Gaussian (`√χ²₁(0.95)`,
+/// `filter::ekf::radius95::K95_1D`) to two decimals.
+const EP95_SIGMAS: f64 = 1.96;
+
 fn num(s: &mut String, key: &str, v: f64, decimals: usize) {
     if v.is_finite() {
         let v = if v == 0.0 { 0.0 } else { v };
@@ -156,8 +160,8 @@ impl EpochFormat for JsonFormat {
             num(&mut s, "track", track, 4);
             num(&mut s, "speed", speed, 3);
             num(&mut s, "eph", x.radius95_m, 3);
-            num(&mut s, "epx", 1.96 * x.sigma_e_m, 3);
-            num(&mut s, "epy", 1.96 * x.sigma_n_m, 3);
+            num(&mut s, "epx", EP95_SIGMAS * x.sigma_e_m, 3);
+            num(&mut s, "epy", EP95_SIGMAS * x.sigma_n_m, 3);
             let _ = write!(s, ",\"deadreckon\":{{\"mode\":\"{}\"", x.mode.as_str());
             num(&mut s, "radius95_m", x.radius95_m, 3);
             num(&mut s, "since_fix_s", x.since_fix_s, 3);
