@@ -41,6 +41,14 @@ pub fn diff_deg(a_deg: f64, b_deg: f64) -> f64 {
     wrap_deg_180(a_deg - b_deg)
 }
 
+/// The sector of `heading_deg` among `n` equal sectors of the circle, sector `k` centred on
+/// `k · 360°/n` (sector 0 straddles north), in `0..n`.
+#[inline]
+pub fn sector_index(heading_deg: f64, n: usize) -> usize {
+    let width_deg = 360.0 / n as f64;
+    ((wrap_deg_360(heading_deg + 0.5 * width_deg) / width_deg) as usize).min(n.saturating_sub(1))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -56,6 +64,18 @@ mod tests {
         assert_eq!(wrap_deg_180(-180.0), 180.0);
         assert_eq!(diff_deg(1.0, 359.0), 2.0);
         assert_eq!(diff_deg(359.0, 1.0), -2.0);
+    }
+
+    #[test]
+    fn sectors_are_centred_on_their_headings() {
+        assert_eq!(sector_index(0.0, 16), 0);
+        assert_eq!(sector_index(355.0, 16), 0);
+        assert_eq!(sector_index(11.2, 16), 0);
+        assert_eq!(sector_index(11.3, 16), 1);
+        assert_eq!(sector_index(337.4, 16), 15);
+        assert_eq!(sector_index(22.4, 8), 0);
+        assert_eq!(sector_index(22.6, 8), 1);
+        assert_eq!(sector_index(f64::NAN, 8), 0);
     }
 
     proptest! {

@@ -5,17 +5,22 @@
 //! policy, kept apart from the fit).
 
 use super::error::CalibrationError;
-use crate::angle::{diff_deg, wrap_deg_360};
+use crate::angle::{diff_deg, sector_index, wrap_deg_360};
 use crate::compass::DeviationCurve;
 use crate::math::{atan2, cos, sin, sqrt};
 use nalgebra::{SMatrix, SVector};
 
-/// Mean deviation per 22.5° sector of compass heading (sector k centred on k·22.5°), degrees;
-/// `None` where no data fell.
+/// Sectors of compass heading in the deviation table.
+pub const SECTORS: usize = 16;
+/// Width of one sector, degrees (22.5°).
+pub const SECTOR_DEG: f64 = 360.0 / SECTORS as f64;
+
+/// Mean deviation per [`SECTOR_DEG`] sector of compass heading (sector k centred on
+/// k·[`SECTOR_DEG`]), degrees; `None` where no data fell.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SectorTable {
     /// Deviation per sector, degrees.
-    pub deviation_deg: [Option<f64>; 16],
+    pub deviation_deg: [Option<f64>; SECTORS],
 }
 
 impl SectorTable {
@@ -23,9 +28,9 @@ impl SectorTable {
     /// centres that have data; `None` when neither has.
     pub fn deviation_deg(&self, compass_deg: f64) -> Option<f64> {
         let h = wrap_deg_360(compass_deg);
-        let k0 = ((h / 22.5) as usize).min(15);
-        let k1 = (k0 + 1) % 16;
-        let t = (h - k0 as f64 * 22.5) / 22.5;
+        let k0 = ((h / SECTOR_DEG) as usize).min(SECTORS - 1);
+        let k1 = (k0 + 1) % SECTORS;
+        let t = (h - k0 as f64 * SECTOR_DEG) / SECTOR_DEG;
         match (self.deviation_deg[k0], self.deviation_deg[k1]) {
             (Some(a), Some(b)) => Some(a + t * diff_deg(b, a)),
             (Some(a), None) => Some(a),
@@ -94,9 +99,9 @@ pub struct DeviationFit {
     atb: SVector<f64, 5>,
     n: usize,
     sum_sq: f64,
-    sec_sin: [f64; 16],
-    sec_cos: [f64; 16],
-    sec_n: [u32; 16],
+    sec_sin: [f64; SECTORS],
+    sec_cos: [f64; SECTORS],
+    sec_n: [u32; SECTORS],
     // for the constant-only fallback
     mean_sin: f64,
     mean_cos: f64,
@@ -132,9 +137,9 @@ impl DeviationFit {
             atb: SVector::zeros(),
             n: 0,
             sum_sq: 0.0,
-            sec_sin: [0.0; 16],
-            sec_cos: [0.0; 16],
-            sec_n: [0; 16],
+            sec_sin: [0.0; SECTORS],
+            sec_cos: [0.0; SECTORS],
+            sec_n: [0; SECTORS],
             mean_sin: 0.0,
             mean_cos: 0.0,
         }
@@ -152,7 +157,7 @@ impl DeviationFit {
         self.atb += phi * diff_deg(d, self.centre_deg);
         self.n += 1;
         self.sum_sq += d * d;
-        let k = ((wrap_deg_360(compass_deg + 11.25) / 22.5) as usize).min(15);
+        let k = sector_index(compass_deg, SECTORS);
         let dr = d.to_radians();
         self.sec_sin[k] += sin(dr);
         self.sec_cos[k] += cos(dr);
@@ -176,7 +181,7 @@ impl DeviationFit {
         let mut c = 0;
         for k8 in 0..8 {
             // 16-sector k covers the 8-sector k/2 (sector 15 and 0 straddle north)
-            if self.sec_n[(2 * k8) % 16] > 0 || self.sec_n[(2 * k8 + 1) % 16] > 0 {
+            if self.sec_n[(2 * k8) % SECTORS] > 0 || self.sec_n[(2 * k8 + 1) % SECTORS] > 0 {
                 c += 1;
             }
         }
@@ -219,7 +224,7 @@ impl DeviationFit {
             }
         };
         let mut table = SectorTable::default();
-        for k in 0..16 {
+        for k in 0..SECTORS {
             if self.sec_n[k] > 0 {
                 table.deviation_deg[k] = Some(atan2(self.sec_sin[k], self.sec_cos[k]).to_degrees());
             }

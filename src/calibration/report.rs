@@ -73,10 +73,8 @@ pub fn coverage(points: impl Iterator<Item = [f64; 3]>) -> (u8, u8) {
             continue;
         }
         let h = crate::angle::wrap_deg_360(atan2(-m[1], m[0]).to_degrees());
-        let k16 = ((crate::angle::wrap_deg_360(h + 11.25) / 22.5) as usize).min(15);
-        let k8 = ((crate::angle::wrap_deg_360(h + 22.5) / 45.0) as usize).min(7);
-        s16[k16] = true;
-        s8[k8] = true;
+        s16[crate::angle::sector_index(h, 16)] = true;
+        s8[crate::angle::sector_index(h, 8)] = true;
     }
     (
         s8.iter().filter(|b| **b).count() as u8,
