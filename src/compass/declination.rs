@@ -5,6 +5,9 @@
 //! [conventions](crate::conventions).
 
 use crate::units::NT_PER_UT;
+
+/// Heights above the ellipsoid the World Magnetic Model is defined for, m.
+const WMM_HEIGHT_M: core::ops::RangeInclusive<f64> = -1000.0..=850_000.0;
 use chrono::{Datelike, NaiveDate};
 use core::fmt;
 use world_magnetic_model::GeomagneticField;
@@ -144,7 +147,9 @@ impl fmt::Display for DeclinationError {
             }
             DeclinationError::InvalidHeight { height_m } => write!(
                 f,
-                "height {height_m} m outside the model's range (-1000 m to 850000 m)"
+                "height {height_m} m outside the model's range ({} m to {} m)",
+                WMM_HEIGHT_M.start(),
+                WMM_HEIGHT_M.end()
             ),
             DeclinationError::DateOutsideModel { date, first, last } => write!(
                 f,
@@ -247,7 +252,7 @@ fn geomagnetic_field(
     if !(-90.0..=90.0).contains(&lat_deg) {
         return Err(DeclinationError::InvalidLatitude { lat_deg });
     }
-    if !(-1000.0..=850_000.0).contains(&height_m) {
+    if !WMM_HEIGHT_M.contains(&height_m) {
         return Err(DeclinationError::InvalidHeight { height_m });
     }
     let (first, last) = (model_first_date(), model_last_date());

@@ -2,6 +2,10 @@
 
 use chrono::{DateTime, Utc};
 
+/// Plausible GNSS altitudes, m: a value outside is a corrupted field, not a place (hazard
+/// D9), and is dropped.
+pub const PLAUSIBLE_ALT_M: core::ops::RangeInclusive<f64> = -1000.0..=50_000.0;
+
 /// What kind of position a fix is. `Dr` is the receiver's own dead reckoning: kept and
 /// labelled, never fused as GNSS truth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

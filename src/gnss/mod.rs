@@ -2,4 +2,4 @@
 
 pub mod fix;
 
-pub use fix::{FixKind, GnssFix};
+pub use fix::{FixKind, GnssFix, PLAUSIBLE_ALT_M};

@@ -25,6 +25,7 @@ use super::line::Line;
 use super::status::Solution;
 use crate::angle::wrap_deg_360;
 use crate::filter::Estimate;
+use crate::gnss::PLAUSIBLE_ALT_M;
 use crate::units::{KMH_PER_MPS, KNOTS_PER_MPS};
 use chrono::{DateTime, Utc};
 use core::fmt::Write;
@@ -76,7 +77,7 @@ pub fn write_epoch(e: &NmeaEpoch, talker: Talker, out: &mut dyn FnMut(&[u8])) ->
     let tk = talker.as_str();
     let alt = e
         .alt_m
-        .filter(|a| a.is_finite() && (-1000.0..=50_000.0).contains(a));
+        .filter(|a| a.is_finite() && PLAUSIBLE_ALT_M.contains(a));
     let mut overlong = 0;
     let mut emit = |l: &mut Line| match l.finish() {
         Ok(s) => out(s),

@@ -15,6 +15,7 @@ use crate::calibration::{OnlineCalibrator, OnlineSettings};
 use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
 use crate::filter::{HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
+use crate::gnss::PLAUSIBLE_ALT_M;
 use crate::sample::{Record, Truth};
 use chrono::{DateTime, Duration, Utc};
 
@@ -575,11 +576,11 @@ fn surely_within(a_lat: f64, a_lon: f64, b_lat: f64, b_lon: f64, limit_m: f64) -
     span_rad * R_MAX_M < 0.5 * limit_m
 }
 
-/// The altitude for the World Magnetic Model: the fix's when plausible (−1 km … 50 km),
+/// The altitude for the World Magnetic Model: the fix's when plausible ([`PLAUSIBLE_ALT_M`]),
 /// else 0 (hazard D9: an absurd altitude must not cost the compass its declination).
 fn plausible_alt_m(alt_m: Option<f64>) -> f64 {
     alt_m
-        .filter(|h| h.is_finite() && (-1000.0..=50_000.0).contains(h))
+        .filter(|h| h.is_finite() && PLAUSIBLE_ALT_M.contains(h))
         .unwrap_or(0.0)
 }
 
