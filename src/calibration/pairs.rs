@@ -81,7 +81,10 @@ impl DeviationPairs<'_> {
             .utc
             .map(|u| u.date_naive())
             .or(self.date)
-            .and_then(|day| wmm_declination(f.lat_deg, f.lon_deg, f.alt_m.unwrap_or(0.0), day).ok())
+            .and_then(|day| {
+                let h = f.ellipsoidal_height_m().unwrap_or(0.0);
+                wmm_declination(f.lat_deg, f.lon_deg, h, day).ok()
+            })
             .map(|d| d.deg())
             .or(f.mag_var_deg.filter(|v| v.is_finite()))?;
         let m = nearest(self.mag, f.t_s, MAX_PAIR_DT_S)?;

@@ -6,6 +6,10 @@ use chrono::{DateTime, Utc};
 /// D9), and is dropped.
 pub const PLAUSIBLE_ALT_M: core::ops::RangeInclusive<f64> = -1000.0..=50_000.0;
 
+/// Plausible geoid separations, m: the geoid lies within about −107 m … +86 m of the WGS84
+/// ellipsoid everywhere (EGM96); a value outside is a corrupted field and is dropped.
+pub const PLAUSIBLE_GEOID_SEP_M: core::ops::RangeInclusive<f64> = -200.0..=200.0;
+
 /// What kind of position a fix is. `Dr` is the receiver's own dead reckoning: kept and
 /// labelled, never fused as GNSS truth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -82,8 +86,14 @@ pub struct GnssFix {
     pub lat_deg: f64,
     /// Longitude, degrees east, WGS84.
     pub lon_deg: f64,
-    /// Altitude, m (above mean sea level for NMEA, as the source gives it).
+    /// Altitude, m: above mean sea level (the geoid) for NMEA, as the source gives it
+    /// otherwise. [`ellipsoidal_height_m`](Self::ellipsoidal_height_m) is the height above
+    /// the WGS84 ellipsoid.
     pub alt_m: Option<f64>,
+    /// Geoid separation N, m: the height of the geoid (mean sea level) above the WGS84
+    /// ellipsoid here, as NMEA GGA and GNS report it with the altitude; `None` when the
+    /// source gives none.
+    pub geoid_sep_m: Option<f64>,
     /// Fix kind.
     pub kind: FixKind,
     /// Satellites used.
@@ -101,6 +111,16 @@ pub struct GnssFix {
 }
 
 impl GnssFix {
+    /// Height above the WGS84 ellipsoid, m, which the World Magnetic Model and the geodesy
+    /// take: `alt_m + geoid_sep_m`. Without a geoid separation `alt_m` is taken as it is:
+    /// right for sources that give the ellipsoidal height (Android's `Location`, the
+    /// simulator), and off by the geoid separation (|N| < 110 m) for a mean-sea-level
+    /// altitude, which moves the modelled field by a few nT and the declination by well
+    /// under 0.01°. `None` without an altitude.
+    pub fn ellipsoidal_height_m(&self) -> Option<f64> {
+        self.alt_m.map(|h| h + self.geoid_sep_m.unwrap_or(0.0))
+    }
+
     /// A fix with a position and nothing else known.
     pub fn new(t_s: f64, lat_deg: f64, lon_deg: f64) -> Self {
         Self {
@@ -109,6 +129,7 @@ impl GnssFix {
             lat_deg,
             lon_deg,
             alt_m: None,
+            geoid_sep_m: None,
             kind: FixKind::Gps,
             sats: None,
             hdop: None,
@@ -117,5 +138,22 @@ impl GnssFix {
             sigma_m: None,
             mag_var_deg: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ellipsoidal_height_adds_the_geoid_separation_when_known() {
+        let mut f = GnssFix::new(0.0, 48.1, 11.6);
+        assert_eq!(f.ellipsoidal_height_m(), None);
+        f.alt_m = Some(520.0);
+        assert_eq!(f.ellipsoidal_height_m(), Some(520.0));
+        f.geoid_sep_m = Some(47.0);
+        assert_eq!(f.ellipsoidal_height_m(), Some(567.0));
+        f.alt_m = None;
+        assert_eq!(f.ellipsoidal_height_m(), None);
     }
 }

@@ -2,4 +2,4 @@
 
 pub mod fix;
 
-pub use fix::{FixKind, GnssFix, PLAUSIBLE_ALT_M};
+pub use fix::{FixKind, GnssFix, PLAUSIBLE_ALT_M, PLAUSIBLE_GEOID_SEP_M};

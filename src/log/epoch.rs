@@ -114,6 +114,8 @@ struct Partial {
     pos: Option<(f64, f64)>,
     pos_p: u8,
     alt_m: Option<f64>,
+    /// The geoid separation of the sentence `alt_m` came from.
+    geoid_sep_m: Option<f64>,
     kind: Option<FixKind>,
     kind_p: u8,
     dr: bool,
@@ -144,6 +146,7 @@ impl Default for Partial {
             pos: None,
             pos_p: P_NONE,
             alt_m: None,
+            geoid_sep_m: None,
             kind: None,
             kind_p: P_NONE,
             dr: false,
@@ -179,6 +182,7 @@ impl Partial {
     fn same_values(&self, o: &Partial) -> bool {
         self.pos == o.pos
             && self.alt_m == o.alt_m
+            && self.geoid_sep_m == o.geoid_sep_m
             && self.kind == o.kind
             && self.dr == o.dr
             && self.sats == o.sats
@@ -818,6 +822,7 @@ impl EpochAssembler {
                 pos_kind(p, P_GGA, g.pos, g.kind)?;
                 if g.alt_m.is_some() {
                     p.alt_m = g.alt_m;
+                    p.geoid_sep_m = g.geoid_sep_m;
                 }
                 if g.sats.is_some() {
                     p.sats = g.sats;
@@ -828,6 +833,7 @@ impl EpochAssembler {
                 pos_kind(p, P_GNS, g.pos, g.kind)?;
                 if p.alt_m.is_none() {
                     p.alt_m = g.alt_m;
+                    p.geoid_sep_m = g.geoid_sep_m;
                 }
                 if p.sats.is_none() {
                     p.sats = g.sats;
@@ -898,6 +904,7 @@ impl EpochAssembler {
             lat_deg: lat,
             lon_deg: lon,
             alt_m: p.alt_m,
+            geoid_sep_m: p.geoid_sep_m,
             kind,
             sats: p.sats,
             hdop: p.hdop,

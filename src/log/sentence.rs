@@ -59,6 +59,8 @@ pub struct Gga {
     pub hdop: Option<f64>,
     /// Altitude above mean sea level, m (`None` when outside −1000…50 000 m).
     pub alt_m: Option<f64>,
+    /// Geoid separation, m (`None` when empty or implausible).
+    pub geoid_sep_m: Option<f64>,
 }
 
 /// A validated RMC.
@@ -95,6 +97,8 @@ pub struct Gns {
     pub hdop: Option<f64>,
     /// Altitude MSL, m.
     pub alt_m: Option<f64>,
+    /// Geoid separation, m (`None` when empty or implausible).
+    pub geoid_sep_m: Option<f64>,
 }
 
 /// A validated GLL.
@@ -464,6 +468,11 @@ fn alt_field(f: &str) -> R<Option<f64>> {
     Ok(num(f)?.filter(|v| (-1000.0..=50_000.0).contains(v)))
 }
 
+/// Geoid separation: syntax errors reject, implausible values are dropped.
+fn geoid_sep_field(f: &str) -> R<Option<f64>> {
+    Ok(num(f)?.filter(|v| crate::gnss::PLAUSIBLE_GEOID_SEP_M.contains(v)))
+}
+
 fn speed_knots(f: &str) -> R<Option<f64>> {
     Ok(num_in(f, 0.0, 1000.0)?.map(|kn| kn * 1852.0 / 3600.0))
 }
@@ -552,7 +561,7 @@ fn parse_gga(line: &str, f: &Fields<'_>) -> R<Sentence> {
     let sats = sats_field(f.get(6))?;
     let hdop = hdop_field(f.get(7))?;
     let alt_m = alt_field(f.get(8))?;
-    num(f.get(10))?; // geoid separation
+    let geoid_sep_m = geoid_sep_field(f.get(10))?;
     num_in(f.get(12), 0.0, 1e6)?; // age of differential data
     gate(line, Some(f.get(0)))?;
     Ok(Sentence::Gga(Gga {
@@ -562,6 +571,7 @@ fn parse_gga(line: &str, f: &Fields<'_>) -> R<Sentence> {
         sats,
         hdop,
         alt_m,
+        geoid_sep_m,
     }))
 }
 
@@ -620,7 +630,7 @@ fn parse_gns(line: &str, f: &Fields<'_>) -> R<Sentence> {
     let sats = sats_field(f.get(6))?;
     let hdop = hdop_field(f.get(7))?;
     let alt_m = alt_field(f.get(8))?;
-    num(f.get(9))?;
+    let geoid_sep_m = geoid_sep_field(f.get(9))?;
     num_in(f.get(10), 0.0, 1e6)?;
     gate(line, Some(f.get(0)))?;
     Ok(Sentence::Gns(Gns {
@@ -630,6 +640,7 @@ fn parse_gns(line: &str, f: &Fields<'_>) -> R<Sentence> {
         sats,
         hdop,
         alt_m,
+        geoid_sep_m,
     }))
 }
 
@@ -957,7 +968,26 @@ mod tests {
         match parse_sentence(&cs(
             "GPGGA,235960,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,",
         )) {
-            Ok(Sentence::Gga(g)) => assert!(g.tod.unwrap().is_leap()),
+            Ok(Sentence::Gga(g)) => {
+                assert!(g.tod.unwrap().is_leap());
+                assert_eq!((g.alt_m, g.geoid_sep_m), (Some(545.4), Some(46.9)));
+            }
+            s => panic!("{s:?}"),
+        }
+        // Geoid separation: empty or implausible is unknown.
+        for (sep, want) in [("", None), ("-32.5", Some(-32.5)), ("999.0", None)] {
+            let line = cs(&format!(
+                "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,{sep},M,,"
+            ));
+            match parse_sentence(&line) {
+                Ok(Sentence::Gga(g)) => assert_eq!(g.geoid_sep_m, want, "{sep}"),
+                s => panic!("{s:?}"),
+            }
+        }
+        match parse_sentence(&cs(
+            "GNGNS,112257.00,3844.24011,N,00908.43828,W,AN,03,10.5,25.0,51.2,,",
+        )) {
+            Ok(Sentence::Gns(g)) => assert_eq!((g.alt_m, g.geoid_sep_m), (Some(25.0), Some(51.2))),
             s => panic!("{s:?}"),
         }
         // Values nmea accepts that are wrong.

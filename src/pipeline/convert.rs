@@ -15,7 +15,7 @@ use crate::calibration::{OnlineCalibrator, OnlineSettings};
 use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
 use crate::filter::{HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
-use crate::gnss::PLAUSIBLE_ALT_M;
+use crate::gnss::{GnssFix, PLAUSIBLE_ALT_M};
 use crate::sample::{Record, Truth};
 use chrono::{DateTime, Duration, Utc};
 
@@ -380,7 +380,7 @@ impl Pipeline {
                 if let Some(u) = f.utc {
                     self.utc_offset = Some((f.t_s, u));
                     if f.kind.is_gnss_position() && f.lat_deg.is_finite() && f.lon_deg.is_finite() {
-                        self.refresh_field(f.lat_deg, f.lon_deg, plausible_alt_m(f.alt_m), u);
+                        self.refresh_field(f.lat_deg, f.lon_deg, wmm_height_m(f), u);
                     }
                 }
                 self.emit(Item::Input(Input::Fix(f.clone())))
@@ -576,11 +576,14 @@ fn surely_within(a_lat: f64, a_lon: f64, b_lat: f64, b_lon: f64, limit_m: f64) -
     span_rad * R_MAX_M < 0.5 * limit_m
 }
 
-/// The altitude for the World Magnetic Model: the fix's when plausible ([`PLAUSIBLE_ALT_M`]),
-/// else 0 (hazard D9: an absurd altitude must not cost the compass its declination).
-fn plausible_alt_m(alt_m: Option<f64>) -> f64 {
-    alt_m
+/// The height for the World Magnetic Model: the fix's height above the ellipsoid
+/// ([`GnssFix::ellipsoidal_height_m`]: the altitude plus the geoid separation when the fix
+/// has one) when its altitude is plausible ([`PLAUSIBLE_ALT_M`]), else 0 (hazard D9: an
+/// absurd altitude must not cost the compass its declination).
+fn wmm_height_m(f: &GnssFix) -> f64 {
+    f.alt_m
         .filter(|h| h.is_finite() && PLAUSIBLE_ALT_M.contains(h))
+        .and(f.ellipsoidal_height_m())
         .unwrap_or(0.0)
 }
 
@@ -709,5 +712,18 @@ mod tests {
                 rad_s: 0.3
             }))
         );
+    }
+
+    #[test]
+    fn the_wmm_height_is_above_the_ellipsoid() {
+        let mut f = GnssFix::new(0.0, 48.1, 11.6);
+        assert_eq!(wmm_height_m(&f), 0.0);
+        f.alt_m = Some(520.0);
+        assert_eq!(wmm_height_m(&f), 520.0);
+        f.geoid_sep_m = Some(47.0);
+        assert_eq!(wmm_height_m(&f), 567.0);
+        // An absurd altitude is no height, whatever the separation.
+        f.alt_m = Some(1e6);
+        assert_eq!(wmm_height_m(&f), 0.0);
     }
 }

@@ -209,7 +209,9 @@ impl GnssReceiver {
             utc: Some(utc),
             lat_deg: lat,
             lon_deg: lon,
+            // The simulator's heights are above the ellipsoid: no geoid separation.
             alt_m: Some(frame.origin().height_m + st.up_m + du),
+            geoid_sep_m: None,
             kind: FixKind::Gps,
             sats: Some(sats),
             hdop: Some((hdop * 10.0).round() / 10.0),
