@@ -22,7 +22,7 @@ use super::input::read_records;
 use deadreckon::drift::{self, DriftConfig, plot, report};
 use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::Record;
-use deadreckon::pipeline::{MountEstimator, MountMode, MountState, PipelineConfig};
+use deadreckon::pipeline::{MountEstimator, MountMode, MountState, Mounting, PipelineConfig};
 use deadreckon::sample::Sensors;
 use deadreckon::sim::{Scenario, simulate};
 
@@ -229,7 +229,7 @@ fn report_mount(file: &str, records: &[Record], cfg: &PipelineConfig, given: Opt
     };
     eprintln!("mount: {file}: mount={found}");
     if let (MountMode::Fixed(g), MountState::Settled(m)) = (cfg.mount, e.state()) {
-        if !m.agrees_with(&g, 15.0) {
+        if !m.agrees_with(&g, Mounting::CONTRADICTION_DEG) {
             eprintln!(
                 "warning: --mount {} contradicts the data: they show mount={m} (down from gravity, forward from the speed changes, the yaw sign from the GNSS course rate)",
                 given.unwrap_or("")

@@ -19,6 +19,12 @@ use crate::gnss::{GnssFix, PLAUSIBLE_ALT_M};
 use crate::sample::{Record, Truth};
 use chrono::{DateTime, Duration, Utc};
 
+/// Time constant of the low-pass on the differentiated speed (the longitudinal acceleration
+/// taken out of the accelerometer before the compass's tilt), s.
+const ACCEL_LONG_TAU_S: f64 = 0.3;
+/// Speed samples further apart than this give no acceleration (it is reset to 0), s.
+const ACCEL_LONG_MAX_GAP_S: f64 = 2.0;
+
 /// Settings of the record → input conversion. Units in the names; defaults documented.
 #[derive(Debug, Clone)]
 pub struct PipelineConfig {
@@ -283,13 +289,13 @@ impl Pipeline {
     }
 
     /// With a fixed mounting: what the data say instead, when they have settled on a mounting
-    /// more than 15° from it or with other signs.
+    /// more than [`Mounting::CONTRADICTION_DEG`] from it or with other signs.
     pub fn mount_contradiction(&self) -> Option<Mounting> {
         let MountMode::Fixed(given) = self.cfg.mount else {
             return None;
         };
         let found = self.mount_estimator.settled()?;
-        (!found.agrees_with(&given, 15.0)).then_some(found)
+        (!found.agrees_with(&given, Mounting::CONTRADICTION_DEG)).then_some(found)
     }
 
     /// The mounting for a sample of `stream` now; `None`: the sample waits (is dropped).
@@ -394,12 +400,12 @@ impl Pipeline {
                 }
                 if let Some((t0, v0)) = self.last_speed {
                     let dt = t_s - t0;
-                    if dt > 1e-3 && dt < 2.0 {
-                        // Low-pass the differentiated speed (time constant 0.3 s).
+                    if dt > 1e-3 && dt < ACCEL_LONG_MAX_GAP_S {
+                        // Low-pass the differentiated speed.
                         let a = (mps - v0) / dt;
-                        let k = (dt / 0.3).min(1.0);
+                        let k = (dt / ACCEL_LONG_TAU_S).min(1.0);
                         self.accel_long_mps2 += k * (a - self.accel_long_mps2);
-                    } else if dt >= 2.0 {
+                    } else if dt >= ACCEL_LONG_MAX_GAP_S {
                         self.accel_long_mps2 = 0.0;
                     }
                 }

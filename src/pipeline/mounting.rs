@@ -226,6 +226,10 @@ impl Mounting {
         crate::math::atan2(sqrt(1.0 - c * c), c).to_degrees()
     }
 
+    /// A given mounting more than this from the one the data settle on contradicts them,
+    /// degrees (`replay` and `drift` warn).
+    pub const CONTRADICTION_DEG: f64 = 15.0;
+
     /// Whether `other` says the same, within `tol_deg` and with the same signs.
     pub fn agrees_with(&self, other: &Mounting, tol_deg: f64) -> bool {
         self.acc_sign == other.acc_sign
