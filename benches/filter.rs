@@ -1,28 +1,28 @@
-//! One predict + one GNSS position update + one compass heading update: the fusion filter
-//! against a bare nalgebra EKF of the same size (13 states) and the same measurements, written
-//! as plainly as possible, in the same run; and the same fix and heading as records through
+//! One predict + one GNSS position update + one compass heading update: the fusion filter's
+//! `push` against a bare nalgebra EKF of the same size (13 states) and the same measurements,
+//! written as plainly as possible, in the same run; and the same fix and heading as records through
 //! the whole `DeadReckoner` (reorder window, checkpoints, record-to-input conversion) against
 //! `Fusion::push` of the inputs. Run:
 //! `cargo bench --bench filter -- --warm-up-time 1 --measurement-time 3`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use deadreckon::filter::ekf::predict::{self, ProcessNoise};
-use deadreckon::filter::ekf::state::{self, Matrix, N, State, Vector};
-use deadreckon::filter::ekf::{update, update_gnss, update_heading};
 use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
 
 mod push_cases;
 
+/// The fusion filter's number of states.
+const N: usize = 13;
 type M = SMatrix<f64, N, N>;
 type V = SVector<f64, N>;
 
 fn start() -> (V, M) {
     let mut x = V::zeros();
-    x[state::V] = 10.0;
-    x[state::PSI] = 0.3;
-    x[state::W] = 0.05;
-    x[state::K] = 1.0;
+    // Speed, heading, yaw rate and speed scale, in the fusion filter's state order.
+    x[3] = 10.0;
+    x[2] = 0.3;
+    x[4] = 0.05;
+    x[5] = 1.0;
     (x, M::identity() * 0.5)
 }
 
@@ -79,32 +79,6 @@ fn bare_step(x: &mut V, p: &mut M, dt: f64, z_pos: [f64; 2], z_head: f64) {
     }
 }
 
-fn noise() -> ProcessNoise {
-    ProcessNoise {
-        accel: 1.0,
-        yaw_accel: 1.0,
-        yaw_accel_into_heading: true,
-        heading: 0.0,
-        position: 0.0025,
-        speed_scale: 1e-10,
-        heading_bias: 1e-8,
-        deviation: 1e-10,
-        gyro_bias: 1e-10,
-        gyro_scale: 1e-12,
-        yaw_rate_tau_s: f64::INFINITY,
-    }
-}
-
-/// The fusion filter's maths path: structured predict, Joseph updates with gates and the SPD
-/// check.
-fn fusion_step(st: &mut State, q: &ProcessNoise, dt: f64, z_pos: [f64; 2], z_head: f64) {
-    predict::predict(st, dt, q);
-    let m = update_gnss::position(&st.x, z_pos[0], z_pos[1], 4.0, 0.0);
-    let _ = update::apply(st, &m, 1e9);
-    let m = update_heading::heading(&st.x, z_head, 1e-3);
-    let _ = update::apply(st, &m, 1e9);
-}
-
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("predict+gnss+heading");
     g.warm_up_time(std::time::Duration::from_secs(1));
@@ -123,20 +97,6 @@ fn bench(c: &mut Criterion) {
             }
         })
     });
-    g.bench_function("fusion_maths", |b| {
-        let (x, p) = start();
-        let q = noise();
-        let mut st = State { t_s: 0.0, x, p };
-        let mut k = 0u64;
-        b.iter(|| {
-            k += 1;
-            let z = [st.x[0] + 0.3 * ((k % 7) as f64 - 3.0), st.x[1] - 0.2];
-            fusion_step(&mut st, &q, 0.1, black_box(z), black_box(0.3));
-            if k % 1000 == 0 {
-                st = State { t_s: 0.0, x, p };
-            }
-        })
-    });
     g.bench_function("fusion_push", |b| {
         // The whole navigator: policy, gates, snapshot for rejections, mode bookkeeping.
         let mut case = push_cases::FusionPush::start();
@@ -150,7 +110,6 @@ fn bench(c: &mut Criterion) {
         case.check();
     });
     g.finish();
-    let _ = (Matrix::zeros(), Vector::zeros());
 }
 
 criterion_group!(benches, bench);

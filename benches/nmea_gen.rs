@@ -2,7 +2,7 @@
 //! epoch (7 lines), alternating 1 Hz and 10 Hz stretches, across a midnight.
 
 fn cs(body: &str) -> String {
-    let x = deadreckon::log::sentence::checksum(body);
+    let x = deadreckon::log::checksum(body);
     format!("${body}*{x:02X}\r\n")
 }
 

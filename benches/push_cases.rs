@@ -11,7 +11,7 @@
 //! readers emit them), which fuses them without reordering; the navigator does the same
 //! work (one prediction to the pair's time, two updates) in the other order.
 
-use deadreckon::compass::CompassFlags;
+use deadreckon::compass::{CompassFlags, Heading, TrueHeading};
 use deadreckon::filter::{Fusion, FusionSettings, HeadingObs, Input, Navigator};
 use deadreckon::gnss::GnssFix;
 use deadreckon::pipeline::{DeadReckoner, PipelineConfig};
@@ -64,8 +64,7 @@ impl FusionPush {
         black_box(self.f.push(&Input::Fix(fix_at(t))));
         black_box(self.f.push(&Input::Heading(HeadingObs {
             t_s: t,
-            heading_deg: 0.5,
-            is_true: true,
+            heading: Heading::True(TrueHeading::from_deg(0.5)),
             sigma_deg: 1.0,
             flags: CompassFlags::default(),
         })));

@@ -26,7 +26,7 @@
 
 use chrono::{DateTime, NaiveDateTime, Utc};
 use deadreckon::gnss::GnssFix;
-use deadreckon::log::own::write_record;
+use deadreckon::log::write_record;
 use deadreckon::log::{Record, Truth};
 use std::collections::HashMap;
 use std::io::{BufWriter, Write};

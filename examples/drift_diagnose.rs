@@ -54,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .iter()
                 .map(|e| e.err_m / e.radius95_m.max(1e-9))
                 .collect();
-            let med = drift::metrics::median(&ratios).unwrap_or(f64::NAN);
+            let med = drift::median(&ratios).unwrap_or(f64::NAN);
             line += &format!("  {lo:>3.0}-{:<3.0}s cov {cov:.2} e/r {med:.2}", hi.floor());
         }
         println!("{line}");

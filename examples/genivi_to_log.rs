@@ -34,7 +34,7 @@
 use chrono::{DateTime, NaiveDate, Utc};
 use deadreckon::gnss::GnssFix;
 use deadreckon::log::Record;
-use deadreckon::log::own::write_record;
+use deadreckon::log::write_record;
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufWriter, Write};
 

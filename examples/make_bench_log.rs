@@ -11,8 +11,8 @@
 use chrono::{Datelike, Timelike};
 use deadreckon::gnss::{FixKind, GnssFix};
 use deadreckon::log::Record;
-use deadreckon::log::own::{write_nmea, write_record};
-use deadreckon::log::sentence::checksum;
+use deadreckon::log::checksum;
+use deadreckon::log::{write_nmea, write_record};
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 use std::io::{BufWriter, Write};
 

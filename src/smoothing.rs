@@ -1,4 +1,4 @@
-//! Smoothed replay: the fixed-interval smoother ([`Smoother`]) over the fusion filter's
+//! Smoothed replay: the fixed-interval smoother (`Smoother`) over the fusion filter's
 //! forward pass, on the same grid as [`Replay`](crate::replay::Replay).
 //!
 //! Records are put in fusion order by a bounded window (the reorder window's length) before
@@ -10,7 +10,7 @@
 //! distance since the last fix stay as the forward pass saw them, and the position, heading,
 //! speed, sigmas and radius are the smoothed ones. A segment closes (its outputs are written)
 //! at a reset of the filter, once [`SETTLED_EPOCHS`] grid times in a row have had a fresh
-//! fix, or when it holds [`Smoother::max_epochs`] epochs.
+//! fix, or when it holds `Smoother::max_epochs` epochs.
 
 use crate::filter::ekf::cross::SmoothingEpoch;
 use crate::filter::smoother::{Smoothed, Smoother};

@@ -30,7 +30,7 @@ impl Read for Flood {
 }
 
 fn cs(body: &str) -> String {
-    let x = deadreckon::log::sentence::checksum(body);
+    let x = deadreckon::log::checksum(body);
     format!("${body}*{x:02X}\r\n")
 }
 

@@ -7,7 +7,7 @@
 #[path = "common/level_cal.rs"]
 mod level_cal;
 use deadreckon::calibration::{
-    FitMethod, FitSettings, ZOffset, fit, fit_auto, z_offset::heading_error_from_z_error_deg,
+    FitMethod, FitSettings, ZOffset, fit, fit_auto, heading_error_from_z_error_deg,
 };
 use level_cal::*;
 use nalgebra::{Matrix3, Vector3};

@@ -13,7 +13,7 @@
 //! half of the straight-driving pairs and judged on the second.
 
 use deadreckon::angle::diff_deg;
-use deadreckon::calibration::deviation::{DeviationFit, DeviationGate};
+use deadreckon::calibration::{DeviationFit, DeviationGate};
 use deadreckon::calibration::{FitMethod, FitSettings, fit};
 use std::path::PathBuf;
 

@@ -2,7 +2,7 @@
 //! folder from `DR_DATA`). Scored against the withheld fixes, as the log has no truth.
 
 use deadreckon::drift::report;
-use deadreckon::filter::methods::METHODS;
+use deadreckon::filter::METHODS;
 use deadreckon::log::{ReadOptions, Record, read_all};
 use deadreckon::pipeline::PipelineConfig;
 

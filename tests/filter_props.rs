@@ -3,7 +3,7 @@
 //! leaves the state exactly as it was; with no outage and no rejection, smoothing never
 //! widens the uncertainty.
 
-use deadreckon::compass::CompassFlags;
+use deadreckon::compass::{CompassFlags, Heading, MagneticHeading};
 use deadreckon::filter::{
     AnyNavigator, Fusion, FusionSettings, HeadingObs, Input, Navigator, Outcome,
 };
@@ -72,8 +72,7 @@ fn to_input(t: f64, s: &Step) -> Input {
         Step::Yaw(w) => Input::YawRate { t_s: t, rad_s: w },
         Step::Heading(h, sg, dist, tilt) => Input::Heading(HeadingObs {
             t_s: t,
-            heading_deg: h,
-            is_true: false,
+            heading: Heading::Magnetic(MagneticHeading::from_deg(h)),
             sigma_deg: sg,
             flags: CompassFlags {
                 magnetic_disturbance: dist,

@@ -17,7 +17,7 @@
 //! ```
 
 use deadreckon::gnss::GnssFix;
-use deadreckon::log::epoch::CycleStats;
+use deadreckon::log::CycleStats;
 use deadreckon::log::{ReadOptions, Reader, Record};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

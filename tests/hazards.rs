@@ -5,7 +5,7 @@ use deadreckon::gnss::FixKind;
 use deadreckon::log::{Format, Mount, ReadOptions, Record, RejectReason, read_all};
 
 fn cs(body: &str) -> String {
-    let x = deadreckon::log::sentence::checksum(body);
+    let x = deadreckon::log::checksum(body);
     format!("${body}*{x:02X}\n")
 }
 

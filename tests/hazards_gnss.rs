@@ -10,8 +10,8 @@ mod records;
 
 use deadreckon::filter::{Mode, Navigator, Outcome, Rejection, ResetReason};
 use deadreckon::log::Record;
+use deadreckon::pipeline::HealthConfig;
 use deadreckon::pipeline::PipelineConfig;
-use deadreckon::pipeline::health::HealthConfig;
 use records::*;
 
 /// Moves every fix with `a <= t < b` by (east, north) metres.

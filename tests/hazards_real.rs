@@ -82,10 +82,7 @@ fn health_checks_stay_quiet_on_real_logs() {
         assert_eq!(s.records, recs.len() as u64);
         let limit = (s.records / 200).max(5);
         let stuck = if name == "cloudpose phone" {
-            assert_eq!(
-                p.health().mag.status,
-                deadreckon::pipeline::health::Status::Stuck
-            );
+            assert_eq!(p.health().mag.status, deadreckon::pipeline::Status::Stuck);
             assert_eq!(p.health().mag.episodes, 1);
             0
         } else {

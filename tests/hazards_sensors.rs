@@ -11,7 +11,7 @@ mod records;
 
 use deadreckon::filter::{Input, Mode, Navigator, Outcome, Rejection};
 use deadreckon::log::Record;
-use deadreckon::pipeline::health::Status;
+use deadreckon::pipeline::Status;
 use deadreckon::pipeline::{Item, Pipeline, PipelineConfig};
 use records::*;
 
@@ -186,8 +186,8 @@ fn e3_tilt_under_acceleration_and_spikes() {
             continue;
         };
         let tr = truth_at(&truth, h.t_s);
-        let err = deadreckon::angle::wrap_deg_180(h.heading_deg - tr.heading_rad.to_degrees());
-        assert!(h.heading_deg.is_finite());
+        let err = deadreckon::angle::wrap_deg_180(h.heading.deg() - tr.heading_rad.to_degrees());
+        assert!(h.heading.deg().is_finite());
         if (60.6..63.9).contains(&h.t_s) || (67.6..70.9).contains(&h.t_s) {
             assert!(
                 err.abs() < 3.0,

@@ -232,7 +232,7 @@ fn a_receiver_and_sensors_on_another_clock_are_merged() {
             Record::Truth(_) => {}
             r => {
                 let mut line = Vec::new();
-                deadreckon::log::own::write_record(&mut line, r).unwrap();
+                deadreckon::log::write_record(&mut line, r).unwrap();
                 sensors.push((r.t_s(), String::from_utf8(line).unwrap()));
             }
         }
@@ -418,7 +418,7 @@ fn a_client_that_stops_reading_is_dropped_and_the_others_continue() {
 
 #[test]
 fn pty_output_and_a_serial_device_that_disappears() {
-    use deadreckon::live::pty::Pty;
+    use deadreckon::live::Pty;
     let dir = tmpdir("pty");
     let dev = dir.join("gps-in");
     let outp = dir.join("gps-out");

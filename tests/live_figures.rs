@@ -14,7 +14,7 @@
 #[path = "common/live.rs"]
 mod util;
 
-use deadreckon::log::own::write_record;
+use deadreckon::log::write_record;
 use deadreckon::sample::Record;
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 use std::io::Write;

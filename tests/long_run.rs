@@ -6,8 +6,7 @@
 //!
 //! Opt-in (`cargo test -- --ignored`; CI runs it): a minute or two of CPU.
 
-use deadreckon::compass::CompassFlags;
-use deadreckon::filter::ekf::state::is_spd;
+use deadreckon::compass::{CompassFlags, Heading, TrueHeading};
 use deadreckon::filter::{Fusion, FusionSettings, HeadingObs, Input, Mode, Navigator};
 use deadreckon::geodesy::{Geodetic, LocalFrame};
 use deadreckon::gnss::GnssFix;
@@ -116,7 +115,7 @@ fn twenty_four_hours_stay_finite_spd_flat_and_consistent() {
                     "t={t}: state {:?}",
                     st.x
                 );
-                assert!(is_spd(&st.p), "t={t}: P not SPD");
+                assert!(st.is_healthy(), "t={t}: state not finite or P not SPD");
             }
         };
         push(Input::Speed {
@@ -130,10 +129,9 @@ fn twenty_four_hours_stay_finite_spd_flat_and_consistent() {
         if k % 10 == 0 {
             push(Input::Heading(HeadingObs {
                 t_s: t + 0.004,
-                heading_deg: deadreckon::angle::wrap_deg_360(
+                heading: Heading::True(TrueHeading::from_deg(
                     psi.to_degrees() + heading_bias_deg + 2.0 * unit.sample(&mut rng),
-                ),
-                is_true: true,
+                )),
                 sigma_deg: 3.0,
                 flags: CompassFlags::default(),
             }));

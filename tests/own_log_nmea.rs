@@ -11,7 +11,7 @@ use deadreckon::log::{EpochOptions, ReadOptions, Reader, Record, own};
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 
 fn nmea(body: &str) -> String {
-    let cs = deadreckon::log::sentence::checksum(body);
+    let cs = deadreckon::log::checksum(body);
     format!("${body}*{cs:02X}")
 }
 
@@ -110,7 +110,7 @@ fn write_log(
 }
 
 /// Reads the log; returns the records in the order they were handed on.
-fn read(log: &[u8]) -> (Vec<Record>, deadreckon::log::epoch::CycleStats) {
+fn read(log: &[u8]) -> (Vec<Record>, deadreckon::log::CycleStats) {
     let mut r = Reader::new(log, &ReadOptions::default());
     let mut out = Vec::new();
     while let Some(rec) = r.next_record().expect("read") {

@@ -2,7 +2,7 @@
 //! invariance through `std::io::Read`, time never decreasing, own-format round trip.
 
 use deadreckon::gnss::{FixKind, GnssFix};
-use deadreckon::log::own::write_record;
+use deadreckon::log::write_record;
 use deadreckon::log::{Event, Format, ReadOptions, Reader, Record, Truth, read_all};
 use proptest::prelude::*;
 use std::io::Read;
@@ -44,7 +44,7 @@ fn events(r: impl Read, opts: &ReadOptions) -> (Vec<Event>, deadreckon::log::Sta
 }
 
 fn cs(body: &str) -> String {
-    let x = deadreckon::log::sentence::checksum(body);
+    let x = deadreckon::log::checksum(body);
     format!("${body}*{x:02X}")
 }
 

@@ -106,7 +106,7 @@ fn genivi_munich_converts_and_replays() {
     // What the converter writes, the crate's reader reads back unchanged.
     let mut text = Vec::new();
     for r in &records {
-        deadreckon::log::own::write_record(&mut text, r).unwrap();
+        deadreckon::log::write_record(&mut text, r).unwrap();
     }
     let (back, st) = read_all(&text[..], &ReadOptions::default()).unwrap();
     assert_eq!(st.rejected_total(), 0);

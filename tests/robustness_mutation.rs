@@ -8,7 +8,6 @@
 //! with a symmetric positive definite covariance after every input.
 
 use deadreckon::DeadReckoner;
-use deadreckon::filter::ekf::state::is_spd;
 use deadreckon::filter::{Fusion, FusionSettings, Outcome, Rejection};
 use deadreckon::log::{ReadOptions, Reader, Record, own};
 use deadreckon::pipeline::PipelineConfig;
@@ -17,7 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn nmea(body: &str) -> String {
-    let cs = deadreckon::log::sentence::checksum(body);
+    let cs = deadreckon::log::checksum(body);
     format!("${body}*{cs:02X}")
 }
 
@@ -151,7 +150,7 @@ fn run_one(bytes: &[u8]) {
         if !matches!(dr.push(&r), Outcome::Rejected(Rejection::Dropped(_))) {
             if let Some(st) = dr.navigator().state() {
                 assert!(st.x.iter().all(|v| v.is_finite()), "state not finite");
-                assert!(is_spd(&st.p), "P not SPD");
+                assert!(st.is_healthy(), "state not finite or P not SPD");
             }
             let t = r.t_s();
             if t.is_finite() && t > last_t {

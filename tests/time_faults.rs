@@ -12,7 +12,7 @@ use deadreckon::filter::{
 };
 use deadreckon::gnss::GnssFix;
 use deadreckon::log::{
-    Event, Format, ReadOptions, Reader, Record, RejectReason, Rejection, Stats, own, read_all,
+    Event, Format, ReadOptions, Reader, Record, RejectReason, RejectedLine, Stats, own, read_all,
 };
 use deadreckon::pipeline::{Grid, PipelineConfig};
 use deadreckon::replay::Replay;
@@ -50,7 +50,7 @@ fn join(lines: &[String]) -> Vec<u8> {
 }
 
 /// Every event of a read, and its counters.
-fn events(bytes: &[u8], opts: &ReadOptions) -> (Vec<Record>, Vec<Rejection>, Stats) {
+fn events(bytes: &[u8], opts: &ReadOptions) -> (Vec<Record>, Vec<RejectedLine>, Stats) {
     let mut r = Reader::new(bytes, opts);
     let (mut recs, mut rejs) = (Vec::new(), Vec::new());
     while let Some(e) = r.next_event().expect("read") {
@@ -279,7 +279,7 @@ fn nmea_text(n: u32, tod: impl Fn(u32) -> String) -> String {
             format!("GPGGA,{hms},{lat},N,01100.0000,E,1,09,0.9,520.0,M,47.0,M,,"),
             format!("GPRMC,{hms},A,{lat},N,01100.0000,E,029.2,000.0,150624,,,A"),
         ] {
-            let cs = deadreckon::log::sentence::checksum(&body);
+            let cs = deadreckon::log::checksum(&body);
             s.push_str(&format!("${body}*{cs:02X}\r\n"));
         }
     }
@@ -311,7 +311,7 @@ fn plain_nmea_rejects_a_corrupted_time_of_day_with_a_good_checksum() {
         hms(19 * 3600 + 40),
         1.0 + 40.0 * 0.0081
     );
-    let cs = deadreckon::log::sentence::checksum(&body);
+    let cs = deadreckon::log::checksum(&body);
     lines[80] = format!("${body}*{cs:02X}\r\n");
     let (recs, rej, st) = events(lines.concat().as_bytes(), &opts);
     assert_eq!(st.rejected_total(), 1, "{}", st.summary_line());

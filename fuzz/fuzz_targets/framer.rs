@@ -1,7 +1,7 @@
 //! The byte framer: any bytes, split anywhere, never panic and give the same frames.
 #![no_main]
 
-use deadreckon::log::framing::{Frame, Framer};
+use deadreckon::log::{Frame, Framer};
 use libfuzzer_sys::fuzz_target;
 
 fn frames(chunks: &[&[u8]]) -> Vec<Result<Vec<u8>, String>> {

@@ -4,7 +4,6 @@
 #![no_main]
 
 use deadreckon::DeadReckoner;
-use deadreckon::filter::ekf::state::is_spd;
 use deadreckon::filter::{Fusion, FusionSettings};
 use deadreckon::log::{ReadOptions, Reader};
 use deadreckon::pipeline::{Grid, PipelineConfig};
@@ -31,7 +30,7 @@ fuzz_target!(|data: &[u8]| {
         pushed += 1;
         if let Some(st) = dr.navigator().state() {
             assert!(st.x.iter().all(|v| v.is_finite()));
-            assert!(is_spd(&st.p));
+            assert!(st.is_healthy());
         }
     }
     dr.finish(&mut check);

@@ -2,7 +2,7 @@
 //! and an accepted sentence carries only finite numbers.
 #![no_main]
 
-use deadreckon::log::sentence::parse_sentence;
+use deadreckon::log::parse_sentence;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

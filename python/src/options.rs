@@ -5,7 +5,7 @@
 use crate::errors::{Failure, usage};
 use crate::kwargs::Kwargs;
 use chrono::NaiveDate;
-use deadreckon::calibration::file::CalibrationFile;
+use deadreckon::calibration::CalibrationFile;
 use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::{CsvMapping, Format, Mount, ReadOptions};
 use deadreckon::pipeline::{MountMode, PipelineConfig};

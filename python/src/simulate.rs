@@ -5,7 +5,7 @@ use crate::errors::{Failure, usage};
 use crate::kwargs::Kwargs;
 use crate::options::{choose, sim_config};
 use crate::records::to_dict;
-use deadreckon::log::own::write_record;
+use deadreckon::log::write_record;
 use deadreckon::sim::{Scenario, SimConfig, SimDrive, simulate as sim};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};

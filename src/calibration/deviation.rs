@@ -120,7 +120,7 @@ impl DeviationFit {
     }
 
     /// Empty, fitting deviations relative to `centre_deg` (use the circular mean of the
-    /// deviations, [`circular_mean_deg`], when it may be large).
+    /// deviations, `circular_mean_deg`, when it may be large).
     pub fn with_centre(centre_deg: f64) -> Self {
         DeviationFit {
             centre_deg: if centre_deg.is_finite() {
@@ -259,7 +259,7 @@ impl DeviationFit {
 }
 
 /// Circular mean of angles in degrees (0 for none).
-pub fn circular_mean_deg(angles: impl Iterator<Item = f64>) -> f64 {
+pub(crate) fn circular_mean_deg(angles: impl Iterator<Item = f64>) -> f64 {
     let (mut s, mut c) = (0.0, 0.0);
     for a in angles.filter(|a| a.is_finite()) {
         let r = a.to_radians();

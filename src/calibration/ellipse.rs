@@ -13,14 +13,14 @@ use super::unit_fit::{UnitFit, sym2_sqrt};
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 /// Fewest samples for the conic (5 unknowns, with margin).
-pub const MIN_SAMPLES: usize = 8;
+pub(crate) const MIN_SAMPLES: usize = 8;
 
 /// Fits an ellipse to the x–y components of the samples (z ignored).
 ///
 /// # Errors
 /// [`CalibrationError::TooFewSamples`], [`CalibrationError::Collinear`] (singular design:
 /// points on a line), [`CalibrationError::NotPositiveDefinite`] (a hyperbola or parabola).
-pub fn fit_ellipse(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
+pub(crate) fn fit_ellipse(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
     let nz = Normaliser::new(samples, 2, MIN_SAMPLES)?;
     let mut ata = SMatrix::<f64, 5, 5>::zeros();
     let mut atb = SVector::<f64, 5>::zeros();

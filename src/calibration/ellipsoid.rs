@@ -12,11 +12,11 @@ use super::unit_fit::{UnitFit, cbrt_pos, sym3_sqrt, to_rows};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Fewest samples for the full model (9 unknowns, with margin).
-pub const MIN_SAMPLES: usize = 15;
+pub(crate) const MIN_SAMPLES: usize = 15;
 
 /// Which soft-iron matrix the ellipsoid may have.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SoftIron {
+pub(crate) enum SoftIron {
     /// Axis-aligned scale factors only (6 unknowns).
     Diagonal,
     /// Any symmetric positive definite matrix (9 unknowns).
@@ -34,7 +34,10 @@ fn sym_from(p: &[f64]) -> Matrix3<f64> {
 /// [`CalibrationError::TooFewSamples`], [`CalibrationError::Collinear`] (the samples do not
 /// span 3-D: level driving only, or a line), [`CalibrationError::NotPositiveDefinite`],
 /// [`CalibrationError::NotConverged`].
-pub fn fit_ellipsoid(samples: &[[f64; 3]], model: SoftIron) -> Result<UnitFit, CalibrationError> {
+pub(crate) fn fit_ellipsoid(
+    samples: &[[f64; 3]],
+    model: SoftIron,
+) -> Result<UnitFit, CalibrationError> {
     let nz = Normaliser::new_3d(samples, MIN_SAMPLES)?;
     let pts = || nz.points(samples, 3);
 

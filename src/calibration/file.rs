@@ -198,7 +198,7 @@ impl CalibrationFile {
     /// Parses and validates a file's text.
     ///
     /// # Errors
-    /// [`FileError::Parse`] for bad JSON, [`FileError::Invalid`] for non-finite values or an
+    /// `FileError::Parse` for bad JSON, `FileError::Invalid` for non-finite values or an
     /// unknown method.
     pub fn from_json(text: &str) -> Result<Self, FileError> {
         let f: CalibrationFile = serde_json::from_str(text).map_err(FileError::Parse)?;

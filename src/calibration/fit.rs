@@ -136,7 +136,7 @@ pub struct FitSettings {
     /// For [`fit_auto`]: 3-D methods also need the z offset observed: its one-sigma
     /// uncertainty times the z scale at most this fraction of the corrected field. Default
     /// 0.01 (0.5 µT of a 50 µT field). An error `δz` in the vertical field turns the
-    /// heading at a tilt τ by up to `asin(δz·sin τ / H)` ([`z_offset`](super::z_offset)):
+    /// heading at a tilt τ by up to `asin(δz·sin τ / H)` (`z_offset`):
     /// 0.01·F at 10° is 0.23° at a dip of 64° and 0.38° at 75°, leaving room for the
     /// linearised sigma understating a nearly flat fit's real spread a few times. The
     /// car-park circles of a few degrees' tilt give 3–8 % and fit in 2-D; a sensor turned
@@ -151,7 +151,7 @@ pub struct FitSettings {
     /// chosen. Default 0.8 (20 % better).
     pub richer_gain: f64,
     /// For the 2-D methods with a place: the z scale's one-sigma prior, as a fraction of the
-    /// mean horizontal scale ([`vertical`](super::vertical)). Default 0.15.
+    /// mean horizontal scale (`vertical`). Default 0.15.
     pub z_scale_prior_sigma: f64,
 }
 
@@ -307,7 +307,7 @@ fn keeps_coverage(samples: &[[f64; 3]], refined: &IronCorrection, rule: &IronCor
 
 /// How far, as a fraction, the refinement may move the level fit's horizontal part
 /// (the check that the refined horizontal part stays near the level fit's).
-pub const MAX_REFINE_SHIFT: f64 = 0.1;
+pub(crate) const MAX_REFINE_SHIFT: f64 = 0.1;
 
 /// How far the refinement may move the level fit at a place of field `field` on data
 /// tilting by `tilt_rms_deg`: [`MAX_REFINE_SHIFT`] plus twice the tilt's displacement of
@@ -484,7 +484,7 @@ pub fn z_observed(c: &Calibration, settings: &FitSettings) -> bool {
 /// `settings.richer_gain`; with a place, a 3-D fit that misses that mark is still taken when
 /// it knows the vertical field at 10° of tilt at least twice as well as the level fit
 /// with the model does. Otherwise the 2-D ellipse, with a place constrained by the
-/// model's field ([`vertical`](super::vertical)), falling back to min/max when the conic
+/// model's field (`vertical`), falling back to min/max when the conic
 /// fails.
 ///
 /// # Errors
@@ -527,7 +527,7 @@ pub fn fit_auto(
 
 /// The tilt at which [`fit_auto`] compares the vertical field's uncertainty of a 3-D fit
 /// and of the level fit with the model, degrees.
-pub const COMPARE_TILT_DEG: f64 = 10.0;
+pub(crate) const COMPARE_TILT_DEG: f64 = 10.0;
 
 /// Whether the 3-D fit `three_d` knows the corrected vertical field at
 /// [`COMPARE_TILT_DEG`] of tilt at least twice as well as the level fit `level` constrained
@@ -545,21 +545,4 @@ fn better_vertical(three_d: &Calibration, level: &Calibration) -> bool {
         (Some(a), Some(b)) => a <= 0.5 * b,
         _ => false,
     }
-}
-
-/// Heading coverage of raw samples around their mean (for a quick look before fitting).
-pub fn raw_coverage(samples: &[[f64; 3]]) -> (u8, u8) {
-    let n = samples.iter().filter(|p| is_finite3(p)).count().max(1) as f64;
-    let mut m = [0.0; 3];
-    for p in samples.iter().filter(|p| is_finite3(p)) {
-        for k in 0..3 {
-            m[k] += p[k] / n;
-        }
-    }
-    coverage(
-        samples
-            .iter()
-            .filter(|p| is_finite3(p))
-            .map(|p| [p[0] - m[0], p[1] - m[1], p[2] - m[2]]),
-    )
 }

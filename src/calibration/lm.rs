@@ -6,7 +6,7 @@ use nalgebra::{SMatrix, SVector};
 /// (and is called with `None` when only the cost is needed). Returns the best `x` found and
 /// its cost; stops after `max_iter` iterations or when the relative cost change is below
 /// 1e-12.
-pub fn levenberg_marquardt<const N: usize>(
+pub(crate) fn levenberg_marquardt<const N: usize>(
     x0: SVector<f64, N>,
     max_iter: usize,
     mut eval: impl FnMut(
@@ -59,7 +59,7 @@ pub fn levenberg_marquardt<const N: usize>(
 /// not as an exact error). Pass `residual_variance` `Some(1.0)` when the residuals are
 /// already in units of their sigma. `None` when `JᵀJ` is singular or there are no
 /// degrees of freedom.
-pub fn parameter_sigmas<const N: usize>(
+pub(crate) fn parameter_sigmas<const N: usize>(
     jtj: &SMatrix<f64, N, N>,
     cost: f64,
     n_obs: usize,
@@ -75,9 +75,10 @@ pub fn parameter_sigmas<const N: usize>(
     out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
+#[cfg(test)]
 /// The covariance `(JᵀJ)⁻¹` of a fit whose residuals are in units of their sigma, `None`
 /// when `JᵀJ` is singular.
-pub fn covariance<const N: usize>(jtj: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+pub(crate) fn covariance<const N: usize>(jtj: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
     let inv = jtj.cholesky()?.inverse();
     inv.iter().all(|v| v.is_finite()).then_some(inv)
 }

@@ -1,6 +1,6 @@
 //! Magnetometer calibration for vehicles: the paper's min/max, 2-D ellipse, 3-D sphere and
 //! ellipsoid fits with an automatic choice and a quality report; the fit of the compass
-//! deviation curve from GNSS course (the pairs it takes, [`pairs`]); online hard-iron
+//! deviation curve from GNSS course (the pairs it takes, `pairs`); online hard-iron
 //! tracking and disturbance detection; a drive's calibration samples and the calibration
 //! file (std).
 //!
@@ -8,34 +8,36 @@
 //! [`IronCorrection`](crate::compass::IronCorrection) (`m = S·(raw − h)`, body frame, before
 //! levelling). Frames and signs: [conventions](crate::conventions).
 
-pub mod deviation;
-pub mod ellipse;
-pub mod ellipsoid;
-pub mod error;
+pub(crate) mod deviation;
+pub(crate) mod ellipse;
+pub(crate) mod ellipsoid;
+pub(crate) mod error;
 #[cfg(feature = "std")]
-pub mod file;
-pub mod fit;
-pub mod lm;
-pub mod normalise;
-pub mod online;
-pub mod pairs;
-pub mod report;
+pub(crate) mod file;
+pub(crate) mod fit;
+pub(crate) mod lm;
+pub(crate) mod normalise;
+pub(crate) mod online;
+pub(crate) mod pairs;
+pub(crate) mod report;
 #[cfg(feature = "std")]
-pub mod samples;
-pub mod sphere;
-pub mod unit_fit;
-pub mod vertical;
-pub mod z_offset;
+pub(crate) mod samples;
+pub(crate) mod sphere;
+pub(crate) mod unit_fit;
+pub(crate) mod vertical;
+pub(crate) mod z_offset;
 
 #[cfg(test)]
 mod tests;
 
 pub use deviation::{DeviationFit, DeviationGate, MIN_DEVIATION_PAIRS, SectorTable};
 pub use error::CalibrationError;
+#[cfg(feature = "std")]
+pub use file::{CalibrationFile, PlaceJson};
 pub use fit::{Calibration, FitMethod, FitSettings, fit, fit_auto, z_observed};
 pub use online::{OnlineCalibrator, OnlineOutcome, OnlineSettings};
 pub use pairs::{DeviationPairs, deviation_pairs};
 pub use report::CalibrationReport;
 #[cfg(feature = "std")]
-pub use samples::CalibrationSamples;
-pub use z_offset::ZOffset;
+pub use samples::{CalibrationSamples, looks_like_xyz, parse_xyz};
+pub use z_offset::{ZOffset, heading_error_from_z_error_deg};

@@ -5,7 +5,7 @@ use super::error::CalibrationError;
 
 /// Mean and scale of a sample set: `u = (p − mean) / scale`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Normaliser {
+pub(crate) struct Normaliser {
     /// Mean of the samples, input unit.
     pub mean: [f64; 3],
     /// RMS distance from the mean, input unit (> 0).
@@ -16,11 +16,11 @@ pub struct Normaliser {
 
 /// 3-D fits need samples off one plane: covariance eigenvalue ratio at least this (a car
 /// rocking by ±5° gives about 0.008; level-only driving with 0.2 µT noise about 1e-4).
-pub const MIN_PLANARITY_3D: f64 = 1e-3;
+pub(crate) const MIN_PLANARITY_3D: f64 = 1e-3;
 
 /// Whether every component is finite.
 #[inline]
-pub fn is_finite3(p: &[f64; 3]) -> bool {
+pub(crate) fn is_finite3(p: &[f64; 3]) -> bool {
     p.iter().all(|v| v.is_finite())
 }
 
@@ -30,7 +30,11 @@ impl Normaliser {
     /// # Errors
     /// [`CalibrationError::TooFewSamples`] below `need`; [`CalibrationError::Collinear`] when
     /// all samples coincide.
-    pub fn new(samples: &[[f64; 3]], dims: usize, need: usize) -> Result<Self, CalibrationError> {
+    pub(crate) fn new(
+        samples: &[[f64; 3]],
+        dims: usize,
+        need: usize,
+    ) -> Result<Self, CalibrationError> {
         let mut n = 0usize;
         let mut sum = [0.0; 3];
         for p in samples.iter().filter(|p| is_finite3(p)) {
@@ -60,7 +64,7 @@ impl Normaliser {
 
     /// Ratio of the smallest to the largest eigenvalue of the samples' covariance: near 0 when
     /// they lie in a plane (level driving only) or on a line.
-    pub fn planarity(&self, samples: &[[f64; 3]]) -> f64 {
+    pub(crate) fn planarity(&self, samples: &[[f64; 3]]) -> f64 {
         let mut c = nalgebra::Matrix3::<f64>::zeros();
         for p in samples.iter().filter(|p| is_finite3(p)) {
             let u = nalgebra::Vector3::from(self.apply(p, 3));
@@ -77,7 +81,7 @@ impl Normaliser {
     /// # Errors
     /// As [`Normaliser::new`]; [`CalibrationError::Collinear`] with the planarity as the
     /// condition when the samples lie near a plane.
-    pub fn new_3d(samples: &[[f64; 3]], need: usize) -> Result<Self, CalibrationError> {
+    pub(crate) fn new_3d(samples: &[[f64; 3]], need: usize) -> Result<Self, CalibrationError> {
         let nz = Self::new(samples, 3, need)?;
         let planarity = nz.planarity(samples);
         if planarity < MIN_PLANARITY_3D {
@@ -89,7 +93,7 @@ impl Normaliser {
     }
 
     /// The finite samples, normalised in `dims` dimensions.
-    pub fn points<'a>(
+    pub(crate) fn points<'a>(
         &'a self,
         samples: &'a [[f64; 3]],
         dims: usize,
@@ -102,7 +106,7 @@ impl Normaliser {
 
     /// The normalised sample (components beyond `dims` are 0).
     #[inline]
-    pub fn apply(&self, p: &[f64; 3], dims: usize) -> [f64; 3] {
+    pub(crate) fn apply(&self, p: &[f64; 3], dims: usize) -> [f64; 3] {
         let mut u = [0.0; 3];
         for k in 0..dims {
             u[k] = (p[k] - self.mean[k]) / self.scale;
@@ -117,7 +121,7 @@ impl Normaliser {
 /// [`CalibrationError::Collinear`] with the eigenvalue ratio of `AᵀA` as the condition when
 /// it is at most 1e-12 (or `AᵀA` is not positive definite): the samples do not determine the
 /// fit.
-pub fn solve_normal<const D: usize>(
+pub(crate) fn solve_normal<const D: usize>(
     ata: &nalgebra::SMatrix<f64, D, D>,
     atb: &nalgebra::SVector<f64, D>,
 ) -> Result<nalgebra::SVector<f64, D>, CalibrationError>

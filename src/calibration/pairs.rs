@@ -14,10 +14,10 @@ use chrono::NaiveDate;
 
 /// A magnetometer or accelerometer sample further than this from a fix is not paired with
 /// it, s.
-pub const MAX_PAIR_DT_S: f64 = 0.5;
+pub(crate) const MAX_PAIR_DT_S: f64 = 0.5;
 
 /// A time-stamped body-frame vector: `(t_s, [x, y, z])`.
-pub type TimedVector = (f64, [f64; 3]);
+pub(crate) type TimedVector = (f64, [f64; 3]);
 
 /// The pairs of (compass heading with `correction` applied, GNSS course made magnetic), one
 /// per fix that passes the gate, in the fixes' order.
@@ -25,8 +25,8 @@ pub type TimedVector = (f64, [f64; 3]);
 /// `mag` and `acc` must be sorted by time. A fix's course is turned magnetic with the World
 /// Magnetic Model's declination at the fix (on the fix's UTC date, else `date`), else with
 /// the receiver's magnetic variation; a fix with neither, without a magnetometer sample
-/// within [`MAX_PAIR_DT_S`], or with no horizontal field after levelling gives no pair.
-/// Without an accelerometer sample within [`MAX_PAIR_DT_S`] (or with one that gives no
+/// within `MAX_PAIR_DT_S`, or with no horizontal field after levelling gives no pair.
+/// Without an accelerometer sample within `MAX_PAIR_DT_S` (or with one that gives no
 /// tilt) the sensor is taken as level. The turn rate is the course change since the
 /// previous fix with a course and a speed.
 #[derive(Debug, Clone)]
@@ -112,7 +112,7 @@ impl Iterator for DeviationPairs<'_> {
 }
 
 /// The sample of a time-sorted series nearest to `t_s`, within `max_dt_s`.
-pub fn nearest(series: &[TimedVector], t_s: f64, max_dt_s: f64) -> Option<[f64; 3]> {
+pub(crate) fn nearest(series: &[TimedVector], t_s: f64, max_dt_s: f64) -> Option<[f64; 3]> {
     let i = series.partition_point(|(ts, _)| *ts < t_s);
     [i.checked_sub(1), Some(i)]
         .into_iter()

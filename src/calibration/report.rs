@@ -65,7 +65,7 @@ fn mean(vals: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// Heading sectors with data: `(of 8, of 16)`, from level headings `atan2(−y, x)`.
-pub fn coverage(points: impl Iterator<Item = [f64; 3]>) -> (u8, u8) {
+pub(crate) fn coverage(points: impl Iterator<Item = [f64; 3]>) -> (u8, u8) {
     let mut s16 = [false; 16];
     let mut s8 = [false; 8];
     for m in points {
@@ -85,7 +85,7 @@ pub fn coverage(points: impl Iterator<Item = [f64; 3]>) -> (u8, u8) {
 }
 
 /// The report of a correction on its samples. `dims` 2 measures the horizontal field.
-pub fn report(
+pub(crate) fn report(
     samples: &[[f64; 3]],
     c: &IronCorrection,
     dims: usize,

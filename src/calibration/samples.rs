@@ -9,7 +9,7 @@ use crate::sample::Record;
 use chrono::NaiveDate;
 
 /// How many leading lines [`looks_like_xyz`] looks at.
-pub const XYZ_SNIFF_LINES: usize = 5;
+pub(crate) const XYZ_SNIFF_LINES: usize = 5;
 
 /// A drive's calibration samples, each series sorted by time.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -100,7 +100,7 @@ pub fn parse_xyz(text: &str) -> Option<Vec<[f64; 3]>> {
     Some(out)
 }
 
-/// Whether the start of a file reads as an `x y z` dump: its first [`XYZ_SNIFF_LINES`] lines
+/// Whether the start of a file reads as an `x y z` dump: its first `XYZ_SNIFF_LINES` lines
 /// parse with [`parse_xyz`] and give at least one reading.
 pub fn looks_like_xyz(head: &str) -> bool {
     let first_lines: String = head

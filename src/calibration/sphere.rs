@@ -9,7 +9,7 @@ use crate::math::sqrt;
 use nalgebra::{SMatrix, SVector};
 
 /// Fewest samples (4 unknowns, with margin).
-pub const MIN_SAMPLES: usize = 8;
+pub(crate) const MIN_SAMPLES: usize = 8;
 
 /// Fits a sphere to the samples.
 ///
@@ -17,7 +17,7 @@ pub const MIN_SAMPLES: usize = 8;
 /// [`CalibrationError::TooFewSamples`], [`CalibrationError::Collinear`] (coplanar or
 /// collinear points), [`CalibrationError::NotPositiveDefinite`] (imaginary radius),
 /// [`CalibrationError::NotConverged`].
-pub fn fit_sphere(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
+pub(crate) fn fit_sphere(samples: &[[f64; 3]]) -> Result<UnitFit, CalibrationError> {
     let nz = Normaliser::new_3d(samples, MIN_SAMPLES)?;
     let pts = || nz.points(samples, 3);
     let mut ata = SMatrix::<f64, 4, 4>::zeros();

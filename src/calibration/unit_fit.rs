@@ -5,7 +5,7 @@ use nalgebra::{Matrix2, Matrix3};
 
 /// A fitted surface: `|S_unit·(p − h)| = 1` on it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UnitFit {
+pub(crate) struct UnitFit {
     /// Hard iron h (the centre), input unit. z is 0 for 2-D fits.
     pub hard_iron: [f64; 3],
     /// S_unit, row-major, 1/input unit. For 2-D fits the z row and column are
@@ -20,18 +20,8 @@ pub struct UnitFit {
     pub hard_iron_sigma_in: Option<[f64; 3]>,
 }
 
-/// Eigenvalues of a symmetric 2×2, ascending.
-pub fn sym2_eigen(m: &Matrix2<f64>) -> (f64, f64) {
-    let e = m.symmetric_eigenvalues();
-    if e[0] <= e[1] {
-        (e[0], e[1])
-    } else {
-        (e[1], e[0])
-    }
-}
-
 /// Square root of a symmetric positive definite 2×2, or `None` with the smallest eigenvalue.
-pub fn sym2_sqrt(m: &Matrix2<f64>) -> Result<Matrix2<f64>, f64> {
+pub(crate) fn sym2_sqrt(m: &Matrix2<f64>) -> Result<Matrix2<f64>, f64> {
     let e = m.symmetric_eigen();
     let min = e.eigenvalues.min();
     if !(min > 0.0 && min.is_finite()) {
@@ -42,7 +32,7 @@ pub fn sym2_sqrt(m: &Matrix2<f64>) -> Result<Matrix2<f64>, f64> {
 }
 
 /// Square root of a symmetric positive definite 3×3, or `Err` with the smallest eigenvalue.
-pub fn sym3_sqrt(m: &Matrix3<f64>) -> Result<Matrix3<f64>, f64> {
+pub(crate) fn sym3_sqrt(m: &Matrix3<f64>) -> Result<Matrix3<f64>, f64> {
     let e = m.symmetric_eigen();
     let min = e.eigenvalues.min();
     if !(min > 0.0 && min.is_finite()) {
@@ -53,7 +43,7 @@ pub fn sym3_sqrt(m: &Matrix3<f64>) -> Result<Matrix3<f64>, f64> {
 }
 
 /// Cube root of a positive number (NaN-free: non-positive input gives 0).
-pub fn cbrt_pos(x: f64) -> f64 {
+pub(crate) fn cbrt_pos(x: f64) -> f64 {
     if x > 0.0 && x.is_finite() {
         crate::math::exp(crate::math::ln(x) / 3.0)
     } else {
@@ -62,17 +52,10 @@ pub fn cbrt_pos(x: f64) -> f64 {
 }
 
 /// Row-major array of a 3×3.
-pub fn to_rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+pub(crate) fn to_rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
     [
         [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
         [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
         [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
     ]
-}
-
-/// 3×3 from a row-major array.
-pub fn from_rows(r: &[[f64; 3]; 3]) -> Matrix3<f64> {
-    Matrix3::new(
-        r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
-    )
 }

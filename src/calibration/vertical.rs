@@ -46,7 +46,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// The horizontal part of a level calibration, scaled: `(X, Y) = S_xy·(raw_xy − h_xy)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Horizontal {
+pub(crate) struct Horizontal {
     /// `S_xy`, row-major, corrected unit per input unit.
     pub s_xy: [[f64; 2]; 2],
     /// Horizontal hard iron, input unit.
@@ -56,7 +56,7 @@ pub struct Horizontal {
 impl Horizontal {
     /// `(X, Y)` of a raw reading.
     #[inline]
-    pub fn apply(&self, p: &[f64; 3]) -> [f64; 2] {
+    pub(crate) fn apply(&self, p: &[f64; 3]) -> [f64; 2] {
         let (dx, dy) = (p[0] - self.h_xy[0], p[1] - self.h_xy[1]);
         [
             self.s_xy[0][0] * dx + self.s_xy[0][1] * dy,
@@ -65,7 +65,7 @@ impl Horizontal {
     }
 
     /// The mean horizontal scale `√|det S_xy|`.
-    pub fn mean_scale(&self) -> f64 {
+    pub(crate) fn mean_scale(&self) -> f64 {
         let s = &self.s_xy;
         sqrt((s[0][0] * s[1][1] - s[0][1] * s[1][0]).abs())
     }
@@ -73,7 +73,7 @@ impl Horizontal {
 
 /// The z row's couplings and the level z reading: `z_raw ≈ b₀ + c_x·X + c_y·Y`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ZCouplings {
+pub(crate) struct ZCouplings {
     /// `(c_x, c_y)`, input unit per corrected unit.
     pub c: [f64; 2],
     /// `b₀`: the z reading at X = Y = 0, input unit.
@@ -83,7 +83,7 @@ pub struct ZCouplings {
 /// The least-squares regression of the raw z reading on the corrected horizontal
 /// components. `None` when the horizontal components do not vary (fewer than three finite
 /// samples, or a singular design).
-pub fn z_couplings(samples: &[[f64; 3]], hz: &Horizontal) -> Option<ZCouplings> {
+pub(crate) fn z_couplings(samples: &[[f64; 3]], hz: &Horizontal) -> Option<ZCouplings> {
     let mut ata = Matrix3::<f64>::zeros();
     let mut atb = Vector3::<f64>::zeros();
     let mut n = 0usize;
@@ -106,7 +106,7 @@ pub fn z_couplings(samples: &[[f64; 3]], hz: &Horizontal) -> Option<ZCouplings> 
 
 /// The correction `m = S·(raw − h)` with horizontal part `hz`, z scale `k`, couplings `c`
 /// and z offset `h_z`: `m_z = k·(z_raw − h_z) − k·(c_x·X + c_y·Y)`.
-pub fn correction(hz: &Horizontal, c: [f64; 2], k: f64, h_z: f64) -> IronCorrection {
+pub(crate) fn correction(hz: &Horizontal, c: [f64; 2], k: f64, h_z: f64) -> IronCorrection {
     let s = &hz.s_xy;
     IronCorrection {
         soft_iron: [
@@ -153,7 +153,7 @@ fn means(samples: &[[f64; 3]]) -> Option<Means> {
 
 /// The level rule: z scale `k`, the regression's couplings, and the z offset that makes the
 /// mean corrected vertical field `z_mean` (the model's vertical field at the place).
-pub fn level_rule(
+pub(crate) fn level_rule(
     samples: &[[f64; 3]],
     hz: &Horizontal,
     c: [f64; 2],
@@ -168,7 +168,7 @@ pub fn level_rule(
 
 /// The model's field at the place, in the corrected unit.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ModelField {
+pub(crate) struct ModelField {
     /// Total intensity F.
     pub total: f64,
     /// Vertical (down) component Z.
@@ -177,21 +177,21 @@ pub struct ModelField {
 
 impl ModelField {
     /// Horizontal intensity `√(F² − Z²)`.
-    pub fn horizontal(&self) -> f64 {
+    pub(crate) fn horizontal(&self) -> f64 {
         sqrt((self.total * self.total - self.down * self.down).max(0.0))
     }
 
     /// Whether the dip is steep enough (|Z| ≥ 0.3·F, dip ≥ 17.5°) for the body z field to be
     /// read from the horizontal components' magnitude: `m_z = ±√(F² − X² − Y²)` amplifies
     /// the horizontal noise by `H/|Z|`, 3.2× at that dip.
-    pub fn z_from_magnitude(&self) -> bool {
+    pub(crate) fn z_from_magnitude(&self) -> bool {
         self.down.abs() >= 0.3 * self.total
     }
 }
 
 /// Settings of [`fit_with_model`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VerticalSettings {
+pub(crate) struct VerticalSettings {
     /// One-sigma prior on the z scale, as a fraction of the mean horizontal scale (the
     /// z scale the fit keeps where the tilt does not show it).
     pub z_scale_prior_sigma: f64,
@@ -213,7 +213,7 @@ impl Default for VerticalSettings {
 
 /// The result of [`fit_with_model`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ModelFit {
+pub(crate) struct ModelFit {
     /// The correction.
     pub correction: IronCorrection,
     /// One-sigma uncertainty of the z offset, input unit.
@@ -227,11 +227,11 @@ pub struct ModelFit {
 /// The z scale is fitted from the tilt only when the tilt's variance of `m_z` is at least
 /// this many times the noise's (signal-to-noise 1: ±2° of tilt in Munich gives about 30, level
 /// driving about 0).
-pub const MIN_TILT_SNR: f64 = 1.0;
+pub(crate) const MIN_TILT_SNR: f64 = 1.0;
 
 /// The fitted z scale is kept only within this many prior sigmas of the mean horizontal
 /// scale (the z row fitted from the tilt).
-pub const MAX_PRIOR_SIGMAS: f64 = 2.0;
+pub(crate) const MAX_PRIOR_SIGMAS: f64 = 2.0;
 
 /// The z row with the model: z scale, couplings, and the variance of the true body z field.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -537,7 +537,7 @@ fn refine_horizontal(
 ///
 /// `None` when there are fewer than 8 samples or a step does not give a finite fit: the
 /// caller keeps the level rule then.
-pub fn fit_with_model(
+pub(crate) fn fit_with_model(
     samples: &[[f64; 3]],
     hz: &Horizontal,
     k0: f64,

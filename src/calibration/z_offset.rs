@@ -36,7 +36,7 @@ pub enum ZOffset {
     /// A 2-D (level) fit whose vertical row is constrained by the World Magnetic Model at
     /// the place: the mean corrected vertical field is the model's, and the z scale is
     /// fitted from how the field's magnitude varies with the data's tilt (see
-    /// [`vertical`](super::vertical)).
+    /// `vertical`).
     Model {
         /// One-sigma uncertainty of the z offset (it trades against the z scale: the
         /// corrected vertical field at the data's own tilts is far better known).
@@ -109,7 +109,7 @@ impl ZOffset {
 /// Field in any unit (both the same), degrees in and out.
 ///
 /// ```
-/// use deadreckon::calibration::z_offset::heading_error_from_z_error_deg;
+/// use deadreckon::calibration::heading_error_from_z_error_deg;
 /// // 1 µT of z error at 10° tilt under Munich's 21.1 µT horizontal field
 /// let e = heading_error_from_z_error_deg(1.0, 21.1, 10.0);
 /// assert!((e - 0.4715).abs() < 1e-3);
@@ -122,8 +122,9 @@ pub fn heading_error_from_z_error_deg(z_error: f64, horizontal: f64, tilt_deg: f
     asin(x).to_degrees()
 }
 
+#[cfg(test)]
 /// The total tilt of a roll and a pitch: `acos(cos θ·cos φ)`, degrees.
-pub fn total_tilt_deg(roll_deg: f64, pitch_deg: f64) -> f64 {
+pub(crate) fn total_tilt_deg(roll_deg: f64, pitch_deg: f64) -> f64 {
     let c = (cos(roll_deg.to_radians()) * cos(pitch_deg.to_radians())).clamp(-1.0, 1.0);
     crate::math::atan2(crate::math::sqrt((1.0 - c * c).max(0.0)), c).to_degrees()
 }

@@ -8,13 +8,13 @@ use super::error::CliError;
 use super::input::{Source, read_records};
 use super::output::emit;
 use clap::Args;
-use deadreckon::calibration::file::{CalibrationFile, PlaceJson};
-use deadreckon::calibration::samples::{CalibrationSamples, looks_like_xyz, parse_xyz};
-use deadreckon::calibration::z_offset::heading_error_from_z_error_deg;
+use deadreckon::calibration::heading_error_from_z_error_deg;
 use deadreckon::calibration::{
     Calibration, DeviationFit, DeviationGate, FitSettings, MIN_DEVIATION_PAIRS, ZOffset, fit,
     fit_auto, z_observed,
 };
+use deadreckon::calibration::{CalibrationFile, PlaceJson};
+use deadreckon::calibration::{CalibrationSamples, looks_like_xyz, parse_xyz};
 use deadreckon::compass::ExpectedField;
 use std::io::Read as _;
 

@@ -4,7 +4,7 @@
 use super::args::YawSource;
 use super::error::CliError;
 use chrono::NaiveDate;
-use deadreckon::calibration::file::CalibrationFile;
+use deadreckon::calibration::CalibrationFile;
 use deadreckon::compass::{ExpectedField, wmm_field};
 use deadreckon::pipeline::{DeadReckonerError, PipelineConfig};
 use deadreckon::sim::SimConfig;

@@ -10,8 +10,8 @@ use super::output::summary_tail;
 use super::track::{self, Point};
 use clap::Args;
 use deadreckon::filter::{FusionSettings, Method};
-use deadreckon::live::emit::{EpochFormat, JsonFormat, NmeaFormat, OutEpoch};
 use deadreckon::live::{Align, InSpec, LiveConfig, OutSpec, Report};
+use deadreckon::live::{EpochFormat, JsonFormat, NmeaFormat, OutEpoch};
 use deadreckon::log::Stats;
 use deadreckon::nmea_out::Talker;
 use deadreckon::pipeline::{DeadReckoner, Grid};
@@ -221,7 +221,7 @@ pub fn run(a: LiveArgs) -> Result<(), CliError> {
         },
         stats_every: a.stats.then_some(Duration::from_secs(60)),
     };
-    let stop = deadreckon::live::signal::install();
+    let stop = deadreckon::live::install_signal_handlers();
     let report = deadreckon::live::run(&live, dr, grid, format, stop, &mut |r| {
         eprintln!("{}", summary(r));
     })

@@ -10,7 +10,7 @@ use clap::Args;
 use super::args::{ScenarioArg, Trimmed};
 use super::config::sim_config;
 use super::error::CliError;
-use deadreckon::log::own::write_record;
+use deadreckon::log::write_record;
 use deadreckon::sim::{Scenario, simulate};
 
 /// Arguments of `simulate`.

@@ -151,12 +151,12 @@ impl fmt::Display for DeclinationError {
 impl core::error::Error for DeclinationError {}
 
 /// First day covered by the bundled models (WMM2020).
-pub fn model_first_date() -> NaiveDate {
+pub(crate) fn model_first_date() -> NaiveDate {
     NaiveDate::from_ymd_opt(2020, 1, 1).unwrap_or(NaiveDate::MIN)
 }
 
 /// Last day covered by the bundled models (WMM2025).
-pub fn model_last_date() -> NaiveDate {
+pub(crate) fn model_last_date() -> NaiveDate {
     NaiveDate::from_ymd_opt(2029, 12, 31).unwrap_or(NaiveDate::MIN)
 }
 

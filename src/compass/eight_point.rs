@@ -4,7 +4,7 @@ use super::error::CompassError;
 
 /// `sin 22.5°`: the comparator threshold as a fraction of full scale (the paper's "38 %",
 /// eq. 1). A literal, so the eight-point path needs no trigonometry at run time.
-pub const THRESHOLD: f64 = 0.382_683_432_365_089_8;
+pub(crate) const THRESHOLD: f64 = 0.382_683_432_365_089_8;
 
 /// One of eight compass points, 45° sectors centred on the named direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -76,7 +76,7 @@ pub enum AxisLevel {
 }
 
 /// The two comparators of one axis: `v > +T·fs` is High, `v < −T·fs` is Low, else Mid.
-pub fn axis_level(v: f64, full_scale: f64) -> AxisLevel {
+pub(crate) fn axis_level(v: f64, full_scale: f64) -> AxisLevel {
     let t = THRESHOLD * full_scale;
     if v > t {
         AxisLevel::High
@@ -89,7 +89,7 @@ pub fn axis_level(v: f64, full_scale: f64) -> AxisLevel {
 
 /// The paper's Boolean mapping from the two axis levels to a direction (its table); `None`
 /// for (Mid, Mid), which no point on the full-scale circle produces.
-pub fn point_from_levels(x: AxisLevel, y: AxisLevel) -> Option<Point8> {
+pub(crate) fn point_from_levels(x: AxisLevel, y: AxisLevel) -> Option<Point8> {
     use AxisLevel::{High, Low, Mid};
     match (x, y) {
         (High, Mid) => Some(Point8::N),

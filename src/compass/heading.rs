@@ -34,6 +34,41 @@ pub struct MagneticHeading(f64);
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
 pub struct TrueHeading(f64);
 
+/// A heading with its north reference, as a compass or a heading sensor reports it. Code that
+/// needs one reference converts through a [`Declination`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Heading {
+    /// Referred to magnetic north.
+    Magnetic(MagneticHeading),
+    /// Referred to true north.
+    True(TrueHeading),
+}
+
+impl Heading {
+    /// Degrees clockwise from the heading's own north, `[0, 360)`.
+    pub fn deg(self) -> f64 {
+        match self {
+            Heading::Magnetic(m) => m.deg(),
+            Heading::True(t) => t.deg(),
+        }
+    }
+
+    /// Whether the heading is referred to true north.
+    pub fn is_true(self) -> bool {
+        matches!(self, Heading::True(_))
+    }
+
+    /// From degrees and the north they are referred to (`true_north`), wrapped into `[0, 360)`;
+    /// an error for non-finite degrees.
+    pub fn try_from_deg(deg: f64, true_north: bool) -> Result<Self, CompassError> {
+        Ok(if true_north {
+            Heading::True(TrueHeading::try_from_deg(deg)?)
+        } else {
+            Heading::Magnetic(MagneticHeading::try_from_deg(deg)?)
+        })
+    }
+}
+
 /// `deg` wrapped into `[0, 360)`; the shared rule of both heading types.
 fn wrapped(deg: f64) -> Result<f64, CompassError> {
     if deg.is_finite() {

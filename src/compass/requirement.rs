@@ -45,14 +45,6 @@ pub fn heading_resolution_deg(sensitivity: f64, horizontal_field: f64) -> Option
     Some(atan(sensitivity / horizontal_field).to_degrees())
 }
 
-/// [`required_sensitivity`] at the horizontal intensity the model expects at a place, nT.
-pub fn required_sensitivity_nt(
-    resolution_deg: f64,
-    field: &super::declination::ExpectedField,
-) -> Option<f64> {
-    required_sensitivity(resolution_deg, field.horizontal_nt)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

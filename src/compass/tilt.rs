@@ -75,12 +75,16 @@ pub fn tilt_from_accel(accel_body_mps2: [f64; 3]) -> Result<Tilt, CompassError> 
     })
 }
 
+#[cfg(test)]
 /// Removes a known vehicle acceleration from an accelerometer reading, so that what is left
 /// is the reaction to gravity alone: `f − a_vehicle`.
 ///
 /// # Units
 /// Both in m/s², body frame.
-pub fn remove_vehicle_accel(accel_body_mps2: [f64; 3], vehicle_accel_mps2: [f64; 3]) -> [f64; 3] {
+pub(crate) fn remove_vehicle_accel(
+    accel_body_mps2: [f64; 3],
+    vehicle_accel_mps2: [f64; 3],
+) -> [f64; 3] {
     [
         accel_body_mps2[0] - vehicle_accel_mps2[0],
         accel_body_mps2[1] - vehicle_accel_mps2[1],
@@ -99,12 +103,17 @@ pub fn vehicle_accel_body(speed_rate_mps2: f64, speed_mps: f64, yaw_rate_rad_s: 
     [speed_rate_mps2, speed_mps * yaw_rate_rad_s, 0.0]
 }
 
+#[cfg(test)]
 /// Whether an accelerometer reading is close enough to gravity alone to be trusted for tilt:
 /// `| |f| − g | ≤ tolerance`.
 ///
 /// # Units
 /// All in m/s².
-pub fn accel_is_gravity(accel_body_mps2: [f64; 3], gravity_mps2: f64, tolerance_mps2: f64) -> bool {
+pub(crate) fn accel_is_gravity(
+    accel_body_mps2: [f64; 3],
+    gravity_mps2: f64,
+    tolerance_mps2: f64,
+) -> bool {
     let [x, y, z] = accel_body_mps2;
     let n = sqrt(x * x + y * y + z * z);
     (n - gravity_mps2).abs() <= tolerance_mps2
@@ -131,7 +140,7 @@ pub fn level_field(mag_body: [f64; 3], tilt: Tilt) -> [f64; 3] {
 
 /// [`level_field`] with the sines and cosines of roll and pitch given.
 #[inline]
-pub fn level_field_sc(mag_body: [f64; 3], sr: f64, cr: f64, sp: f64, cp: f64) -> [f64; 3] {
+pub(crate) fn level_field_sc(mag_body: [f64; 3], sr: f64, cr: f64, sp: f64, cp: f64) -> [f64; 3] {
     let [x, y, z] = mag_body;
     let yz = y * sr + z * cr;
     [x * cp + yz * sp, y * cr - z * sr, -x * sp + yz * cp]

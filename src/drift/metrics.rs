@@ -78,7 +78,7 @@ impl OutageScore {
 
 /// The `p`-th percentile (0–100) by linear interpolation between order statistics (the
 /// usual "type 7" definition); `None` for an empty set. NaNs are ignored.
-pub fn percentile(values: &[f64], p: f64) -> Option<f64> {
+pub(crate) fn percentile(values: &[f64], p: f64) -> Option<f64> {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| !x.is_nan()).collect();
     if v.is_empty() || !p.is_finite() {
         return None;
@@ -96,7 +96,7 @@ pub fn median(values: &[f64]) -> Option<f64> {
 
 /// Circular error probable of radial errors: the radius holding `p` percent of them
 /// (`cep(x, 50)` is CEP50).
-pub fn cep(radial_errors_m: &[f64], p: f64) -> Option<f64> {
+pub(crate) fn cep(radial_errors_m: &[f64], p: f64) -> Option<f64> {
     percentile(radial_errors_m, p)
 }
 
@@ -136,7 +136,7 @@ pub struct Summary {
 
 /// Summarises the outages of one method and one outage length. `tol_s` is the tolerance
 /// for [`OutageScore::err_at`].
-pub fn summarize(length_s: f64, scores: &[OutageScore], tol_s: f64) -> Summary {
+pub(crate) fn summarize(length_s: f64, scores: &[OutageScore], tol_s: f64) -> Summary {
     let scored: Vec<&OutageScore> = scores.iter().filter(|s| !s.epochs.is_empty()).collect();
     let ends: Vec<f64> = scored.iter().filter_map(|s| s.err_end_m()).collect();
     let ds: Vec<f64> = scored.iter().filter_map(|s| s.d_over_s_pct()).collect();

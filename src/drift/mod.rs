@@ -1,19 +1,19 @@
 //! The drift benchmark (std): withhold GNSS in outage windows, run every navigator on the same
 //! inputs, and measure how far each drifts.
 //!
-//! [`outage`] places the windows, [`run`](mod@run) runs the methods and scores them,
-//! [`metrics`] holds the figures, [`report`] prints the table and writes the JSON, and
+//! `outage` places the windows, `run` runs the methods and scores them,
+//! `metrics` holds the figures, [`report`] prints the table and writes the JSON, and
 //! `plot` (feature `cli`) draws the SVGs.
 
-pub mod metrics;
-pub mod outage;
+pub(crate) mod metrics;
+pub(crate) mod outage;
 #[cfg(feature = "cli")]
 pub mod plot;
 pub mod report;
 
-pub mod run;
+pub(crate) mod run;
 
-pub use metrics::{ERR_AT_S, Epoch, OutageScore, Summary};
+pub use metrics::{ERR_AT_S, Epoch, OutageScore, Summary, median};
 pub use outage::{OutageConfig, Window};
 pub use run::{
     DriftConfig, DriftError, DriftResult, LengthResult, MethodResult, ReferenceKind,

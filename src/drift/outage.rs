@@ -64,7 +64,7 @@ impl Default for OutageConfig {
 
 /// A speed sample of the vehicle (from truth, or from the fixes of a real log).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Motion {
+pub(crate) struct Motion {
     /// Time, s.
     pub t_s: f64,
     /// Speed, m/s.
@@ -73,7 +73,7 @@ pub struct Motion {
 
 /// The log's own GNSS gaps: intervals between consecutive fixes (time-ordered `fix_times`)
 /// longer than `max(2 s, gap_factor × median interval)`.
-pub fn log_gaps(fix_times: &[f64], cfg: &OutageConfig) -> Vec<Window> {
+pub(crate) fn log_gaps(fix_times: &[f64], cfg: &OutageConfig) -> Vec<Window> {
     let mut d: Vec<f64> = fix_times
         .windows(2)
         .map(|w| w[1] - w[0])
@@ -124,7 +124,7 @@ fn mean_speed(motion: &[Motion], w: &Window) -> f64 {
 /// Windows of `length_s` over the log: time-ordered, non-overlapping, each starting with the
 /// vehicle moving, none within `recover_s` after a log gap or overlapping one, and each
 /// followed by a fix (the log goes on after it). Deterministic for `seed`.
-pub fn plan(
+pub(crate) fn plan(
     length_s: f64,
     fix_times: &[f64],
     motion: &[Motion],

@@ -16,7 +16,7 @@ use crate::smoothing::SmoothedReplay;
 use core::convert::Infallible;
 
 /// Shortest log gap scored as a natural outage, s.
-pub const NATURAL_MIN_S: f64 = 10.0;
+pub(crate) const NATURAL_MIN_S: f64 = 10.0;
 
 /// How the benchmark runs.
 #[derive(Debug, Clone)]
@@ -111,7 +111,7 @@ pub struct DriftResult {
     pub windows: Vec<(f64, Vec<Window>)>,
     /// Per method.
     pub methods: Vec<MethodResult>,
-    /// Per method, on the log's own GNSS gaps of at least [`NATURAL_MIN_S`] (tunnels),
+    /// Per method, on the log's own GNSS gaps of at least `NATURAL_MIN_S` (tunnels),
     /// nothing withheld; scored only when the log has truth. One [`LengthResult`] each, whose
     /// `length_s` is the longest gap. Empty without truth or gaps.
     pub natural: Vec<MethodResult>,

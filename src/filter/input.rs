@@ -1,6 +1,6 @@
 //! What a navigator takes: each measurement with its own timestamp on the common clock.
 
-use crate::compass::CompassFlags;
+use crate::compass::{CompassFlags, Heading};
 use crate::gnss::GnssFix;
 
 /// A heading measurement from the [`Compass`](crate::compass::Compass) (or a heading sentence).
@@ -8,11 +8,9 @@ use crate::gnss::GnssFix;
 pub struct HeadingObs {
     /// Time, s, on the common clock.
     pub t_s: f64,
-    /// Heading, degrees clockwise from north, `[0, 360)`. True when `is_true`, else magnetic
-    /// (the filter's heading-bias state then absorbs the declination).
-    pub heading_deg: f64,
-    /// Whether `heading_deg` is referred to true north.
-    pub is_true: bool,
+    /// The heading and its north. A magnetic heading leaves the declination to the filter's
+    /// heading-bias state.
+    pub heading: Heading,
     /// Standard deviation of the reading, degrees.
     pub sigma_deg: f64,
     /// The compass's quality flags.

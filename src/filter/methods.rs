@@ -12,11 +12,11 @@ use super::{
 pub enum Method {
     /// The fusion EKF ([`Fusion`]).
     Fusion,
-    /// AN-203's dead reckoning: speed × compass heading ([`PaperDr`]).
+    /// AN-203's dead reckoning: speed × compass heading (`PaperDr`).
     Paper,
-    /// Constant velocity from the last GNSS fix ([`ConstantVelocity`]).
+    /// Constant velocity from the last GNSS fix (`ConstantVelocity`).
     Cv,
-    /// Hold the last fix ([`Hold`]).
+    /// Hold the last fix (`Hold`).
     Hold,
 }
 

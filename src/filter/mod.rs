@@ -3,19 +3,21 @@
 //! Every navigator takes the same [`Input`]s one at a time and reports an [`Estimate`].
 //! A batch replay is an iterator over the same calls, not a second algorithm.
 
-pub mod baseline;
-pub mod ekf;
-pub mod estimate;
-pub mod fusion;
-pub mod input;
-pub mod methods;
-pub mod settings;
+pub(crate) mod baseline;
+pub(crate) mod ekf;
+pub(crate) mod estimate;
+pub(crate) mod fusion;
+pub(crate) mod input;
+pub(crate) mod methods;
+pub(crate) mod settings;
 #[cfg(feature = "std")]
-pub mod smoother;
+pub(crate) mod smoother;
 
+pub use ekf::state::{Matrix as StateCovariance, State, Vector as StateVector};
 pub use estimate::{Counters, Estimate, Mode, SourceCounters};
 pub use fusion::{Fusion, Learned, ResetEvent, ResetReason};
 pub use input::{HeadingObs, Input};
+pub use methods::METHODS;
 pub use methods::{AnyNavigator, Method};
 pub use settings::{DisturbedHeading, FusionSettings, SettingsError};
 

@@ -134,7 +134,7 @@ pub struct FusionSettings {
     /// Default 0.02.
     pub reorder_tolerance_s: f64,
     /// Speed and yaw-rate samples are collected for up to this long and fused as one mean
-    /// per stream ([`motion_batch`](super::fusion::motion_batch)), s; a GNSS fix or a compass
+    /// per stream (`motion_batch`), s; a GNSS fix or a compass
     /// heading fuses them earlier. 0 fuses every sample at once. Default 0.1 (a 100 Hz bus
     /// costs one update per 10 samples, with the same information and no lag).
     pub motion_window_s: f64,

@@ -31,11 +31,11 @@ use crate::filter::ekf::state::{A, Matrix, PSI, State, Vector, symmetrise};
 use nalgebra::Cholesky;
 
 /// Epochs a segment holds at most by default (at one epoch a second, 5.5 hours; about 110 MB).
-pub const DEFAULT_MAX_EPOCHS: usize = 20_000;
+pub(crate) const DEFAULT_MAX_EPOCHS: usize = 20_000;
 
 /// A smoothed output: the state at the epoch's output time, and what came with the epoch.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Smoothed<T> {
+pub(crate) struct Smoothed<T> {
     /// The smoothed state at the output time.
     pub state: State,
     /// The forward state at the output time (the epoch's `at`).
@@ -46,7 +46,7 @@ pub struct Smoothed<T> {
 
 /// The backward pass over a forward run, segment by segment (see the module docs).
 #[derive(Debug, Clone)]
-pub struct Smoother<T> {
+pub(crate) struct Smoother<T> {
     epochs: Vec<(SmoothingEpoch, T)>,
     max_epochs: usize,
 }
@@ -59,31 +59,31 @@ impl<T> Default for Smoother<T> {
 
 impl<T> Smoother<T> {
     /// A smoother whose segments hold at most `max_epochs` epochs (at least 2).
-    pub fn new(max_epochs: usize) -> Self {
+    pub(crate) fn new(max_epochs: usize) -> Self {
         Self {
             epochs: Vec::new(),
             max_epochs: max_epochs.max(2),
         }
     }
 
-    /// Epochs a segment holds at most.
-    pub fn max_epochs(&self) -> usize {
-        self.max_epochs
-    }
-
     /// Epochs waiting in the open segment.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.epochs.len()
     }
 
     /// Whether no epoch waits.
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.epochs.is_empty()
     }
 
     /// Takes the next epoch of the forward run; smoothed outputs go to `out` in time order
     /// whenever a segment ends (a broken chain, or a full segment).
-    pub fn push(&mut self, epoch: SmoothingEpoch, payload: T, out: &mut impl FnMut(Smoothed<T>)) {
+    pub(crate) fn push(
+        &mut self,
+        epoch: SmoothingEpoch,
+        payload: T,
+        out: &mut impl FnMut(Smoothed<T>),
+    ) {
         if !epoch.joined {
             // The last epoch as the inputs up to the break made it.
             let last = self
@@ -100,7 +100,7 @@ impl<T> Smoother<T> {
     }
 
     /// Ends the open segment: smooths it and hands every output to `out`, in time order.
-    pub fn close(&mut self, out: &mut impl FnMut(Smoothed<T>)) {
+    pub(crate) fn close(&mut self, out: &mut impl FnMut(Smoothed<T>)) {
         self.close_from(None, out);
     }
 

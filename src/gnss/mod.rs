@@ -1,5 +1,5 @@
 //! GNSS fixes as the rest of the crate sees them.
 
-pub mod fix;
+pub(crate) mod fix;
 
 pub use fix::{FixKind, GnssFix};

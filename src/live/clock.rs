@@ -31,13 +31,13 @@ use std::collections::VecDeque;
 use std::time::Instant;
 
 /// A log-format input within this of the UTC inputs' clock is on that clock, s.
-pub const SAME_CLOCK_S: f64 = 60.0;
+pub(crate) const SAME_CLOCK_S: f64 = 60.0;
 /// The window of the running minima, s of host time.
-pub const WINDOW_S: f64 = 30.0;
+pub(crate) const WINDOW_S: f64 = 30.0;
 
 /// What an input's record times are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ClockKind {
+pub(crate) enum ClockKind {
     /// UTC, seconds since the Unix epoch (NMEA, gpsd, GnssLogger, CSV).
     Utc,
     /// The crate's own log: the logger's `T`.
@@ -56,13 +56,13 @@ pub enum Align {
 
 /// The minimum of the values pushed within the last [`WINDOW_S`] (a monotonic queue).
 #[derive(Debug, Clone, Default)]
-pub struct WindowMin {
+pub(crate) struct WindowMin {
     q: VecDeque<(f64, f64)>,
 }
 
 impl WindowMin {
     /// Adds `v` at host time `h_s`.
-    pub fn push(&mut self, h_s: f64, v: f64) {
+    pub(crate) fn push(&mut self, h_s: f64, v: f64) {
         if !v.is_finite() {
             return;
         }
@@ -76,7 +76,7 @@ impl WindowMin {
     }
 
     /// The minimum, if anything was pushed.
-    pub fn min(&self) -> Option<f64> {
+    pub(crate) fn min(&self) -> Option<f64> {
         self.q.front().map(|(_, v)| *v)
     }
 }
@@ -99,7 +99,7 @@ struct Input {
 
 /// The clocks of the inputs.
 #[derive(Debug, Clone)]
-pub struct StreamClock {
+pub(crate) struct StreamClock {
     inputs: Vec<Input>,
     start: Instant,
     align: Align,
@@ -111,7 +111,7 @@ pub struct StreamClock {
 
 impl StreamClock {
     /// Clocks for inputs of these rates (0: no relation to host time).
-    pub fn new(rates: &[f64], align: Align) -> Self {
+    pub(crate) fn new(rates: &[f64], align: Align) -> Self {
         Self {
             inputs: rates
                 .iter()
@@ -134,7 +134,7 @@ impl StreamClock {
     }
 
     /// Sets what an input's times are (once its format is known).
-    pub fn set_kind(&mut self, input: usize, kind: ClockKind) {
+    pub(crate) fn set_kind(&mut self, input: usize, kind: ClockKind) {
         if let Some(i) = self.inputs.get_mut(input) {
             i.kind = Some(kind);
         }
@@ -150,26 +150,27 @@ impl StreamClock {
             .reduce(f64::max)
     }
 
+    #[cfg(test)]
     /// The stream's now at `at`, once an input with a clock rate has delivered.
-    pub fn now(&self, at: Instant) -> Option<f64> {
+    pub(crate) fn now(&self, at: Instant) -> Option<f64> {
         self.now_of(at, None)
     }
 
     /// The newest record's time plus its input's rate × the host time since it arrived;
     /// `None` before a record from an input with a clock rate.
-    pub fn silent_now(&self, at: Instant) -> Option<f64> {
+    pub(crate) fn silent_now(&self, at: Instant) -> Option<f64> {
         let (t, h, rate) = self.newest?;
         (rate > 0.0).then(|| t + rate * at.saturating_duration_since(h).as_secs_f64())
     }
 
     /// How fast [`StreamClock::silent_now`] moves per host second.
-    pub fn rate(&self) -> f64 {
+    pub(crate) fn rate(&self) -> f64 {
         self.newest.map_or(0.0, |n| n.2)
     }
 
     /// A record time of `input`, arrived at `at`, on the common clock; `None` when it
     /// cannot be placed yet (counted in [`StreamClock::unaligned`]).
-    pub fn map(&mut self, input: usize, t_s: f64, at: Instant) -> Option<f64> {
+    pub(crate) fn map(&mut self, input: usize, t_s: f64, at: Instant) -> Option<f64> {
         let h = self.host_s(at);
         let utc_now = self.now_of(at, Some(ClockKind::Utc));
         let align = self.align;

@@ -84,7 +84,7 @@ impl EpochFormat for NmeaFormat {
 
 /// gpsd's TPV `status`: 1 GNSS, 2 DGPS, 5 dead reckoning, 6 GNSS + dead reckoning (a fix
 /// with motion sensors fused), 0 no fix.
-pub fn gpsd_status(e: &OutEpoch) -> u8 {
+pub(crate) fn gpsd_status(e: &OutEpoch) -> u8 {
     match e.solution {
         Solution::NoFix => 0,
         Solution::DeadReckoning | Solution::Degraded { gnss: false, .. } => 5,
@@ -106,7 +106,7 @@ pub fn gpsd_status(e: &OutEpoch) -> u8 {
 
 /// gpsd's TPV `mode`: 1 no fix (degraded included: gpsd reads RMC status V so), 3 with an
 /// altitude, 2 without.
-pub fn gpsd_mode(e: &OutEpoch) -> u8 {
+pub(crate) fn gpsd_mode(e: &OutEpoch) -> u8 {
     if !e.solution.flags().valid || e.estimate.is_none() {
         1
     } else if e.alt_m.is_some() {

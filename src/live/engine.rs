@@ -35,11 +35,11 @@ use std::sync::mpsc::{RecvTimeoutError, sync_channel};
 use std::time::{Duration, Instant};
 
 /// Records (or batches) waiting between the input threads and the fusing thread.
-pub const INPUT_QUEUE: usize = 1024;
+pub(crate) const INPUT_QUEUE: usize = 1024;
 /// Epochs waiting per output (TCP clients: [`super::output::CLIENT_QUEUE`]).
-pub const OUTPUT_QUEUE: usize = 4096;
+pub(crate) const OUTPUT_QUEUE: usize = 4096;
 /// How long closing may wait for the outputs to write what they hold.
-pub const CLOSE_WAIT: Duration = Duration::from_millis(400);
+pub(crate) const CLOSE_WAIT: Duration = Duration::from_millis(400);
 
 /// What `live` does.
 #[derive(Debug, Clone)]
@@ -124,7 +124,7 @@ pub struct Report {
 
 /// How far past an epoch the stream's now must be before the clock writes it, s of stream
 /// time: half an epoch, within 0.1–1 s.
-pub fn margin_s(every_s: f64) -> f64 {
+pub(crate) fn margin_s(every_s: f64) -> f64 {
     (0.5 * every_s).clamp(0.1, 1.0)
 }
 
@@ -358,7 +358,7 @@ impl<N: Navigator + Clone> Engine<N> {
 }
 
 /// Runs `live` until every input has ended or `stop` is set, then flushes: the epochs still
-/// due are written, the outputs given [`CLOSE_WAIT`] to write what they hold. `report` is
+/// due are written, the outputs given `CLOSE_WAIT` to write what they hold. `report` is
 /// called every `stats_every` with the counters so far.
 ///
 /// # Errors

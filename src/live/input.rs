@@ -20,7 +20,7 @@ const BATCH: usize = 256;
 
 /// What an input thread tells the fusing thread.
 #[derive(Debug)]
-pub enum Msg {
+pub(crate) enum Msg {
     /// Records, in the input's order, with the arrival of the last.
     Records {
         /// Which input.
@@ -48,7 +48,7 @@ pub enum Msg {
 
 /// What an input's thread shares: its reader's counters and its connections'.
 #[derive(Debug, Default)]
-pub struct InputShared {
+pub(crate) struct InputShared {
     /// The reader's line accounting, as of the latest line.
     pub stats: Mutex<Stats>,
     /// Connections.
@@ -59,7 +59,7 @@ pub struct InputShared {
 ///
 /// # Errors
 /// A file that cannot be opened, an address that cannot be bound.
-pub fn spawn(
+pub(crate) fn spawn(
     index: usize,
     spec: &InSpec,
     opts: &ReadOptions,

@@ -9,7 +9,7 @@ const BUCKETS: usize = 5000;
 
 /// The histogram.
 #[derive(Debug)]
-pub struct Latency {
+pub(crate) struct Latency {
     buckets: Vec<AtomicU64>,
     over: AtomicU64,
     max_us: AtomicU64,
@@ -40,7 +40,7 @@ pub struct LatencySummary {
 
 impl Latency {
     /// Adds one measurement.
-    pub fn record(&self, d: Duration) {
+    pub(crate) fn record(&self, d: Duration) {
         let us = u64::try_from(d.as_micros()).unwrap_or(u64::MAX);
         let i = usize::try_from(us / BUCKET_US).unwrap_or(usize::MAX);
         match self.buckets.get(i) {
@@ -51,7 +51,7 @@ impl Latency {
     }
 
     /// The percentiles so far.
-    pub fn summary(&self) -> LatencySummary {
+    pub(crate) fn summary(&self) -> LatencySummary {
         let counts: Vec<u64> = self
             .buckets
             .iter()

@@ -16,16 +16,16 @@ use std::thread;
 use std::time::{Duration, Instant};
 
 /// Epochs one TCP client may have waiting before it is dropped as too slow.
-pub const CLIENT_QUEUE: usize = 64;
+pub(crate) const CLIENT_QUEUE: usize = 64;
 /// The kernel's send buffer of a TCP client, bytes: with [`CLIENT_QUEUE`] it bounds how
 /// far behind a client may fall (about a minute of 1 Hz NMEA) before it is dropped.
-pub const CLIENT_SEND_BUFFER: libc::c_int = 16 * 1024;
+pub(crate) const CLIENT_SEND_BUFFER: libc::c_int = 16 * 1024;
 /// How long a write to a TCP client may block before the client is dropped.
-pub const CLIENT_WRITE_TIMEOUT: Duration = Duration::from_secs(1);
+pub(crate) const CLIENT_WRITE_TIMEOUT: Duration = Duration::from_secs(1);
 
 /// One epoch's bytes and when the input that made it due arrived.
 #[derive(Debug, Clone)]
-pub struct Packet {
+pub(crate) struct Packet {
     /// The bytes.
     pub bytes: Arc<[u8]>,
     /// Arrival of the input that made the epoch due (`None`: written by the clock).
@@ -34,7 +34,7 @@ pub struct Packet {
 
 /// Counters of one output.
 #[derive(Debug, Default)]
-pub struct OutputCounters {
+pub(crate) struct OutputCounters {
     /// Epochs written (to every client, for a server: once per client).
     pub written: AtomicU64,
     /// Epochs dropped: queue full, or (pty) no reader.
@@ -47,20 +47,20 @@ pub struct OutputCounters {
     pub clients_dropped: AtomicU64,
 }
 
-/// A snapshot of [`OutputCounters`].
+/// A snapshot of `OutputCounters`.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct OutputReport {
     /// The output.
     pub spec: String,
-    /// See [`OutputCounters::written`].
+    /// See `OutputCounters::written`.
     pub written: u64,
-    /// See [`OutputCounters::dropped`].
+    /// See `OutputCounters::dropped`.
     pub dropped: u64,
-    /// See [`OutputCounters::errors`].
+    /// See `OutputCounters::errors`.
     pub errors: u64,
-    /// See [`OutputCounters::clients`].
+    /// See `OutputCounters::clients`.
     pub clients: u64,
-    /// See [`OutputCounters::clients_dropped`].
+    /// See `OutputCounters::clients_dropped`.
     pub clients_dropped: u64,
 }
 
@@ -78,7 +78,7 @@ enum Kind {
 }
 
 /// An open output.
-pub struct Output {
+pub(crate) struct Output {
     spec: OutSpec,
     kind: Kind,
     counters: Arc<OutputCounters>,
@@ -125,7 +125,7 @@ impl Output {
     ///
     /// # Errors
     /// What the system said.
-    pub fn open(
+    pub(crate) fn open(
         spec: &OutSpec,
         header: Option<Arc<[u8]>>,
         latency: Arc<Latency>,
@@ -239,7 +239,7 @@ impl Output {
     /// Queues a packet. Never blocks unless `wait` (a batch run: every input a file read
     /// as fast as it can be, where nothing has a deadline and nothing may be lost); a TCP
     /// client too slow for its queue is dropped either way.
-    pub fn send(&self, p: &Packet, wait: bool) {
+    pub(crate) fn send(&self, p: &Packet, wait: bool) {
         match &self.kind {
             Kind::Queue { tx, .. } => {
                 let sent = if wait {
@@ -271,12 +271,12 @@ impl Output {
     }
 
     /// The counters now.
-    pub fn report(&self) -> OutputReport {
+    pub(crate) fn report(&self) -> OutputReport {
         report_of(&self.spec, &self.counters)
     }
 
     /// Closes the output, waiting until `deadline` for what is queued to be written.
-    pub fn close(self, deadline: Instant) -> OutputReport {
+    pub(crate) fn close(self, deadline: Instant) -> OutputReport {
         let Output {
             spec,
             kind,

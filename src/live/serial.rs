@@ -25,7 +25,7 @@ fn speed(baud: u32) -> Option<libc::speed_t> {
 }
 
 /// Whether `baud` is one of the standard rates (1200 to 921600).
-pub fn baud_supported(baud: u32) -> bool {
+pub(crate) fn baud_supported(baud: u32) -> bool {
     speed(baud).is_some()
 }
 
@@ -35,7 +35,7 @@ pub fn baud_supported(baud: u32) -> bool {
 ///
 /// # Errors
 /// The `open` or `tcsetattr` error.
-pub fn open_raw(path: &Path, baud: u32) -> io::Result<File> {
+pub(crate) fn open_raw(path: &Path, baud: u32) -> io::Result<File> {
     let sp = speed(baud).ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "baud"))?;
     let c = std::ffi::CString::new(path.as_os_str().as_bytes())
         .map_err(|_| io::Error::new(io::ErrorKind::InvalidInput, "path holds NUL"))?;

@@ -26,15 +26,15 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
 /// A connection silent this long is taken as dropped (TCP and gpsd clients, TCP server).
-pub const SILENCE: Duration = Duration::from_secs(10);
+pub(crate) const SILENCE: Duration = Duration::from_secs(10);
 /// First reconnection delay.
-pub const BACKOFF_MIN: Duration = Duration::from_millis(50);
+pub(crate) const BACKOFF_MIN: Duration = Duration::from_millis(50);
 /// Longest reconnection delay.
-pub const BACKOFF_MAX: Duration = Duration::from_secs(1);
+pub(crate) const BACKOFF_MAX: Duration = Duration::from_secs(1);
 
 /// Counters of an input's connections.
 #[derive(Debug, Default)]
-pub struct SourceCounters {
+pub(crate) struct SourceCounters {
     /// Connections made (opens, accepts; 1 for a file).
     pub connects: AtomicU64,
     /// Connections lost (closed by the peer, read errors, silence, a device that went).
@@ -44,10 +44,10 @@ pub struct SourceCounters {
 }
 
 /// A boxed byte stream.
-pub type Stream = Box<dyn Read + Send>;
+pub(crate) type Stream = Box<dyn Read + Send>;
 
 /// Opens an input's connections.
-pub trait Connector: Send {
+pub(crate) trait Connector: Send {
     /// The next connection; `None` when there will be no more (a file read once, a stop).
     fn connect(&mut self, stop: &AtomicBool) -> Option<Stream>;
     /// Whether the end of a connection is a drop (false for a file read once).
@@ -257,7 +257,10 @@ impl<R: Read> Read for GpsdFilter<R> {
 ///
 /// # Errors
 /// A file that cannot be opened, an address that cannot be bound.
-pub fn connector(spec: &InSpec, counters: &Arc<SourceCounters>) -> io::Result<Box<dyn Connector>> {
+pub(crate) fn connector(
+    spec: &InSpec,
+    counters: &Arc<SourceCounters>,
+) -> io::Result<Box<dyn Connector>> {
     Ok(match spec {
         InSpec::Stdin => Box::new(Once(Some(Box::new(io::stdin())))),
         InSpec::File(p) => Box::new(Once(Some(Box::new(io::BufReader::with_capacity(
@@ -292,7 +295,7 @@ pub fn connector(spec: &InSpec, counters: &Arc<SourceCounters>) -> io::Result<Bo
 }
 
 /// Connections joined into one stream, with a line end between two.
-pub struct Reconnecting {
+pub(crate) struct Reconnecting {
     connector: Box<dyn Connector>,
     cur: Option<Stream>,
     break_line: bool,
@@ -302,7 +305,7 @@ pub struct Reconnecting {
 
 impl Reconnecting {
     /// A stream over `connector`'s connections, until it has none or `stop` is set.
-    pub fn new(
+    pub(crate) fn new(
         connector: Box<dyn Connector>,
         counters: Arc<SourceCounters>,
         stop: Arc<AtomicBool>,

@@ -4,7 +4,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 /// Default serial speed, baud.
-pub const DEFAULT_BAUD: u32 = 9600;
+pub(crate) const DEFAULT_BAUD: u32 = 9600;
 
 /// An input.
 #[derive(Debug, Clone, PartialEq, Eq)]

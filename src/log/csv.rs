@@ -40,7 +40,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// The quantities a mapping can name.
-pub const KEYS: [&str; 18] = [
+pub(crate) const KEYS: [&str; 18] = [
     "time", "fix_time", "lat", "lon", "alt", "speed", "course", "hacc", "mag_x", "mag_y", "mag_z",
     "acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z", "spd",
 ];
@@ -272,7 +272,7 @@ fn parse_tz(v: &str) -> Result<Tz, MappingError> {
 
 /// What went wrong with a CSV line.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum CsvLineError {
+pub(crate) enum CsvLineError {
     /// The line is rejected.
     Reject(RejectReason),
     /// The input cannot be read with this mapping (its header lacks a mapped column).
@@ -287,7 +287,7 @@ impl From<RejectReason> for CsvLineError {
 
 /// CSV reading state: the mapping resolved against the header.
 #[derive(Debug, Clone)]
-pub struct CsvState {
+pub(crate) struct CsvState {
     mapping: Option<CsvMapping>,
     sep: char,
     idx: Vec<Option<usize>>,
@@ -321,7 +321,7 @@ fn parse_text_time(s: &str, tz_s: i32) -> Option<f64> {
 
 impl CsvState {
     /// State for a mapping (or presets when `None`).
-    pub fn new(mapping: Option<CsvMapping>) -> Self {
+    pub(crate) fn new(mapping: Option<CsvMapping>) -> Self {
         Self {
             mapping,
             sep: ',',
@@ -334,7 +334,7 @@ impl CsvState {
     }
 
     /// Whether the caller gave a mapping.
-    pub fn has_mapping(&self) -> bool {
+    pub(crate) fn has_mapping(&self) -> bool {
         self.mapping.is_some()
     }
 
@@ -464,7 +464,7 @@ impl CsvState {
     ///
     /// # Errors
     /// A rejected row, or a header the mapping does not fit.
-    pub fn parse_line(&mut self, line: &str) -> Result<Vec<Record>, CsvLineError> {
+    pub(crate) fn parse_line(&mut self, line: &str) -> Result<Vec<Record>, CsvLineError> {
         if line.starts_with('#') {
             return Ok(Vec::new());
         }

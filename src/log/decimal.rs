@@ -15,7 +15,7 @@ const POW10: [f64; 16] = [
 
 /// The value of `s` when it is `-?digits[.digits]` or `-?[digits].digits` with 1 to 15
 /// digits; `None` otherwise.
-pub fn exact(s: &str) -> Option<f64> {
+pub(crate) fn exact(s: &str) -> Option<f64> {
     let b = s.as_bytes();
     let (neg, body) = match b.split_first() {
         Some((b'-', rest)) => (true, rest),

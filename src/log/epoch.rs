@@ -64,7 +64,7 @@ pub struct EpochOptions {
     /// Time-base reset (hazard C2): after this many consecutive epochs rejected as
     /// `time_backwards` that are themselves in increasing time order (a receiver whose clock
     /// steps back, a receiver reset, two logs concatenated), the new timeline is accepted
-    /// from that epoch on and [`EpochAssembler::time_resets`] counts it. The fixes' `utc`
+    /// from that epoch on and `EpochAssembler::time_resets` counts it. The fixes' `utc`
     /// follows the receiver; their `t_s` on the common clock does not step back: in plain
     /// NMEA it goes on one receiver cycle after the last epoch before the reset (the
     /// receiver's clock stepped, not the vehicle), so a navigator downstream keeps fusing.
@@ -95,7 +95,7 @@ impl Default for EpochOptions {
 /// Times of day closer than this are one epoch: receivers print the same instant with
 /// different decimals in different sentences (GLL `200619.295`, GGA `200619.30`). Times
 /// this far apart are two (`102143.990` and `102144.000` are two fixes of an SL869).
-pub const SAME_EPOCH_NS: u64 = 10_000_000;
+pub(crate) const SAME_EPOCH_NS: u64 = 10_000_000;
 
 /// Source priority, lower wins.
 const P_GGA: u8 = 0;
@@ -204,7 +204,7 @@ const CYCLE_KINDS: usize = 7;
 /// that kind its epoch had, it included (`GPGGA` then `GNGGA` of one time are GGA 1 and
 /// GGA 2; four GSAs are GSA 1 to 4). Talkers are not told apart.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct CycleKey {
+pub(crate) struct CycleKey {
     /// 0 GGA, 1 RMC, 2 GNS, 3 GLL, 4 GST, 5 VTG, 6 GSA.
     pub kind: u8,
     /// 1 for the first of its kind in the epoch.
@@ -257,7 +257,7 @@ pub struct CycleStats {
 
 /// Assembles epochs from validated sentences.
 #[derive(Debug, Clone)]
-pub struct EpochAssembler {
+pub(crate) struct EpochAssembler {
     opts: EpochOptions,
     clock: Clock,
     cur: Option<Partial>,
@@ -294,7 +294,7 @@ pub struct EpochAssembler {
 /// How many epochs wait for a receiver date (RMC/ZDA) before a header's or a stand-in date
 /// is taken as final (a date from the caller is final at once). When the receiver's date arrives within this many
 /// epochs, the held epochs are moved onto it, so the output clock never steps back.
-pub const HOLD_EPOCHS: usize = 16;
+pub(crate) const HOLD_EPOCHS: usize = 16;
 
 fn distance_m(a: (f64, f64), b: (f64, f64)) -> f64 {
     let m_per_deg = 111_320.0;
@@ -305,7 +305,7 @@ fn distance_m(a: (f64, f64), b: (f64, f64)) -> f64 {
 
 impl EpochAssembler {
     /// An assembler.
-    pub fn new(opts: EpochOptions) -> Self {
+    pub(crate) fn new(opts: EpochOptions) -> Self {
         Self {
             opts,
             clock: Clock::new(opts.time),
@@ -327,13 +327,13 @@ impl EpochAssembler {
     }
 
     /// A `# Date:` header's date.
-    pub fn set_header_date(&mut self, d: NaiveDate) {
+    pub(crate) fn set_header_date(&mut self, d: NaiveDate) {
         self.clock.set_header_date(d);
     }
 
     /// The time of the epoch in progress, else of the last one, on the output clock: for
     /// samples without a time of their own (heading sentences in plain NMEA).
-    pub fn current_t_s(&self) -> Option<f64> {
+    pub(crate) fn current_t_s(&self) -> Option<f64> {
         if let Some(p) = &self.cur {
             if let Some(t) = p.t_log {
                 return Some(t);
@@ -347,7 +347,7 @@ impl EpochAssembler {
 
     /// The latest stamp on the clock (`None` before the first timed sentence): the reader's
     /// time-jump check compares a sentence's time of day with it before the sentence is merged.
-    pub fn last_stamp(&self) -> Option<Stamp> {
+    pub(crate) fn last_stamp(&self) -> Option<Stamp> {
         self.clock.last()
     }
 
@@ -355,7 +355,7 @@ impl EpochAssembler {
     /// starting an epoch before the clock's last time (plain NMEA), changing nothing: the
     /// reader's time-jump check leaves such a sentence to `push` (a time of day ahead with a
     /// date behind is going backwards, not a jump).
-    pub fn is_behind(&self, s: &Sentence) -> bool {
+    pub(crate) fn is_behind(&self, s: &Sentence) -> bool {
         let (tod, date) = match s {
             Sentence::Gga(g) => (g.tod, None),
             Sentence::Rmc(r) => (r.tod, r.date),
@@ -392,7 +392,7 @@ impl EpochAssembler {
     /// # Errors
     /// [`RejectReason::TimeBackwards`] or [`RejectReason::EpochConflict`]; no epoch's values
     /// change then.
-    pub fn push(
+    pub(crate) fn push(
         &mut self,
         s: &Sentence,
         t_log: Option<f64>,
@@ -562,7 +562,7 @@ impl EpochAssembler {
 
     /// A sentence of an epoch kind was rejected for its values (`out_of_range`): it is
     /// still part of the receiver's cycle, and may end it. `kind` is its type (`GGA`, ...).
-    pub fn rejected_sentence(&mut self, kind: &str, out: &mut impl FnMut(GnssFix)) {
+    pub(crate) fn rejected_sentence(&mut self, kind: &str, out: &mut impl FnMut(GnssFix)) {
         let k = match kind {
             "GGA" => 0,
             "RMC" => 1,
@@ -679,7 +679,7 @@ impl EpochAssembler {
     /// When the epoch in progress must be handed on in a timed stream: its first sentence's
     /// logger time plus [`EpochOptions::cycle_timeout_s`]; `None` when nothing waits.
     #[inline]
-    pub fn deadline(&self) -> Option<f64> {
+    pub(crate) fn deadline(&self) -> Option<f64> {
         let p = self.cur.as_ref()?;
         p.stamp?;
         Some(p.t_log? + self.opts.cycle_timeout_s)
@@ -688,7 +688,7 @@ impl EpochAssembler {
     /// The logger's clock reached `t_s` (any line of a timed stream): hands on the epoch in
     /// progress if its cycle end is overdue ([`Self::deadline`]). Call before the line's
     /// own sample is handed on, so the fix comes first.
-    pub fn tick(&mut self, t_s: f64, out: &mut impl FnMut(GnssFix)) {
+    pub(crate) fn tick(&mut self, t_s: f64, out: &mut impl FnMut(GnssFix)) {
         if self.deadline().is_some_and(|d| t_s > d) {
             self.cycle.by_timeout = self.cycle.by_timeout.saturating_add(1);
             self.close_early(out);
@@ -990,7 +990,7 @@ impl EpochAssembler {
 
     /// Hands on the epoch in progress and any held epochs now (before a fix from another
     /// source, so that fixes stay in time order), or at the end of the input.
-    pub fn finish(&mut self, out: &mut impl FnMut(GnssFix)) {
+    pub(crate) fn finish(&mut self, out: &mut impl FnMut(GnssFix)) {
         if self.cur.as_ref().is_some_and(|p| p.stamp.is_some()) {
             self.cycle.at_finish = self.cycle.at_finish.saturating_add(1);
         }

@@ -14,7 +14,7 @@ fn word(b: &[u8]) -> u64 {
 
 /// Index of the first comma in `b`.
 #[inline]
-pub fn comma_at(b: &[u8]) -> Option<usize> {
+pub(crate) fn comma_at(b: &[u8]) -> Option<usize> {
     let mut i = 0;
     while let Some(w) = b.get(i..i + 8) {
         let d = word(w) ^ COMMAS;
@@ -29,14 +29,14 @@ pub fn comma_at(b: &[u8]) -> Option<usize> {
 
 /// `s` split at its first comma, or `None` when it has none.
 #[inline]
-pub fn split_comma(s: &str) -> Option<(&str, &str)> {
+pub(crate) fn split_comma(s: &str) -> Option<(&str, &str)> {
     let p = comma_at(s.as_bytes())?;
     Some((&s[..p], &s[p + 1..]))
 }
 
 /// The `N` comma-separated fields of `s` (as `s.split(',')` gives them), or `None` when
 /// there are more or fewer.
-pub fn fields<const N: usize>(s: &str) -> Option<[&str; N]> {
+pub(crate) fn fields<const N: usize>(s: &str) -> Option<[&str; N]> {
     let mut out = [""; N];
     let mut rest = Some(s);
     for o in &mut out {

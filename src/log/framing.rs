@@ -20,7 +20,7 @@
 
 /// The default line capacity, bytes. NMEA allows 82; real receivers reach about 100; the
 /// crate's own log and CSV lines are longer.
-pub const DEFAULT_MAX_LINE: usize = 1024;
+pub(crate) const DEFAULT_MAX_LINE: usize = 1024;
 
 /// Why the framer rejected a run of bytes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -23,7 +23,7 @@ use chrono::{DateTime, NaiveDate};
 use std::collections::HashMap;
 
 /// Record names GnssLogger writes.
-pub const RECORD_NAMES: [&str; 16] = [
+pub(crate) const RECORD_NAMES: [&str; 16] = [
     "Fix",
     "Raw",
     "Agc",
@@ -43,13 +43,13 @@ pub const RECORD_NAMES: [&str; 16] = [
 ];
 
 /// Whether `s` is a GnssLogger record name.
-pub fn is_record_name(s: &str) -> bool {
+pub(crate) fn is_record_name(s: &str) -> bool {
     RECORD_NAMES.contains(&s)
 }
 
 /// One parsed GnssLogger line.
 #[derive(Debug, Clone, PartialEq)]
-pub enum GlLine<'a> {
+pub(crate) enum GlLine<'a> {
     /// A comment or header line.
     Comment,
     /// An embedded NMEA sentence and the UTC date of its log time.
@@ -74,7 +74,7 @@ enum Sensor {
 
 /// GnssLogger parsing state: the header's columns and the chosen sensor variants.
 #[derive(Debug, Clone, Default)]
-pub struct GnssLoggerState {
+pub(crate) struct GnssLoggerState {
     columns: HashMap<String, Vec<String>>,
     /// Per sensor: `Some(true)` reads the uncalibrated variant.
     uncal: [Option<bool>; 3],
@@ -227,7 +227,7 @@ impl GnssLoggerState {
     ///
     /// # Errors
     /// The reason the line cannot be used.
-    pub fn parse_line<'a>(&mut self, line: &'a str) -> Result<GlLine<'a>, RejectReason> {
+    pub(crate) fn parse_line<'a>(&mut self, line: &'a str) -> Result<GlLine<'a>, RejectReason> {
         if line.starts_with('#') {
             self.header(line);
             return Ok(GlLine::Comment);

@@ -38,14 +38,14 @@ use super::time::tod_ahead_s;
 use std::collections::VecDeque;
 
 /// Most lines waiting behind a suspect; then it is decided on the votes so far.
-pub const HOLD_LINES: usize = 8;
+pub(crate) const HOLD_LINES: usize = 8;
 
 /// Agreeing votes that decide at once.
-pub const CONFIRM_LINES: u32 = 2;
+pub(crate) const CONFIRM_LINES: u32 = 2;
 
 /// A line's time, as its format's clock counts it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LineTime {
+pub(crate) enum LineTime {
     /// Seconds on the log's own clock (the crate's `T`, GnssLogger and CSV timestamps).
     Log(f64),
     /// A receiver's time of day (plain NMEA).
@@ -55,7 +55,7 @@ pub enum LineTime {
 impl LineTime {
     /// How far `later` is ahead of `self`, s (negative when behind). Times of day compare as
     /// [`tod_ahead_s`] does; the two kinds never meet in one stream (0 if they do).
-    pub fn ahead_s(&self, later: &LineTime) -> f64 {
+    pub(crate) fn ahead_s(&self, later: &LineTime) -> f64 {
         match (self, later) {
             (LineTime::Log(a), LineTime::Log(b)) => b - a,
             (LineTime::Receiver(a), LineTime::Receiver(b)) => tod_ahead_s(*a, *b),
@@ -66,7 +66,7 @@ impl LineTime {
 
 /// What became of a suspect.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
+pub(crate) enum Verdict {
     /// The lines after it confirm it: a real pause; accept it.
     Confirmed,
     /// They go on from the old clock: reject it as `time_jump`.
@@ -75,7 +75,7 @@ pub enum Verdict {
 
 /// A decided suspect and the lines that waited behind it, in input order.
 #[derive(Debug)]
-pub struct Decision<T> {
+pub(crate) struct Decision<T> {
     /// The verdict.
     pub verdict: Verdict,
     /// The suspect line.
@@ -96,14 +96,14 @@ struct Held<T> {
 
 /// The check: at most one suspect and [`HOLD_LINES`] followers at a time.
 #[derive(Debug)]
-pub struct JumpGate<T> {
+pub(crate) struct JumpGate<T> {
     jump_s: f64,
     held: Option<Held<T>>,
 }
 
 impl<T> JumpGate<T> {
     /// A check with threshold `jump_s` (s); NaN, infinite or ≤ 0 turns it off.
-    pub fn new(jump_s: f64) -> Self {
+    pub(crate) fn new(jump_s: f64) -> Self {
         Self {
             jump_s: if jump_s.is_finite() && jump_s > 0.0 {
                 jump_s
@@ -115,13 +115,13 @@ impl<T> JumpGate<T> {
     }
 
     /// Whether a suspect is waiting.
-    pub fn is_holding(&self) -> bool {
+    pub(crate) fn is_holding(&self) -> bool {
         self.held.is_some()
     }
 
     /// Whether a line at `t` must wait, the stream's clock being `clock`: more than the
     /// threshold ahead of it, or the stream's first timed line.
-    pub fn is_suspect(&self, clock: Option<&LineTime>, t: &LineTime) -> bool {
+    pub(crate) fn is_suspect(&self, clock: Option<&LineTime>, t: &LineTime) -> bool {
         if !self.jump_s.is_finite() {
             return false;
         }
@@ -136,7 +136,7 @@ impl<T> JumpGate<T> {
     ///
     /// # Errors
     /// The item back, when a suspect is already held.
-    pub fn hold(&mut self, item: T, t: LineTime, clock: Option<LineTime>) -> Result<(), T> {
+    pub(crate) fn hold(&mut self, item: T, t: LineTime, clock: Option<LineTime>) -> Result<(), T> {
         if self.held.is_some() {
             return Err(item);
         }
@@ -167,7 +167,11 @@ impl<T> JumpGate<T> {
     ///
     /// # Errors
     /// The item back, when no suspect is held.
-    pub fn follow(&mut self, item: T, t: Option<&LineTime>) -> Result<Option<Decision<T>>, T> {
+    pub(crate) fn follow(
+        &mut self,
+        item: T,
+        t: Option<&LineTime>,
+    ) -> Result<Option<Decision<T>>, T> {
         let Some(mut h) = self.held.take() else {
             return Err(item);
         };
@@ -199,7 +203,7 @@ impl<T> JumpGate<T> {
 
     /// Decides the waiting suspect on the votes so far (the end of the input); `None` when
     /// nothing is held.
-    pub fn force(&mut self) -> Option<Decision<T>> {
+    pub(crate) fn force(&mut self) -> Option<Decision<T>> {
         let h = self.held.take()?;
         let v = Self::on_votes(&h);
         Some(Self::decided(h, v))

@@ -27,7 +27,7 @@ pub struct Merge {
 ///
 /// # Errors
 /// When the directory cannot be listed.
-pub fn dir_files(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+pub(crate) fn dir_files(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file())

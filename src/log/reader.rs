@@ -25,13 +25,13 @@ use super::framing::{DEFAULT_MAX_LINE, Frame, FrameError, Framer};
 
 /// The framer's capacity, bytes: room for wide CSV rows (SensorLog writes ~2.5 KB).
 /// Lines of the other formats longer than [`DEFAULT_MAX_LINE`] are rejected as overlong.
-pub const MAX_LINE: usize = 8 * 1024;
+pub(crate) const MAX_LINE: usize = 8 * 1024;
 use super::gnsslogger::{GlLine, GnssLoggerState};
 use super::jump::{Decision, JumpGate, LineTime, Verdict};
 use super::mount::Mount;
 use super::own::{self, OwnLine};
 use super::sentence::{Sentence, Tod, parse_sentence_with};
-use super::stats::{RejectReason, Rejection, Stats};
+use super::stats::{RejectReason, RejectedLine, Stats};
 use crate::gnss::GnssFix;
 use crate::sample::Record;
 use chrono::NaiveDate;
@@ -111,7 +111,7 @@ pub struct ReadOptions {
     pub accept_no_checksum: bool,
     /// A line more than this far ahead of its stream's clock is held until the lines after
     /// it confirm the new time (a real pause) or go on from the old one (a corrupted stamp,
-    /// rejected as `time_jump`), s; see [`super::jump`]. Default 5 s: well above the spacing
+    /// rejected as `time_jump`), s; see `super::jump`. Default 5 s: well above the spacing
     /// of a running logger's lines (at most 1 s for a 1 Hz receiver, 0.01–0.1 s for sensors)
     /// and the offset between a phone's sensor and GNSS clocks (up to about a second), so an
     /// ordinary log is never held back; and small, because a corrupted stamp less than this
@@ -135,7 +135,7 @@ impl Default for ReadOptions {
 }
 
 /// The default [`ReadOptions::time_jump_s`], s.
-pub const DEFAULT_TIME_JUMP_S: f64 = 5.0;
+pub(crate) const DEFAULT_TIME_JUMP_S: f64 = 5.0;
 
 impl ReadOptions {
     /// Options with a date for inputs that carry none.
@@ -151,7 +151,7 @@ pub enum Event {
     /// A sample.
     Record(Record),
     /// A rejected line.
-    Rejected(Rejection),
+    Rejected(RejectedLine),
 }
 
 /// Errors that stop a read. Bad lines never do; they are counted.
@@ -238,7 +238,7 @@ fn classify(head: &[u8], has_mapping: bool, complete_only: bool) -> Option<Forma
 }
 
 /// Parses a `# Date: yyyy-mm-dd` header (gpsd also writes `2019-3-14`).
-pub fn header_date(line: &str) -> Option<NaiveDate> {
+pub(crate) fn header_date(line: &str) -> Option<NaiveDate> {
     let rest = line
         .strip_prefix('#')?
         .trim_start()
@@ -316,7 +316,7 @@ impl Pending {
     fn new(no: u64, bytes: &[u8], parsed: Parsed) -> Self {
         Self {
             no,
-            excerpt: bytes[..bytes.len().min(Rejection::EXCERPT_LEN)].to_vec(),
+            excerpt: bytes[..bytes.len().min(RejectedLine::EXCERPT_LEN)].to_vec(),
             parsed,
         }
     }
@@ -352,7 +352,7 @@ impl Core {
     }
 
     fn reject(&mut self, no: u64, reason: RejectReason, bytes: &[u8]) {
-        let r = Rejection::new(no, reason, bytes);
+        let r = RejectedLine::new(no, reason, bytes);
         self.stats.reject(&r);
         self.queue.push_back(Event::Rejected(r));
     }
@@ -740,10 +740,10 @@ impl Core {
 }
 
 /// A streaming reader over any [`Read`]. Memory is bounded: a 64 KiB read buffer, an
-/// 8 KiB line buffer ([`MAX_LINE`]; 1 KiB lines except in CSV), one epoch in progress, the
-/// last one handed on, at most [`HOLD_EPOCHS`](super::epoch::HOLD_EPOCHS) epochs waiting for
+/// 8 KiB line buffer (`MAX_LINE`; 1 KiB lines except in CSV), one epoch in progress, the
+/// last one handed on, at most `HOLD_EPOCHS` epochs waiting for
 /// a date, and at most
-/// one time-jump suspect with [`HOLD_LINES`](super::jump::HOLD_LINES) parsed lines behind it.
+/// one time-jump suspect with `HOLD_LINES` parsed lines behind it.
 pub struct Reader<R: Read> {
     src: R,
     buf: Vec<u8>,

@@ -30,7 +30,7 @@ use crate::gnss::FixKind;
 use chrono::NaiveDate;
 
 /// Nanoseconds in a day.
-pub const DAY_NS: u64 = 86_400_000_000_000;
+pub(crate) const DAY_NS: u64 = 86_400_000_000_000;
 
 /// Time of day, UTC: nanoseconds since midnight. A leap second `23:59:60.f` is
 /// `DAY_NS + f`, so ordering stays natural.
@@ -288,7 +288,7 @@ fn envelope(line: &str) -> R<(&str, &str)> {
 }
 
 /// Strict decimal number: `-?digits[.digits]` or `-?.digits`; empty is `None`.
-pub fn num(f: &str) -> R<Option<f64>> {
+pub(crate) fn num(f: &str) -> R<Option<f64>> {
     if f.is_empty() {
         return Ok(None);
     }
@@ -358,7 +358,7 @@ fn digits2(b: &[u8]) -> u64 {
 }
 
 /// Strict `hhmmss[.f…]` time of day; empty is `None`.
-pub fn tod(f: &str) -> R<Option<Tod>> {
+pub(crate) fn tod(f: &str) -> R<Option<Tod>> {
     if f.is_empty() {
         return Ok(None);
     }
@@ -386,7 +386,7 @@ pub fn tod(f: &str) -> R<Option<Tod>> {
 }
 
 /// Strict `(d)ddmm.m…` plus hemisphere; both empty is `None`.
-pub fn lat_lon_field(v: &str, hemi: &str, is_lat: bool) -> R<Option<f64>> {
+pub(crate) fn lat_lon_field(v: &str, hemi: &str, is_lat: bool) -> R<Option<f64>> {
     if v.is_empty() && hemi.is_empty() {
         return Ok(None);
     }
@@ -832,7 +832,7 @@ pub fn checksum(body: &str) -> u8 {
 ///
 /// # Errors
 /// As [`parse_sentence`].
-pub fn parse_sentence_with(line: &str, accept_no_checksum: bool) -> R<Sentence> {
+pub(crate) fn parse_sentence_with(line: &str, accept_no_checksum: bool) -> R<Sentence> {
     if accept_no_checksum && line.starts_with('$') && !line.contains('*') && line.is_ascii() {
         let cs = checksum(&line[1..]);
         return parse_sentence(&format!("{line}*{cs:02X}"));

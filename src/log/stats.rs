@@ -103,17 +103,17 @@ impl fmt::Display for RejectReason {
 
 /// One rejected line, handed to the caller.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Rejection {
+pub struct RejectedLine {
     /// 1-based number of the line among the lines the reader counted.
     pub line: u64,
     /// Why it was rejected.
     pub reason: RejectReason,
-    /// The start of the line (at most [`Rejection::EXCERPT_LEN`] bytes, non-printable
+    /// The start of the line (at most [`RejectedLine::EXCERPT_LEN`] bytes, non-printable
     /// bytes shown as `\xNN`); empty for binary runs and overlong lines.
     pub excerpt: String,
 }
 
-impl Rejection {
+impl RejectedLine {
     /// Maximum excerpt length, bytes of input.
     pub const EXCERPT_LEN: usize = 80;
 
@@ -151,7 +151,7 @@ pub struct Stats {
     /// Time-base resets (opt-in, `EpochOptions::time_reset_after`).
     pub time_resets: u64,
     /// The first few rejections, for reports.
-    pub examples: Vec<Rejection>,
+    pub examples: Vec<RejectedLine>,
 }
 
 impl Stats {
@@ -165,7 +165,7 @@ impl Stats {
     }
 
     /// Counts a rejected line and keeps it as an example while there is room.
-    pub fn reject(&mut self, r: &Rejection) {
+    pub fn reject(&mut self, r: &RejectedLine) {
         self.lines = self.lines.saturating_add(1);
         let i = r.reason.index();
         self.rejected[i] = self.rejected[i].saturating_add(1);
@@ -257,8 +257,8 @@ mod tests {
     fn summary_and_balance() {
         let mut s = Stats::default();
         s.accept();
-        s.reject(&Rejection::new(2, RejectReason::Checksum, b"$GPGGA\x01"));
-        s.reject(&Rejection::new(3, RejectReason::Checksum, b""));
+        s.reject(&RejectedLine::new(2, RejectReason::Checksum, b"$GPGGA\x01"));
+        s.reject(&RejectedLine::new(3, RejectReason::Checksum, b""));
         assert!(s.balanced());
         assert_eq!(
             s.summary_line(),

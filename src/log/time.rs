@@ -16,7 +16,7 @@ use super::sentence::{DAY_NS, Tod};
 use chrono::{DateTime, Days, NaiveDate, NaiveTime, Utc};
 
 /// 1024 GPS weeks, days.
-pub const WEEK_ROLLOVER_DAYS: u64 = 1024 * 7;
+pub(crate) const WEEK_ROLLOVER_DAYS: u64 = 1024 * 7;
 
 /// Time reconstruction settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,7 +40,7 @@ impl Default for TimeOptions {
 
 /// Where a stamp's date comes from, weakest first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum DateSource {
+pub(crate) enum DateSource {
     /// No date known: a stand-in day (1970-01-01 onwards); no UTC is reported.
     StandIn,
     /// A `# Date:` header or the caller's date: used until the receiver says otherwise.
@@ -51,7 +51,7 @@ pub enum DateSource {
 
 /// A point in reconstructed time: a day and a time of day. Orders chronologically.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub struct Stamp {
+pub(crate) struct Stamp {
     /// The day (a stand-in day when `source` is [`DateSource::StandIn`]).
     pub date: NaiveDate,
     /// Time of day.
@@ -66,7 +66,7 @@ fn epoch_day() -> NaiveDate {
 
 impl Stamp {
     /// Seconds since 1970-01-01T00:00:00 UTC (POSIX, leap seconds smeared as above).
-    pub fn t_s(&self) -> f64 {
+    pub(crate) fn t_s(&self) -> f64 {
         let days = self.date.signed_duration_since(epoch_day()).num_days() as f64;
         let tod_s = if self.tod.is_leap() {
             86_399.5 + (self.tod.0 - DAY_NS) as f64 * 0.5e-9
@@ -77,7 +77,7 @@ impl Stamp {
     }
 
     /// UTC, when the date is known.
-    pub fn utc(&self) -> Option<DateTime<Utc>> {
+    pub(crate) fn utc(&self) -> Option<DateTime<Utc>> {
         if self.source == DateSource::StandIn {
             return None;
         }
@@ -102,7 +102,7 @@ impl Stamp {
 /// result lies in `[-12 h, 24 h)`. Dates are left out: a receiver's first date after a
 /// stand-in or header date, or its clock moving from a battery-backed date to the real one,
 /// is not a jump of the time of day.
-pub fn tod_ahead_s(earlier: Tod, later: Tod) -> f64 {
+pub(crate) fn tod_ahead_s(earlier: Tod, later: Tod) -> f64 {
     let day = DAY_NS as i64;
     let mut d_ns = later.0 as i64 - earlier.0 as i64;
     if d_ns < -day / 2 {
@@ -113,7 +113,7 @@ pub fn tod_ahead_s(earlier: Tod, later: Tod) -> f64 {
 
 /// The reconstructed clock of one NMEA stream.
 #[derive(Debug, Clone)]
-pub struct Clock {
+pub(crate) struct Clock {
     opts: TimeOptions,
     date: NaiveDate,
     source: DateSource,
@@ -124,7 +124,7 @@ pub struct Clock {
 
 impl Clock {
     /// A clock starting from the caller's date, if any.
-    pub fn new(opts: TimeOptions) -> Self {
+    pub(crate) fn new(opts: TimeOptions) -> Self {
         Self {
             opts,
             date: opts.date.unwrap_or_else(epoch_day),
@@ -139,7 +139,7 @@ impl Clock {
     }
 
     /// A date from a header line: used while no better date is known.
-    pub fn set_header_date(&mut self, d: NaiveDate) {
+    pub(crate) fn set_header_date(&mut self, d: NaiveDate) {
         if self.source == DateSource::StandIn {
             self.date = d;
             self.source = DateSource::Assumed;
@@ -152,13 +152,13 @@ impl Clock {
 
     /// A receiver date valid at time of day `tod` (ZDA): later time-only sentences take
     /// their date from it (across midnight as needed).
-    pub fn set_receiver_date(&mut self, d: NaiveDate, tod: Tod) {
+    pub(crate) fn set_receiver_date(&mut self, d: NaiveDate, tod: Tod) {
         self.hint = Some((d, tod));
     }
 
     /// The last ZDA's date, carried to time of day `tod`, when that ZDA was within 2 s of
     /// it (a date that takes precedence over RMC's two-digit year).
-    pub fn zda_date_near(&self, tod: Tod) -> Option<NaiveDate> {
+    pub(crate) fn zda_date_near(&self, tod: Tod) -> Option<NaiveDate> {
         let (d, ht) = self.hint?;
         let near = 2_000_000_000;
         let diff = tod.0.abs_diff(ht.0);
@@ -178,7 +178,7 @@ impl Clock {
 
     /// Applies the week-rollover floor to a receiver date. Returns the date and whether it
     /// was corrected.
-    pub fn correct_rollover(&self, d: NaiveDate) -> (NaiveDate, bool) {
+    pub(crate) fn correct_rollover(&self, d: NaiveDate) -> (NaiveDate, bool) {
         if d < self.opts.rollover_floor {
             match d.checked_add_days(Days::new(WEEK_ROLLOVER_DAYS)) {
                 Some(c) => (c, true),
@@ -191,7 +191,7 @@ impl Clock {
 
     /// Where a time of day falls, given the sentence's own (already corrected) date, if any.
     /// Does not change the clock.
-    pub fn place(&self, tod: Tod, own_date: Option<NaiveDate>) -> Stamp {
+    pub(crate) fn place(&self, tod: Tod, own_date: Option<NaiveDate>) -> Stamp {
         if let Some(d) = own_date {
             return Stamp {
                 date: d,
@@ -218,7 +218,7 @@ impl Clock {
 
     /// Where a time of day falls from the clock's own date alone (no sentence date, no ZDA):
     /// what a receiver date is compared with to move held epochs.
-    pub fn place_inferred(&self, tod: Tod) -> Stamp {
+    pub(crate) fn place_inferred(&self, tod: Tod) -> Stamp {
         let mut date = self.date;
         if let Some(last) = self.last {
             date = last.date;
@@ -234,13 +234,13 @@ impl Clock {
     }
 
     /// The last committed stamp.
-    pub fn last(&self) -> Option<Stamp> {
+    pub(crate) fn last(&self) -> Option<Stamp> {
         self.last
     }
 
     /// Whether `s` is earlier than the last committed stamp. Two receiver dates compare in
     /// full; otherwise (a header date may be wrong) by time of day with the midnight rule.
-    pub fn is_backwards(&self, s: &Stamp) -> bool {
+    pub(crate) fn is_backwards(&self, s: &Stamp) -> bool {
         match self.last {
             Some(l) if l.source == DateSource::Receiver && s.source == DateSource::Receiver => {
                 (s.date, s.tod) < (l.date, l.tod)
@@ -251,13 +251,13 @@ impl Clock {
     }
 
     /// Forgets the last time (a time-base reset): the next stamp starts a new timeline.
-    pub fn reset(&mut self) {
+    pub(crate) fn reset(&mut self) {
         self.last = None;
         self.hint = None;
     }
 
     /// Makes `s` the clock's latest time.
-    pub fn commit(&mut self, s: Stamp) {
+    pub(crate) fn commit(&mut self, s: Stamp) {
         self.date = s.date;
         self.source = self.source.max(s.source);
         self.last = Some(s);

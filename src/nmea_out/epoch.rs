@@ -29,7 +29,7 @@ use chrono::{DateTime, Utc};
 use core::fmt::Write;
 
 /// Largest HDOP written.
-pub const MAX_HDOP: f64 = 99.9;
+pub(crate) const MAX_HDOP: f64 = 99.9;
 
 /// Everything one epoch's sentences say.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,13 +51,13 @@ pub struct NmeaEpoch {
 }
 
 /// HDOP from an estimate's sigma: `√(σe² + σn²) / UERE`, at most [`MAX_HDOP`].
-pub fn hdop(e: &Estimate, uere_m: f64) -> Option<f64> {
+pub(crate) fn hdop(e: &Estimate, uere_m: f64) -> Option<f64> {
     let h = libm::hypot(e.sigma_e_m, e.sigma_n_m) / uere_m;
     h.is_finite().then_some(h.min(MAX_HDOP))
 }
 
 /// Course over ground and speed over ground (m/s) of an estimate.
-pub fn course_and_sog(e: &Estimate) -> (f64, f64) {
+pub(crate) fn course_and_sog(e: &Estimate) -> (f64, f64) {
     if e.speed_mps < 0.0 {
         (wrap_deg_360(e.heading_deg + 180.0), -e.speed_mps)
     } else {

@@ -5,16 +5,16 @@ use chrono::{DateTime, Datelike, Timelike, Utc};
 use core::fmt::{self, Write};
 
 /// Knots per m/s.
-pub const KNOTS_PER_MPS: f64 = 3600.0 / 1852.0;
+pub(crate) const KNOTS_PER_MPS: f64 = 3600.0 / 1852.0;
 /// km/h per m/s.
-pub const KMH_PER_MPS: f64 = 3.6;
+pub(crate) const KMH_PER_MPS: f64 = 3.6;
 
 /// Decimals of arc minutes written in latitude and longitude (1e-6 minute ≈ 2 mm).
-pub const MINUTE_DECIMALS: u32 = 6;
+pub(crate) const MINUTE_DECIMALS: u32 = 6;
 
 /// Latitude `ddmm.mmmmmm,N` or longitude `dddmm.mmmmmm,E` (two fields), rounded to
 /// [`MINUTE_DECIMALS`] decimals of a minute with the carry into the degrees.
-pub fn angle(w: &mut impl Write, deg: f64, is_lat: bool) -> fmt::Result {
+pub(crate) fn angle(w: &mut impl Write, deg: f64, is_lat: bool) -> fmt::Result {
     let limit = if is_lat { 90.0 } else { 180.0 };
     if !(deg.is_finite() && deg.abs() <= limit) {
         return w.write_str(",");
@@ -39,14 +39,14 @@ pub fn angle(w: &mut impl Write, deg: f64, is_lat: bool) -> fmt::Result {
 }
 
 /// `utc` rounded to a centisecond (the resolution written).
-pub fn round_cs(utc: DateTime<Utc>) -> Option<DateTime<Utc>> {
+pub(crate) fn round_cs(utc: DateTime<Utc>) -> Option<DateTime<Utc>> {
     let ms = utc.timestamp_millis();
     let cs = ms.div_euclid(10) + i64::from(ms.rem_euclid(10) >= 5);
     DateTime::from_timestamp_millis(cs.checked_mul(10)?)
 }
 
 /// Time of day `hhmmss.ss` of a time already rounded by [`round_cs`].
-pub fn time(w: &mut impl Write, utc: Option<DateTime<Utc>>) -> fmt::Result {
+pub(crate) fn time(w: &mut impl Write, utc: Option<DateTime<Utc>>) -> fmt::Result {
     match utc {
         Some(u) => write!(
             w,
@@ -61,7 +61,7 @@ pub fn time(w: &mut impl Write, utc: Option<DateTime<Utc>>) -> fmt::Result {
 }
 
 /// Date `ddmmyy`.
-pub fn date(w: &mut impl Write, utc: Option<DateTime<Utc>>) -> fmt::Result {
+pub(crate) fn date(w: &mut impl Write, utc: Option<DateTime<Utc>>) -> fmt::Result {
     match utc {
         Some(u) => write!(
             w,
@@ -76,7 +76,7 @@ pub fn date(w: &mut impl Write, utc: Option<DateTime<Utc>>) -> fmt::Result {
 
 /// A course or heading `[0, 360)` with `decimals` decimals (a value that rounds to 360
 /// is written as 0).
-pub fn course(w: &mut impl Write, deg: f64, decimals: usize) -> fmt::Result {
+pub(crate) fn course(w: &mut impl Write, deg: f64, decimals: usize) -> fmt::Result {
     if !deg.is_finite() {
         return Ok(());
     }
@@ -87,7 +87,7 @@ pub fn course(w: &mut impl Write, deg: f64, decimals: usize) -> fmt::Result {
 }
 
 /// A non-negative number with `decimals` decimals, empty when not finite or beyond `max`.
-pub fn number(w: &mut impl Write, x: f64, decimals: usize, max: f64) -> fmt::Result {
+pub(crate) fn number(w: &mut impl Write, x: f64, decimals: usize, max: f64) -> fmt::Result {
     if x.is_finite() && x.abs() <= max {
         // `-0.0` prints as `-0.000`: write a plain zero.
         let x = if x == 0.0 { 0.0 } else { x };

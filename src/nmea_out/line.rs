@@ -34,7 +34,7 @@ impl Line {
     /// Appends `*hh` and CR LF; the whole sentence.
     ///
     /// # Errors
-    /// [`Overlong`] when the body did not fit.
+    /// `Overlong` when the body did not fit.
     pub fn finish(&mut self) -> Result<&[u8], Overlong> {
         if self.overflow || self.len + 5 > MAX_SENTENCE_LEN {
             return Err(Overlong);

@@ -1,19 +1,19 @@
 //! Writing NMEA 0183 from an estimate (no_std, no allocation): GGA, RMC, VTG, GSA and HDT
 //! with the dead-reckoning flags that u-blox ADR receivers use and gpsd understands.
 //!
-//! - [`status`]: the policy that turns an estimate into a [`Solution`] (GNSS, dead
+//! - `status`: the policy that turns an estimate into a [`Solution`] (GNSS, dead
 //!   reckoning, degraded, no fix) and the flags each sentence carries for it;
-//! - [`fields`]: the field formats (`ddmm.mmmmmm`, `hhmmss.ss`, `ddmmyy`, knots);
-//! - [`line`](mod@line): one sentence in a fixed buffer, closed with its `*hh` checksum and CR LF;
-//! - [`epoch`]: one output epoch as its sentences.
+//! - `fields`: the field formats (`ddmm.mmmmmm`, `hhmmss.ss`, `ddmmyy`, knots);
+//! - `line`: one sentence in a fixed buffer, closed with its `*hh` checksum and CR LF;
+//! - `epoch`: one output epoch as its sentences.
 //!
 //! The reader of this crate reads what this module writes back into the same position,
 //! speed, course and flags (`tests/live_nmea.rs`).
 
-pub mod epoch;
-pub mod fields;
-pub mod line;
-pub mod status;
+pub(crate) mod epoch;
+pub(crate) mod fields;
+pub(crate) mod line;
+pub(crate) mod status;
 
 pub use epoch::{NmeaEpoch, write_epoch};
 pub use line::{Line, MAX_SENTENCE_LEN};

@@ -12,7 +12,7 @@ use super::gravity::GravityYaw;
 use super::health::{Fault, HealthConfig, HealthMonitor, Stream};
 use super::mounting::{MountEstimator, MountMode, MountSettings, MountState, Mounting};
 use crate::calibration::{OnlineCalibrator, OnlineSettings};
-use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
+use crate::compass::{Compass, CompassConfig, CompassError, Declination, Heading, wmm_field};
 use crate::filter::{HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
 use crate::sample::{Record, Truth};
@@ -47,7 +47,7 @@ pub struct PipelineConfig {
     /// calibration stays right, and the tracker's small steps on anomalies inside the gate
     /// (bridges, trucks) cost more than they gain (60 s outages, median d/S 0.82 % → 0.95 %).
     pub online_hard_iron: Option<OnlineSettings>,
-    /// Sensor health checks (stuck, saturated, stale fixes, wheel vs GNSS): [`crate::pipeline::health`].
+    /// Sensor health checks (stuck, saturated, stale fixes, wheel vs GNSS): `crate::pipeline::health`.
     pub health: HealthConfig,
     /// Take the yaw rate as the gyro vector projected on the down direction found from the
     /// (low-passed) accelerometer, `−ω·f̂` (`f` the specific force, which points up), instead
@@ -65,7 +65,7 @@ pub struct PipelineConfig {
     /// that lags its row by a second, a receiver latency.
     pub reorder_window_s: f64,
     /// The sensor mounting: estimated from the data (default) or fixed
-    /// ([`super::mounting`]).
+    /// (`super::mounting`).
     pub mount: MountMode,
     /// Settings of the mounting estimator.
     pub mount_settings: MountSettings,
@@ -116,9 +116,9 @@ pub enum Dropped {
     Accelerometer,
     /// A non-finite sensor value, or one no sensor of the kind can report.
     InvalidSensor,
-    /// A sample of a stuck sensor stream ([`crate::pipeline::health`]).
+    /// A sample of a stuck sensor stream (`crate::pipeline::health`).
     Stuck,
-    /// A saturated (full-scale or clipped) sample ([`crate::pipeline::health`]).
+    /// A saturated (full-scale or clipped) sample (`crate::pipeline::health`).
     Saturated,
     /// A GNSS fix repeating the previous position while the vehicle moves.
     StaleFix,
@@ -245,7 +245,7 @@ impl Pipeline {
         &self.stats
     }
 
-    /// The sensor streams' health ([`crate::pipeline::health`]).
+    /// The sensor streams' health (`crate::pipeline::health`).
     pub fn health(&self) -> &HealthMonitor {
         &self.health
     }
@@ -276,7 +276,7 @@ impl Pipeline {
         }
     }
 
-    /// The mounting estimator ([`super::mounting`]).
+    /// The mounting estimator (`super::mounting`).
     pub fn mount_estimator(&self) -> &MountEstimator {
         &self.mount_estimator
     }
@@ -464,13 +464,15 @@ impl Pipeline {
                 heading_deg,
                 is_true,
             } => {
-                if !heading_deg.is_finite() || !t_s.is_finite() {
+                let Ok(heading) = Heading::try_from_deg(*heading_deg, *is_true) else {
+                    return self.drop(Dropped::InvalidSensor);
+                };
+                if !t_s.is_finite() {
                     return self.drop(Dropped::InvalidSensor);
                 }
                 self.emit(Item::Input(Input::Heading(HeadingObs {
                     t_s: *t_s,
-                    heading_deg: crate::angle::wrap_deg_360(*heading_deg),
-                    is_true: *is_true,
+                    heading,
                     sigma_deg: self.cfg.heading_sentence_sigma_deg,
                     flags: Default::default(),
                 })))
@@ -530,9 +532,9 @@ impl Pipeline {
         let Ok(reading) = self.compass.heading(*ut, acc, vehicle) else {
             return self.drop(Dropped::NoHeading);
         };
-        let (heading_deg, is_true) = match (reading.true_heading, reading.magnetic) {
-            (Some(t), _) => (t.deg(), true),
-            (None, Some(m)) => (m.deg(), false),
+        let heading = match (reading.true_heading, reading.magnetic) {
+            (Some(t), _) => Heading::True(t),
+            (None, Some(m)) => Heading::Magnetic(m),
             (None, None) => return self.drop(Dropped::NoHeading),
         };
         if reading.flags.magnetic_disturbance {
@@ -541,8 +543,7 @@ impl Pipeline {
         self.last_heading_t_s = t_s;
         self.emit(Item::Input(Input::Heading(HeadingObs {
             t_s,
-            heading_deg,
-            is_true,
+            heading,
             sigma_deg: self.cfg.heading_sigma_deg,
             flags: reading.flags,
         })))

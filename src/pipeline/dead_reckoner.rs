@@ -48,18 +48,18 @@ use crate::sample::Record;
 use chrono::{DateTime, Utc};
 
 /// Records the reorder ring holds.
-pub const RECORDS: usize = 768;
+pub(crate) const RECORDS: usize = 768;
 /// Checkpoints of the whole state kept within the window.
-pub const CHECKPOINTS: usize = 16;
+pub(crate) const CHECKPOINTS: usize = 16;
 /// Scheduled estimates that can wait for their window to close.
-pub const SAMPLES: usize = 256;
+pub(crate) const SAMPLES: usize = 256;
 /// Checkpoints per reorder window.
 const CHECKPOINTS_PER_WINDOW: f64 = 12.0;
 /// After a record of one time arrives after a later-ranked one of the same time, the state
 /// before each new time is kept for this many times.
 const TIE_MEMORY: u32 = 512;
 /// The longest reorder window, s (the ring holds about two seconds of a 400-record/s log).
-pub const MAX_REORDER_WINDOW_S: f64 = 60.0;
+pub(crate) const MAX_REORDER_WINDOW_S: f64 = 60.0;
 
 /// A scheduled estimate, with the UTC of its time when the log has given one.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,7 +87,7 @@ pub struct OrderStats {
     /// Records fused a second time because an earlier one arrived after them.
     pub refused: u64,
     /// Scheduled estimates handed on before their window closed (more waiting than
-    /// [`SAMPLES`]).
+    /// `SAMPLES`).
     pub samples_forced: u64,
 }
 
@@ -107,7 +107,7 @@ pub struct DeadReckonerStats {
 pub enum DeadReckonerError {
     /// The compass configuration is invalid.
     Compass(CompassError),
-    /// The reorder window is negative, not finite, or longer than [`MAX_REORDER_WINDOW_S`], s.
+    /// The reorder window is negative, not finite, or longer than `MAX_REORDER_WINDOW_S`, s.
     ReorderWindow(f64),
 }
 

@@ -90,7 +90,7 @@ fn rot_z(a: f64) -> M3 {
 }
 
 /// The determinant of a 3×3 matrix.
-pub fn det(m: &M3) -> f64 {
+pub(crate) fn det(m: &M3) -> f64 {
     m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
         - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])

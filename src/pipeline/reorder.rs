@@ -10,7 +10,7 @@ use core::cmp::Ordering;
 
 /// Where a record stands in the fusion order.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Key {
+pub(crate) struct Key {
     /// Time, s.
     pub t_s: f64,
     /// The stream's rank among records of the same time ([`rank`]).
@@ -21,7 +21,7 @@ pub struct Key {
 
 impl Key {
     /// Before every record.
-    pub const FIRST: Key = Key {
+    pub(crate) const FIRST: Key = Key {
         t_s: f64::NEG_INFINITY,
         rank: 0,
         seq: 0,
@@ -70,7 +70,9 @@ impl Ord for Key {
 /// accelerometer sample of its own time and corrected with the speed and turn rate of it,
 /// then heading sentences, then fixes; truth last. The readers emit a CSV row in this order,
 /// so that well-ordered input is never fused twice.
-pub fn rank(r: &Record) -> u8 {
+// Its callers outside tests are the std-only smoothing and replay code.
+#[cfg_attr(not(feature = "std"), allow(dead_code))]
+pub(crate) fn rank(r: &Record) -> u8 {
     match r {
         Record::Spd { .. } => 0,
         Record::Gyr { .. } => 1,
@@ -85,7 +87,7 @@ pub fn rank(r: &Record) -> u8 {
 /// A record's time and [`rank`] in one look at its kind; `None` for ground truth, which is
 /// never fused.
 #[inline]
-pub fn time_and_rank(r: &Record) -> Option<(f64, u8)> {
+pub(crate) fn time_and_rank(r: &Record) -> Option<(f64, u8)> {
     Some(match r {
         Record::Spd { t_s, .. } => (*t_s, 0),
         Record::Gyr { t_s, .. } => (*t_s, 1),
@@ -116,7 +118,7 @@ fn slots<T, const CAP: usize>() -> Slots<T, CAP> {
 
 /// A fixed-capacity double-ended ring.
 #[derive(Debug, Clone)]
-pub struct Ring<T, const CAP: usize> {
+pub(crate) struct Ring<T, const CAP: usize> {
     slots: Slots<T, CAP>,
     head: usize,
     len: usize,
@@ -133,21 +135,15 @@ impl<T, const CAP: usize> Default for Ring<T, CAP> {
 }
 
 impl<T, const CAP: usize> Ring<T, CAP> {
-    /// Items held.
-    #[inline]
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
     /// Whether nothing is held.
     #[inline]
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.len == 0
     }
 
     /// Whether no more fits.
     #[inline]
-    pub fn is_full(&self) -> bool {
+    pub(crate) fn is_full(&self) -> bool {
         self.len == CAP
     }
 
@@ -161,7 +157,7 @@ impl<T, const CAP: usize> Ring<T, CAP> {
 
     /// The `i`-th item from the front.
     #[inline]
-    pub fn get(&self, i: usize) -> Option<&T> {
+    pub(crate) fn get(&self, i: usize) -> Option<&T> {
         if i < self.len {
             self.slots[self.slot(i)].as_ref()
         } else {
@@ -171,7 +167,7 @@ impl<T, const CAP: usize> Ring<T, CAP> {
 
     /// The front item.
     #[inline]
-    pub fn first(&self) -> Option<&T> {
+    pub(crate) fn first(&self) -> Option<&T> {
         if self.len > 0 {
             self.slots[self.head].as_ref()
         } else {
@@ -181,13 +177,13 @@ impl<T, const CAP: usize> Ring<T, CAP> {
 
     /// The last item.
     #[inline]
-    pub fn last(&self) -> Option<&T> {
+    pub(crate) fn last(&self) -> Option<&T> {
         self.len.checked_sub(1).and_then(|i| self.get(i))
     }
 
     /// Appends at the back; when full, the front item is dropped and returned.
     #[inline]
-    pub fn push_back(&mut self, v: T) -> Option<T> {
+    pub(crate) fn push_back(&mut self, v: T) -> Option<T> {
         if CAP == 0 {
             return Some(v);
         }
@@ -204,7 +200,7 @@ impl<T, const CAP: usize> Ring<T, CAP> {
 
     /// Takes the front item.
     #[inline]
-    pub fn pop_front(&mut self) -> Option<T> {
+    pub(crate) fn pop_front(&mut self) -> Option<T> {
         if self.len == 0 {
             return None;
         }
@@ -215,7 +211,7 @@ impl<T, const CAP: usize> Ring<T, CAP> {
 
     /// Drops the front item, if any (as [`Ring::pop_front`], without moving it out).
     #[inline]
-    pub fn drop_front(&mut self) {
+    pub(crate) fn drop_front(&mut self) {
         if self.len > 0 {
             self.slots[self.head] = None;
             self.advance_head();
@@ -223,7 +219,7 @@ impl<T, const CAP: usize> Ring<T, CAP> {
     }
 
     /// Drops the `n` front items (all of them when fewer are held).
-    pub fn drop_front_n(&mut self, n: usize) {
+    pub(crate) fn drop_front_n(&mut self, n: usize) {
         for _ in 0..n.min(self.len) {
             self.slots[self.head] = None;
             self.advance_head();
@@ -242,7 +238,7 @@ impl<T, const CAP: usize> Ring<T, CAP> {
 
     /// Inserts at position `i` (0 = front), moving the later items back by one. When full,
     /// the front item is dropped first and returned (then `i` counts from the new front).
-    pub fn insert(&mut self, i: usize, v: T) -> Option<T> {
+    pub(crate) fn insert(&mut self, i: usize, v: T) -> Option<T> {
         let mut i = i.min(self.len);
         let dropped = if self.is_full() && CAP > 0 {
             i = i.saturating_sub(1);
@@ -266,7 +262,7 @@ impl<T, const CAP: usize> Ring<T, CAP> {
     }
 
     /// Keeps the first `len` items and drops the rest.
-    pub fn truncate(&mut self, len: usize) {
+    pub(crate) fn truncate(&mut self, len: usize) {
         while self.len > len {
             let s = self.slot(self.len - 1);
             self.slots[s] = None;
@@ -276,7 +272,7 @@ impl<T, const CAP: usize> Ring<T, CAP> {
 
     /// The number of leading items for which `pred` holds (the items must be partitioned:
     /// `pred` true, then false).
-    pub fn partition_point(&self, mut pred: impl FnMut(&T) -> bool) -> usize {
+    pub(crate) fn partition_point(&self, mut pred: impl FnMut(&T) -> bool) -> usize {
         let (mut lo, mut hi) = (0usize, self.len);
         while lo < hi {
             let mid = lo + (hi - lo) / 2;
@@ -289,7 +285,7 @@ impl<T, const CAP: usize> Ring<T, CAP> {
     }
 
     /// The items, front to back.
-    pub fn iter(&self) -> impl Iterator<Item = &T> {
+    pub(crate) fn iter(&self) -> impl Iterator<Item = &T> {
         (0..self.len).filter_map(move |i| self.get(i))
     }
 }

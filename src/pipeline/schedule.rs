@@ -29,7 +29,7 @@ impl Schedule for Never {
 
 /// Shortest grid interval, s: finer grids are refused (one estimate per millisecond of log is
 /// already a thousand rows a second).
-pub const MIN_EVERY_S: f64 = 1e-3;
+pub(crate) const MIN_EVERY_S: f64 = 1e-3;
 
 /// Times `k × every_s` on the log's clock, for every integer `k`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,7 +37,7 @@ pub struct Grid {
     every_s: f64,
 }
 
-/// A grid interval below [`MIN_EVERY_S`], or not finite.
+/// A grid interval below `MIN_EVERY_S`, or not finite.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridError {
     /// The interval asked for, s.
@@ -61,7 +61,7 @@ impl Grid {
     /// A grid every `every_s` seconds.
     ///
     /// # Errors
-    /// [`GridError`] for an interval below [`MIN_EVERY_S`] or not finite.
+    /// [`GridError`] for an interval below `MIN_EVERY_S` or not finite.
     pub fn new(every_s: f64) -> Result<Self, GridError> {
         if every_s.is_finite() && every_s >= MIN_EVERY_S {
             Ok(Self { every_s })

@@ -13,12 +13,12 @@ use core::fmt;
 
 /// Random stream ids, one per consumer of randomness.
 mod streams {
-    pub const ROAD: u64 = 0;
-    pub const MAG: u64 = 1;
-    pub const ACC: u64 = 2;
-    pub const GYRO: u64 = 3;
-    pub const SPEED: u64 = 4;
-    pub const GNSS: u64 = 5;
+    pub(super) const ROAD: u64 = 0;
+    pub(super) const MAG: u64 = 1;
+    pub(super) const ACC: u64 = 2;
+    pub(super) const GYRO: u64 = 3;
+    pub(super) const SPEED: u64 = 4;
+    pub(super) const GNSS: u64 = 5;
 }
 
 /// Phase offsets of the sensor clocks against the accelerometer's, s: real sensors are not

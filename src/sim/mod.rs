@@ -1,7 +1,7 @@
 //! Simulated drives with ground truth (std).
 //!
-//! A [`Scenario`] builds a road; [`trajectory::drive`] drives it under the vehicle's
-//! kinematic limits; the [`sensors`] turn the true motion into what a magnetometer,
+//! A [`Scenario`] builds a road; `trajectory::drive` drives it under the vehicle's
+//! kinematic limits; the `sensors` turn the true motion into what a magnetometer,
 //! accelerometer, gyro, speed sensor and GNSS receiver would log, each with the errors its
 //! [`SimConfig`] section documents. [`simulate`] does all three and returns time-ordered
 //! [`Record`]s, TRUTH included, ready for [`crate::log::own::write_record`].
@@ -17,12 +17,11 @@
 //!
 //! [`Record`]: crate::log::Record
 
-pub mod config;
-pub mod drive;
-pub mod reference;
-pub mod scenario;
-pub mod sensors;
-pub mod trajectory;
+pub(crate) mod config;
+pub(crate) mod drive;
+pub(crate) mod scenario;
+pub(crate) mod sensors;
+pub(crate) mod trajectory;
 
 pub use config::{
     AccConfig, GnssConfig, GyroConfig, MAX_DURATION_S, MagConfig, MountConfig, SimConfig,

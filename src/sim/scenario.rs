@@ -82,7 +82,7 @@ impl Scenario {
 
 /// Largest climb or descent from the start a generated road makes, m: grades are random, so
 /// without a bound a long drive would wander kilometres up or down.
-pub const MAX_ELEVATION_CHANGE_M: f64 = 400.0;
+pub(crate) const MAX_ELEVATION_CHANGE_M: f64 = 400.0;
 
 /// Flips the grade of every segment that would take the road beyond `limit_m` from its
 /// starting height (the grades' magnitudes, and so the hills, stay as drawn).

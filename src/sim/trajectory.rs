@@ -227,7 +227,11 @@ fn grade_at(road: &[Segment], i: usize, s_in: f64) -> f64 {
 /// # Errors
 /// [`SimError::InvalidRoad`] for an empty road or a segment with a non-positive or
 /// non-finite length, limit or grade beyond ±20 %.
-pub fn drive(road: &[Segment], heading0_deg: f64, cfg: &SimConfig) -> Result<Trajectory, SimError> {
+pub(crate) fn drive(
+    road: &[Segment],
+    heading0_deg: f64,
+    cfg: &SimConfig,
+) -> Result<Trajectory, SimError> {
     if road.is_empty() {
         return Err(SimError::InvalidRoad("empty road".into()));
     }

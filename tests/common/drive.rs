@@ -8,7 +8,7 @@
 
 #![allow(dead_code)]
 
-use deadreckon::compass::CompassFlags;
+use deadreckon::compass::{CompassFlags, Heading, MagneticHeading};
 use deadreckon::filter::{Estimate, HeadingObs, Input, Navigator};
 use deadreckon::geodesy::{Geodetic, LocalFrame};
 use deadreckon::gnss::GnssFix;
@@ -324,8 +324,7 @@ pub fn sense(truth: &[Truth], s: &Sensors, seed: u64) -> Drive {
                 + s.compass_noise_deg * g(&mut rng);
             inputs.push(Input::Heading(HeadingObs {
                 t_s: t,
-                heading_deg: deadreckon::angle::wrap_deg_360(z),
-                is_true: false,
+                heading: Heading::Magnetic(MagneticHeading::from_deg(z)),
                 sigma_deg: s.compass_sigma_deg,
                 flags,
             }));

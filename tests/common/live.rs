@@ -3,7 +3,7 @@
 //! process, and NMEA checks.
 #![allow(dead_code)]
 
-use deadreckon::log::own::write_record;
+use deadreckon::log::write_record;
 use deadreckon::sample::Record;
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 use std::io::{BufRead, BufReader, Read, Write};

@@ -16,7 +16,7 @@ use deadreckon::pipeline::{Pipeline, PipelineConfig};
 pub const SPEED_MPS: f64 = 15.0;
 
 pub fn nmea(body: &str) -> String {
-    let cs = deadreckon::log::sentence::checksum(body);
+    let cs = deadreckon::log::checksum(body);
     format!("${body}*{cs:02X}\r\n")
 }
 

@@ -265,7 +265,7 @@ pub fn is_speed(i: &Input) -> bool {
 }
 
 /// Cholesky succeeds: symmetric positive definite.
-pub fn is_spd(p: &deadreckon::filter::ekf::state::Matrix) -> bool {
+pub fn is_spd(p: &deadreckon::filter::StateCovariance) -> bool {
     let sym = (0..p.nrows()).all(|i| {
         (0..p.ncols()).all(|j| (p[(i, j)] - p[(j, i)]).abs() <= 1e-9 * (1.0 + p[(i, j)].abs()))
     });

@@ -32,12 +32,12 @@ mod paper;
 #[cfg(test)]
 mod test_drive;
 
-pub use cv::ConstantVelocity;
-pub use hold::Hold;
-pub use paper::PaperDr;
+pub(crate) use cv::ConstantVelocity;
+pub(crate) use hold::Hold;
+pub(crate) use paper::PaperDr;
 
 /// `√χ²₂(0.95)`: the 95 % radius of a circular Gaussian in units of its per-axis sigma.
-pub const K95: f64 = 2.447_746_830_680_816;
+pub(crate) const K95: f64 = 2.447_746_830_680_816;
 
 /// The assumptions behind the baselines' uncertainty, and their mode thresholds.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -100,16 +100,16 @@ impl Navigator for PaperDr {
                 if let Err(r) = self.base.admit(h.t_s) {
                     return reject(&mut self.base.counters.heading, r);
                 }
-                if !h.heading_deg.is_finite() || h.flags.heading_undefined {
+                if !h.heading.deg().is_finite() || h.flags.heading_undefined {
                     return reject(&mut self.base.counters.heading, Rejection::Invalid);
                 }
                 self.advance(h.t_s);
-                let var = if h.is_true {
+                let var = if h.heading.is_true() {
                     0.0
                 } else {
                     self.base.anchor.and_then(|a| a.mag_var_deg).unwrap_or(0.0)
                 };
-                self.heading = Some((h.t_s, wrap_deg_360(h.heading_deg + var)));
+                self.heading = Some((h.t_s, wrap_deg_360(h.heading.deg() + var)));
                 self.base.t_s = h.t_s;
                 sat_inc(&mut self.base.counters.heading.accepted);
                 Outcome::Accepted
@@ -136,7 +136,7 @@ impl Navigator for PaperDr {
 mod tests {
     use super::super::test_drive::{LAT, LON, drive_east, en_of, fix, heading};
     use super::*;
-    use crate::compass::CompassFlags;
+    use crate::compass::{CompassFlags, Heading, MagneticHeading};
     use crate::filter::{HeadingObs, Mode};
     use crate::geodesy::horizontal_distance_m;
     use crate::gnss::GnssFix;
@@ -174,8 +174,7 @@ mod tests {
         p.push(&Input::Fix(f));
         p.push(&Input::Heading(HeadingObs {
             t_s: 0.0,
-            heading_deg: 86.0,
-            is_true: false,
+            heading: Heading::Magnetic(MagneticHeading::from_deg(86.0)),
             sigma_deg: 1.0,
             flags: CompassFlags::default(),
         }));

@@ -1,6 +1,6 @@
 //! The drive the baselines' tests share: a fix, then speed and heading inputs.
 
-use crate::compass::CompassFlags;
+use crate::compass::{CompassFlags, Heading, TrueHeading};
 use crate::filter::{Estimate, HeadingObs, Input, Navigator, Outcome};
 use crate::geodesy::{Geodetic, LocalFrame};
 use crate::gnss::GnssFix;
@@ -19,8 +19,7 @@ pub(super) fn fix(t: f64, speed: f64, course: f64) -> Input {
 pub(super) fn heading(t: f64, deg: f64) -> Input {
     Input::Heading(HeadingObs {
         t_s: t,
-        heading_deg: deg,
-        is_true: true,
+        heading: Heading::True(TrueHeading::from_deg(deg)),
         sigma_deg: 1.0,
         flags: CompassFlags::default(),
     })

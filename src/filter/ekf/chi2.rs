@@ -1,13 +1,13 @@
 //! Chi-square quantiles for the innovation gates (1 and 2 degrees of freedom).
 
 /// The `p` quantile of chi-square with 2 degrees of freedom: `−2 ln(1 − p)`.
-pub fn quantile_2dof(p: f64) -> f64 {
+pub(crate) fn quantile_2dof(p: f64) -> f64 {
     -2.0 * crate::math::ln(1.0 - p)
 }
 
 /// The `p` quantile of chi-square with 1 degree of freedom: `x²` where `P(|Z| ≤ x) = p`,
 /// found by bisection on `erfc` (done once, when the filter is built).
-pub fn quantile_1dof(p: f64) -> f64 {
+pub(crate) fn quantile_1dof(p: f64) -> f64 {
     let tail = 1.0 - p;
     let (mut lo, mut hi) = (0.0f64, 40.0f64);
     for _ in 0..200 {

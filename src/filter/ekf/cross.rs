@@ -28,7 +28,7 @@ use nalgebra::SMatrix;
 /// The earlier epoch's state given every input since, and its cross-covariance with the
 /// current state.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cross {
+pub(crate) struct Cross {
     /// The epoch's state and covariance given every input up to now (`x_k|now`, `P_k|now`).
     pub epoch: State,
     /// `Cov(x_now, x_k)`.
@@ -39,7 +39,7 @@ pub struct Cross {
 
 impl Cross {
     /// An epoch at `now`: the earlier state is the current one.
-    pub fn start(now: &State) -> Self {
+    pub(crate) fn start(now: &State) -> Self {
         Self {
             epoch: *now,
             m: now.p,
@@ -47,16 +47,17 @@ impl Cross {
         }
     }
 
+    #[cfg(test)]
     /// The current state was predicted by `dt` from `x_before`: `M ← F M`, with `F = I + G`
     /// and `G` nonzero only in rows `e`, `n`, `ψ` and columns `ψ`, `v`, `ω`
     /// ([`super::predict::jacobian`]), so only those three rows change.
-    pub fn predict(&mut self, x_before: &Vector, dt: f64) {
+    pub(crate) fn predict(&mut self, x_before: &Vector, dt: f64) {
         self.predict_with(x_before, dt, f64::INFINITY);
     }
 
     /// As [`Cross::predict`], the turn rate reverting with time constant `yaw_rate_tau_s`
     /// ([`super::predict::jacobian_with`]; `F` is then dense in more rows).
-    pub fn predict_with(&mut self, x_before: &Vector, dt: f64, yaw_rate_tau_s: f64) {
+    pub(crate) fn predict_with(&mut self, x_before: &Vector, dt: f64, yaw_rate_tau_s: f64) {
         if !self.joined {
             return;
         }
@@ -88,7 +89,7 @@ impl Cross {
 
     /// The current state, whose covariance was `p_before`, took the measurement `m` (its
     /// update used `m.r`). A singular `S` breaks the chain.
-    pub fn update<const D: usize>(&mut self, p_before: &Matrix, m: &Linearised<D>) {
+    pub(crate) fn update<const D: usize>(&mut self, p_before: &Matrix, m: &Linearised<D>) {
         if !self.joined {
             return;
         }
@@ -109,24 +110,15 @@ impl Cross {
         self.m -= k * b;
     }
 
-    /// State `i` of the current state changed sign.
-    pub fn negate(&mut self, i: usize) {
-        if !self.joined {
-            return;
-        }
-        let mut row = self.m.row_mut(i);
-        row.neg_mut();
-    }
-
     /// Part of the current state was set outright: the chain is broken, and the epoch's
     /// state stays as every input up to here made it (the smoother's value for it).
-    pub fn break_chain(&mut self) {
+    pub(crate) fn break_chain(&mut self) {
         self.joined = false;
     }
 
     /// The epoch at the current state `now`, whose state predicted to the output time is `at`;
     /// the tracking starts again from `now`.
-    pub fn close(&mut self, now: &State, at: &State) -> SmoothingEpoch {
+    pub(crate) fn close(&mut self, now: &State, at: &State) -> SmoothingEpoch {
         let epoch = SmoothingEpoch {
             filtered: *now,
             previous: self.epoch,

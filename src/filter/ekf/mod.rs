@@ -3,17 +3,17 @@
 //! no decision whether to fuse; that is [`fusion`](super::fusion)'s). The model and its
 //! Jacobians are in `docs/filter.md`.
 
-pub mod chi2;
-pub mod cross;
-pub mod predict;
-pub mod radius95;
-pub mod reset;
-pub mod state;
-pub mod update;
-pub mod update_gnss;
-pub mod update_heading;
-pub mod update_speed;
-pub mod update_yaw;
+pub(crate) mod chi2;
+pub(crate) mod cross;
+pub(crate) mod predict;
+pub(crate) mod radius95;
+pub(crate) mod reset;
+pub(crate) mod state;
+pub(crate) mod update;
+pub(crate) mod update_gnss;
+pub(crate) mod update_heading;
+pub(crate) mod update_speed;
+pub(crate) mod update_yaw;
 
 #[cfg(test)]
 mod tests;

@@ -16,7 +16,7 @@ use crate::math::sin_cos;
 
 /// Process-noise power spectral densities (variances per second) in state units.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ProcessNoise {
+pub(crate) struct ProcessNoise {
     /// Acceleration, (m/s²)²/Hz.
     pub accel: f64,
     /// Yaw acceleration, (rad/s²)²/Hz.
@@ -49,7 +49,7 @@ pub struct ProcessNoise {
 /// The turn rate's decay `a = exp(−dt/τ)` and the heading's lever `h = τ (1 − a)` over a
 /// step of `dt` (`(1, dt)` for `τ = ∞`).
 #[inline]
-pub fn yaw_rate_decay(dt: f64, tau_s: f64) -> (f64, f64) {
+pub(crate) fn yaw_rate_decay(dt: f64, tau_s: f64) -> (f64, f64) {
     if tau_s.is_finite() && tau_s > 0.0 {
         let a = crate::math::exp(-dt / tau_s);
         (a, tau_s * (1.0 - a))
@@ -58,22 +58,26 @@ pub fn yaw_rate_decay(dt: f64, tau_s: f64) -> (f64, f64) {
     }
 }
 
+#[cfg(test)]
 /// The state after `dt` seconds of motion (no noise), the turn rate a random walk.
 #[inline]
-pub fn transition(x: &Vector, dt: f64) -> Vector {
+pub(crate) fn transition(x: &Vector, dt: f64) -> Vector {
     transition_with(x, dt, f64::INFINITY)
 }
 
 /// Jacobian `∂transition/∂x` at `x`.
 #[inline]
-pub fn jacobian(x: &Vector, dt: f64) -> Matrix {
+// Its callers outside tests are the std-only smoothing and replay code.
+#[cfg_attr(not(feature = "std"), allow(dead_code))]
+pub(crate) fn jacobian(x: &Vector, dt: f64) -> Matrix {
     jacobian_with(x, dt, f64::INFINITY)
 }
 
+#[cfg(test)]
 /// The state after `dt` seconds of motion (no noise), the turn rate reverting to zero with
 /// time constant `yaw_rate_tau_s` (`f64::INFINITY`: [`transition`]).
 #[inline]
-pub fn transition_with(x: &Vector, dt: f64, yaw_rate_tau_s: f64) -> Vector {
+pub(crate) fn transition_with(x: &Vector, dt: f64, yaw_rate_tau_s: f64) -> Vector {
     let (a, h) = yaw_rate_decay(dt, yaw_rate_tau_s);
     let mut y = *x;
     let psi_m = x[PSI] + 0.5 * x[W] * h;
@@ -87,7 +91,7 @@ pub fn transition_with(x: &Vector, dt: f64, yaw_rate_tau_s: f64) -> Vector {
 
 /// Jacobian `∂transition_with/∂x` at `x`.
 #[inline]
-pub fn jacobian_with(x: &Vector, dt: f64, yaw_rate_tau_s: f64) -> Matrix {
+pub(crate) fn jacobian_with(x: &Vector, dt: f64, yaw_rate_tau_s: f64) -> Matrix {
     let (a, h) = yaw_rate_decay(dt, yaw_rate_tau_s);
     let mut f = Matrix::identity();
     let psi_m = x[PSI] + 0.5 * x[W] * h;
@@ -104,11 +108,12 @@ pub fn jacobian_with(x: &Vector, dt: f64, yaw_rate_tau_s: f64) -> Matrix {
     f
 }
 
+#[cfg(test)]
 /// Discrete process noise over `dt` at `x`: integrated white acceleration along the track
 /// (the step's midpoint heading `ψ + ω dt/2`) and white yaw acceleration (with their
 /// position/heading cross terms), plus random walks.
 #[inline]
-pub fn process_noise(x: &Vector, dt: f64, q: &ProcessNoise) -> Matrix {
+pub(crate) fn process_noise(x: &Vector, dt: f64, q: &ProcessNoise) -> Matrix {
     let mut m = Matrix::zeros();
     let (_, h) = yaw_rate_decay(dt, q.yaw_rate_tau_s);
     let (s, c) = sin_cos(x[PSI] + 0.5 * x[W] * h);
@@ -159,7 +164,7 @@ fn add_process_noise(m: &mut Matrix, s: f64, c: f64, dt: f64, q: &ProcessNoise) 
 /// ([`jacobian_with`] at `q.yaw_rate_tau_s`), so `F P Fᵀ = P + G P + (G P)ᵀ + G P Gᵀ` is
 /// computed on those rows only.
 #[inline]
-pub fn predict(state: &mut State, dt: f64, q: &ProcessNoise) {
+pub(crate) fn predict(state: &mut State, dt: f64, q: &ProcessNoise) {
     let x = state.x;
     let (a, h) = yaw_rate_decay(dt, q.yaw_rate_tau_s);
     let psi_m = x[PSI] + 0.5 * x[W] * h;

@@ -35,7 +35,7 @@ fn nodes_for(ratio: f64) -> usize {
 
 /// 95 % horizontal radius, m, of the position covariance `[[ee, en], [en, nn]]` (m²).
 /// Returns `f64::INFINITY` for a non-finite or non-positive covariance.
-pub fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
+pub(crate) fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
     if !(ee.is_finite() && en.is_finite() && nn.is_finite()) || ee <= 0.0 || nn <= 0.0 {
         return f64::INFINITY;
     }

@@ -5,7 +5,7 @@ use super::state::{self, E, NO, PSI, State, V};
 use crate::angle::wrap_rad_pi;
 
 /// Sets the heading outright (start from a course or a compass): no correlation with the rest.
-pub fn set_heading(st: &mut State, psi: f64, var: f64) {
+pub(crate) fn set_heading(st: &mut State, psi: f64, var: f64) {
     for i in 0..state::N {
         st.p[(PSI, i)] = 0.0;
         st.p[(i, PSI)] = 0.0;
@@ -15,7 +15,7 @@ pub fn set_heading(st: &mut State, psi: f64, var: f64) {
 }
 
 /// Reverses the sign of the speed state (reverse gear detected from course).
-pub fn flip_speed(st: &mut State) {
+pub(crate) fn flip_speed(st: &mut State) {
     st.x[V] = -st.x[V];
     for i in 0..state::N {
         if i != V {
@@ -26,7 +26,7 @@ pub fn flip_speed(st: &mut State) {
 }
 
 /// Moves the position to `(e, n)` with variance `var` per axis, dropping its correlations.
-pub fn reset_position(st: &mut State, e: f64, n: f64, var: f64) {
+pub(crate) fn reset_position(st: &mut State, e: f64, n: f64, var: f64) {
     for r in [E, NO] {
         for i in 0..state::N {
             st.p[(r, i)] = 0.0;

@@ -16,33 +16,33 @@
 use nalgebra::{SMatrix, SVector};
 
 /// Number of states.
-pub const N: usize = 13;
+pub(crate) const N: usize = 13;
 /// East, m.
-pub const E: usize = 0;
+pub(crate) const E: usize = 0;
 /// North, m.
-pub const NO: usize = 1;
+pub(crate) const NO: usize = 1;
 /// Heading, rad.
-pub const PSI: usize = 2;
+pub(crate) const PSI: usize = 2;
 /// Speed, m/s.
-pub const V: usize = 3;
+pub(crate) const V: usize = 3;
 /// Yaw rate, rad/s.
-pub const W: usize = 4;
+pub(crate) const W: usize = 4;
 /// Speed scale.
-pub const K: usize = 5;
+pub(crate) const K: usize = 5;
 /// Heading bias (Smith's A), rad.
-pub const A: usize = 6;
+pub(crate) const A: usize = 6;
 /// Gyro bias, rad/s.
-pub const BG: usize = 7;
+pub(crate) const BG: usize = 7;
 /// Gyro scale error.
-pub const SG: usize = 8;
+pub(crate) const SG: usize = 8;
 /// Smith's B (sin ψ), rad.
-pub const DB: usize = 9;
+pub(crate) const DB: usize = 9;
 /// Smith's C (cos ψ), rad.
-pub const DC: usize = 10;
+pub(crate) const DC: usize = 10;
 /// Smith's D (sin 2ψ), rad.
-pub const DD: usize = 11;
+pub(crate) const DD: usize = 11;
 /// Smith's E (cos 2ψ), rad.
-pub const DE: usize = 12;
+pub(crate) const DE: usize = 12;
 
 /// State vector.
 pub type Vector = SVector<f64, N>;
@@ -72,13 +72,13 @@ impl State {
 /// succeeding (which fails on any non-finite element of the lower triangle). Symmetry holds
 /// by construction, since every operation on `P` symmetrises it; the property tests check the
 /// full [`State::is_healthy`] after every input.
-pub fn is_healthy_fast(st: &State) -> bool {
+pub(crate) fn is_healthy_fast(st: &State) -> bool {
     all_finite(&st.x) && cholesky_succeeds(&st.p)
 }
 
 /// Whether `p` is finite, symmetric (to 1e-9 of the diagonal) and positive definite (its Cholesky
 /// factorisation succeeds).
-pub fn is_spd(p: &Matrix) -> bool {
+pub(crate) fn is_spd(p: &Matrix) -> bool {
     if !all_finite(p) {
         return false;
     }
@@ -103,7 +103,7 @@ pub fn is_spd(p: &Matrix) -> bool {
 /// it runs once per input: each row is its own instance of `ldl_row`, so that every loop
 /// bound is a constant and the whole factorisation unrolls. Fails on any non-finite element
 /// of the lower triangle (it reaches a pivot).
-pub fn cholesky_succeeds(p: &Matrix) -> bool {
+pub(crate) fn cholesky_succeeds(p: &Matrix) -> bool {
     const { assert!(N == 13, "one ldl_row per state") };
     // l[j][k], k < j: row j of the unit lower triangle L; inv_d[j] = 1 / D_j.
     let mut l = [[0.0f64; N]; N];
@@ -151,13 +151,13 @@ fn ldl_row<const I: usize>(p: &Matrix, l: &mut [[f64; N]; N], inv_d: &mut [f64; 
 /// Whether every element of a vector or matrix is finite (a branch-free pass over its
 /// storage, which the compiler vectorises; nalgebra's element iterator does not).
 #[inline]
-pub fn all_finite<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> bool {
+pub(crate) fn all_finite<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> bool {
     m.as_slice().iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 /// Makes `p` exactly symmetric: `(P + Pᵀ) / 2`.
 #[inline]
-pub fn symmetrise(p: &mut Matrix) {
+pub(crate) fn symmetrise(p: &mut Matrix) {
     for i in 0..N {
         for j in 0..i {
             let m = 0.5 * (p[(i, j)] + p[(j, i)]);

@@ -8,7 +8,7 @@ use nalgebra::{SMatrix, SVector};
 
 /// Why an update could not be applied.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum UpdateError {
+pub(crate) enum UpdateError {
     /// The innovation's NIS exceeded the gate.
     Gate {
         /// Normalised innovation squared.
@@ -21,7 +21,7 @@ pub enum UpdateError {
 /// A linearised measurement of dimension `M`: innovation `y = z − h(x)` (angles wrapped),
 /// Jacobian `H = ∂h/∂x` and noise covariance `R`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Linearised<const M: usize> {
+pub(crate) struct Linearised<const M: usize> {
     /// Innovation.
     pub y: SVector<f64, M>,
     /// Measurement Jacobian.
@@ -30,21 +30,23 @@ pub struct Linearised<const M: usize> {
     pub r: SMatrix<f64, M, M>,
 }
 
+#[cfg(test)]
 /// NIS of a linearised measurement against `p`, or `None` when `S` is not positive definite.
-pub fn nis<const M: usize>(p: &Matrix, m: &Linearised<M>) -> Option<f64> {
+pub(crate) fn nis<const M: usize>(p: &Matrix, m: &Linearised<M>) -> Option<f64> {
     let h = Sparse::new(&m.h);
     let s_inv = spd_inverse(&(h.mul(&h.mul_t(p)) + m.r))?;
     let v = m.y.dot(&(s_inv * m.y));
     v.is_finite().then_some(v)
 }
 
+#[cfg(test)]
 /// Applies the measurement to `state` if its NIS is at most `gate`; otherwise leaves `state`
 /// untouched. Returns the NIS on success.
 ///
 /// # Errors
 /// [`UpdateError::Gate`] when NIS > `gate`; [`UpdateError::Numerical`] when `S` is singular
 /// or the updated state would not be finite with an SPD covariance (state untouched).
-pub fn apply<const M: usize>(
+pub(crate) fn apply<const M: usize>(
     state: &mut State,
     m: &Linearised<M>,
     gate: f64,
@@ -62,7 +64,7 @@ pub fn apply<const M: usize>(
 ///
 /// # Errors
 /// As [`apply`].
-pub fn apply_gated_with<const M: usize>(
+pub(crate) fn apply_gated_with<const M: usize>(
     state: &mut State,
     m: &Linearised<M>,
     r_gate: &SMatrix<f64, M, M>,

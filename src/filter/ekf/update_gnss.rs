@@ -10,7 +10,13 @@ use nalgebra::{SMatrix, SVector};
 /// Position `[e, n]` in metres on the local frame, measured with per-axis variance `var_m2`.
 /// A fix delayed by `latency_s` shows the position `latency_s` earlier:
 /// `h = [e − v sin ψ · L, n − v cos ψ · L]`.
-pub fn position(x: &Vector, e_m: f64, n_m: f64, var_m2: f64, latency_s: f64) -> Linearised<2> {
+pub(crate) fn position(
+    x: &Vector,
+    e_m: f64,
+    n_m: f64,
+    var_m2: f64,
+    latency_s: f64,
+) -> Linearised<2> {
     let (s, c) = sin_cos(x[PSI]);
     let v = x[V];
     let l = latency_s;
@@ -34,7 +40,7 @@ pub fn position(x: &Vector, e_m: f64, n_m: f64, var_m2: f64, latency_s: f64) -> 
 
 /// Course over ground, rad: the heading `latency_s` ago (`ψ − ω L`) when moving forward, that
 /// + π in reverse (the sign of the speed state decides). Innovation wrapped to (−π, π].
-pub fn course(x: &Vector, course_rad: f64, var_rad2: f64, latency_s: f64) -> Linearised<1> {
+pub(crate) fn course(x: &Vector, course_rad: f64, var_rad2: f64, latency_s: f64) -> Linearised<1> {
     let back = x[PSI] - x[W] * latency_s;
     let pred = if x[V] < 0.0 {
         back + core::f64::consts::PI
@@ -52,7 +58,7 @@ pub fn course(x: &Vector, course_rad: f64, var_rad2: f64, latency_s: f64) -> Lin
 }
 
 /// Speed over ground `|v|`, m/s.
-pub fn speed(x: &Vector, speed_mps: f64, var_m2s2: f64) -> Linearised<1> {
+pub(crate) fn speed(x: &Vector, speed_mps: f64, var_m2s2: f64) -> Linearised<1> {
     let sign = if x[V] < 0.0 { -1.0 } else { 1.0 };
     let mut h = SMatrix::<f64, 1, N>::zeros();
     h[(0, V)] = sign;
@@ -65,7 +71,7 @@ pub fn speed(x: &Vector, speed_mps: f64, var_m2s2: f64) -> Linearised<1> {
 
 /// Covariance of the along-track position error that an uncertain GNSS latency (sigma
 /// `sigma_s`) causes at the current speed and heading, m².
-pub fn latency_cov(x: &Vector, sigma_s: f64) -> SMatrix<f64, 2, 2> {
+pub(crate) fn latency_cov(x: &Vector, sigma_s: f64) -> SMatrix<f64, 2, 2> {
     let (s, c) = sin_cos(x[PSI]);
     let d = x[V] * sigma_s;
     let var = d * d;

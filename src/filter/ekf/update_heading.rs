@@ -11,13 +11,6 @@ use crate::angle::wrap_rad_pi;
 use crate::math::sin_cos;
 use nalgebra::{SMatrix, SVector};
 
-/// The heading the compass should read in state `x`, rad (not wrapped).
-#[inline]
-pub fn predicted(x: &Vector) -> f64 {
-    let (s1, c1) = sin_cos(x[PSI]);
-    predicted_with(x, s1, c1)
-}
-
 /// [`predicted`] with the sine and cosine of ψ at hand (those of 2ψ follow from them).
 #[inline]
 fn predicted_with(x: &Vector, s1: f64, c1: f64) -> f64 {
@@ -26,7 +19,7 @@ fn predicted_with(x: &Vector, s1: f64, c1: f64) -> f64 {
 }
 
 /// Linearised compass measurement of `heading_rad` with variance `var_rad2`.
-pub fn heading(x: &Vector, heading_rad: f64, var_rad2: f64) -> Linearised<1> {
+pub(crate) fn heading(x: &Vector, heading_rad: f64, var_rad2: f64) -> Linearised<1> {
     let (s1, c1) = sin_cos(x[PSI]);
     let (s2, c2) = (2.0 * s1 * c1, c1 * c1 - s1 * s1);
     let mut h = SMatrix::<f64, 1, N>::zeros();

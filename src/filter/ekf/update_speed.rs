@@ -5,7 +5,7 @@ use super::update::Linearised;
 use nalgebra::{SMatrix, SVector};
 
 /// Linearised speed measurement `speed_mps` (negative in reverse) with variance `var_m2s2`.
-pub fn speed(x: &Vector, speed_mps: f64, var_m2s2: f64) -> Linearised<1> {
+pub(crate) fn speed(x: &Vector, speed_mps: f64, var_m2s2: f64) -> Linearised<1> {
     let mut h = SMatrix::<f64, 1, N>::zeros();
     h[(0, V)] = x[K];
     h[(0, K)] = x[V];
@@ -20,7 +20,7 @@ pub fn speed(x: &Vector, speed_mps: f64, var_m2s2: f64) -> Linearised<1> {
 /// the Jacobian (`h = [∂/∂v = k, ∂/∂k = v]`); `None` when the innovation variance is not
 /// positive.
 #[inline]
-pub fn sample_nis(st: &State, speed_mps: f64, var_m2s2: f64) -> Option<f64> {
+pub(crate) fn sample_nis(st: &State, speed_mps: f64, var_m2s2: f64) -> Option<f64> {
     let (k, v) = (st.x[K], st.x[V]);
     let p = &st.p;
     let s = k * k * p[(V, V)] + 2.0 * k * v * p[(V, K)] + v * v * p[(K, K)] + var_m2s2;
@@ -29,8 +29,9 @@ pub fn sample_nis(st: &State, speed_mps: f64, var_m2s2: f64) -> Option<f64> {
     (s > 0.0 && nis.is_finite()).then_some(nis)
 }
 
+#[cfg(test)]
 /// A stopped vehicle: pseudo-measurement `v = 0` with variance `var_m2s2`.
-pub fn zero_speed(x: &Vector, var_m2s2: f64) -> Linearised<1> {
+pub(crate) fn zero_speed(x: &Vector, var_m2s2: f64) -> Linearised<1> {
     let mut h = SMatrix::<f64, 1, N>::zeros();
     h[(0, V)] = 1.0;
     Linearised {

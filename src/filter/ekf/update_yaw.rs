@@ -6,7 +6,7 @@ use super::update::Linearised;
 use nalgebra::{SMatrix, SVector};
 
 /// Linearised gyro measurement `rate_rad_s` about body z (down) with variance `var`.
-pub fn gyro(x: &Vector, rate_rad_s: f64, var: f64) -> Linearised<1> {
+pub(crate) fn gyro(x: &Vector, rate_rad_s: f64, var: f64) -> Linearised<1> {
     let mut h = SMatrix::<f64, 1, N>::zeros();
     h[(0, W)] = 1.0 + x[SG];
     h[(0, SG)] = x[W];
@@ -19,7 +19,7 @@ pub fn gyro(x: &Vector, rate_rad_s: f64, var: f64) -> Linearised<1> {
 }
 
 /// A stopped vehicle does not turn: pseudo-measurement `ω = 0` with variance `var`.
-pub fn zero_rate(x: &Vector, var: f64) -> Linearised<1> {
+pub(crate) fn zero_rate(x: &Vector, var: f64) -> Linearised<1> {
     let mut h = SMatrix::<f64, 1, N>::zeros();
     h[(0, W)] = 1.0;
     Linearised {

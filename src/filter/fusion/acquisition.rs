@@ -43,7 +43,7 @@ impl Fusion {
             Input::Heading(h) => {
                 self.last_compass = Some(CompassSample {
                     t_s: t,
-                    heading_rad: h.heading_deg.to_radians(),
+                    heading_rad: h.heading.deg().to_radians(),
                 });
                 Outcome::Ignored
             }

@@ -7,7 +7,7 @@ use crate::math::sqrt;
 /// before initialisation) agree: the evidence behind initialisation, reacquisition after an
 /// outage and a reset after persistent disagreement.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Chain {
+pub(crate) struct Chain {
     /// First fix of the chain, s; `None` when empty.
     pub start_t_s: Option<f64>,
     /// Last fix of the chain, s.
@@ -24,7 +24,7 @@ pub struct Chain {
 
 impl Chain {
     /// Empties the chain.
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         *self = Chain::default();
     }
 
@@ -32,7 +32,7 @@ impl Chain {
     /// offset may legitimately change (the vehicle's motion before initialisation, the DR
     /// drift after). Extends the chain when consistent with its last fix, else restarts it
     /// at this fix. Returns the chain length after the offer.
-    pub fn offer(
+    pub(crate) fn offer(
         &mut self,
         t_s: f64,
         off_e_m: f64,
@@ -66,7 +66,7 @@ impl Chain {
     }
 
     /// How long the chain has lasted, s (0 when empty).
-    pub fn duration_s(&self) -> f64 {
+    pub(crate) fn duration_s(&self) -> f64 {
         self.start_t_s.map_or(0.0, |t0| self.last_t_s - t0)
     }
 }

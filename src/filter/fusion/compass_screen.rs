@@ -19,7 +19,7 @@ use crate::math::hypot;
 /// # Errors
 /// `Rejection::Flagged` for an undefined heading, a heading near the magnetic pole, or a
 /// disturbed one under [`DisturbedHeading::Skip`].
-pub fn heading_sigma_deg(obs: &HeadingObs, s: &FusionSettings) -> Result<f64, Rejection> {
+pub(super) fn heading_sigma_deg(obs: &HeadingObs, s: &FusionSettings) -> Result<f64, Rejection> {
     if obs.flags.heading_undefined || obs.flags.near_magnetic_pole {
         return Err(Rejection::Flagged);
     }
@@ -48,7 +48,7 @@ impl Fusion {
     pub(super) fn screen_heading(&mut self, obs: &HeadingObs, t_s: f64) -> Option<Outcome> {
         self.last_compass = Some(CompassSample {
             t_s,
-            heading_rad: obs.heading_deg.to_radians(),
+            heading_rad: obs.heading.deg().to_radians(),
         });
         if !self.bias_known {
             // Waiting for course/compass pairs to start the bias.
@@ -65,7 +65,7 @@ impl Fusion {
         core: &mut Core,
         obs: &HeadingObs,
     ) -> Result<Outcome, Rejection> {
-        let z = obs.heading_deg.to_radians();
+        let z = obs.heading.deg().to_radians();
         let sigma = heading_sigma_deg(obs, &self.settings)?.to_radians();
         let a_h = self.horizontal_accel_mps2(core);
         let sigma = hypot(

@@ -18,16 +18,16 @@ const ZERO_RATE_INTERVAL_S: f64 = 0.1;
 /// Stop detection from the speed readings: stopped once every reading for `hold_s` has been
 /// below the stop speed.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct StopDetector {
+pub(crate) struct StopDetector {
     slow_since_s: Option<f64>,
 }
 
 impl StopDetector {
     /// Seconds of continuous slow readings before the vehicle counts as stopped.
-    pub const HOLD_S: f64 = 0.5;
+    pub(crate) const HOLD_S: f64 = 0.5;
 
     /// Takes a speed reading; returns whether the vehicle is stopped.
-    pub fn observe(&mut self, t_s: f64, speed_mps: f64, stop_speed_mps: f64) -> bool {
+    pub(crate) fn observe(&mut self, t_s: f64, speed_mps: f64, stop_speed_mps: f64) -> bool {
         if speed_mps.abs() < stop_speed_mps {
             let t0 = *self.slow_since_s.get_or_insert(t_s);
             t_s - t0 >= Self::HOLD_S
@@ -38,7 +38,7 @@ impl StopDetector {
     }
 
     /// Whether the last readings say stopped at `t_s`.
-    pub fn is_stopped(&self, t_s: f64) -> bool {
+    pub(crate) fn is_stopped(&self, t_s: f64) -> bool {
         self.slow_since_s.is_some_and(|t0| t_s - t0 >= Self::HOLD_S)
     }
 }
@@ -46,7 +46,7 @@ impl StopDetector {
 /// The vehicle's longitudinal acceleration from successive speed estimates, low-passed over
 /// `TAU_S`: the compass's tilt errors follow it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct AccelTracker {
+pub(crate) struct AccelTracker {
     last: Option<(f64, f64)>,
     /// Filtered longitudinal acceleration, m/s².
     pub accel_mps2: f64,
@@ -54,10 +54,10 @@ pub struct AccelTracker {
 
 impl AccelTracker {
     /// Low-pass time constant, s.
-    pub const TAU_S: f64 = 0.5;
+    pub(crate) const TAU_S: f64 = 0.5;
 
     /// Takes the speed estimate `v_mps` at `t_s`.
-    pub fn observe(&mut self, t_s: f64, v_mps: f64) {
+    pub(crate) fn observe(&mut self, t_s: f64, v_mps: f64) {
         if let Some((t0, v0)) = self.last {
             let dt = t_s - t0;
             if dt <= 0.0 {

@@ -11,7 +11,7 @@ use crate::gnss::GnssFix;
 
 /// Chi-square gates for 1- and 2-dimensional innovations.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gates {
+pub(crate) struct Gates {
     /// NIS limit for scalar measurements.
     pub one: f64,
     /// NIS limit for positions.
@@ -20,7 +20,7 @@ pub struct Gates {
 
 impl Gates {
     /// The gates at `probability`.
-    pub fn new(probability: f64) -> Self {
+    pub(crate) fn new(probability: f64) -> Self {
         Self {
             one: chi2::quantile_1dof(probability),
             two: chi2::quantile_2dof(probability),
@@ -31,7 +31,7 @@ impl Gates {
 /// Variance of a reading whose error is correlated over `tau_s`, arriving `dt_s` after the
 /// previous one: weighted as if readings came `tau_s` apart, `var · max(1, τ/Δt)`.
 #[inline]
-pub fn correlated_var(var: f64, dt_s: Option<f64>, tau_s: f64) -> f64 {
+pub(crate) fn correlated_var(var: f64, dt_s: Option<f64>, tau_s: f64) -> f64 {
     match dt_s {
         Some(dt) if dt > 0.0 && dt < tau_s => var * (tau_s / dt),
         Some(dt) if dt <= 0.0 && tau_s > 0.0 => var * 1e3,
@@ -41,7 +41,7 @@ pub fn correlated_var(var: f64, dt_s: Option<f64>, tau_s: f64) -> f64 {
 
 /// A fix's per-axis position sigma, m: its own sigma, else HDOP × UERE, else the default;
 /// never below the floor.
-pub fn gnss_sigma_m(fix: &GnssFix, s: &FusionSettings) -> f64 {
+pub(crate) fn gnss_sigma_m(fix: &GnssFix, s: &FusionSettings) -> f64 {
     let sigma = match (fix.sigma_m, fix.hdop) {
         (Some(sg), _) if sg.is_finite() && sg > 0.0 => sg,
         (_, Some(h)) if h.is_finite() && h > 0.0 => h * s.gnss_uere_m,
@@ -53,13 +53,18 @@ pub fn gnss_sigma_m(fix: &GnssFix, s: &FusionSettings) -> f64 {
 /// Whether a fix `distance_m` from the prediction is physically impossible: farther than the
 /// fastest vehicle goes in `dt_s` plus five sigma of the combined uncertainty `sigma_m`.
 #[inline]
-pub fn implausible_motion(distance_m: f64, dt_s: f64, sigma_m: f64, s: &FusionSettings) -> bool {
+pub(crate) fn implausible_motion(
+    distance_m: f64,
+    dt_s: f64,
+    sigma_m: f64,
+    s: &FusionSettings,
+) -> bool {
     distance_m.is_nan() || distance_m > s.max_speed_mps * dt_s.max(1.0) + 5.0 * sigma_m
 }
 
 /// The rejection of an update that the maths refused.
 #[inline]
-pub fn rejection(e: UpdateError) -> Rejection {
+pub(crate) fn rejection(e: UpdateError) -> Rejection {
     match e {
         UpdateError::Gate { nis } => Rejection::Gate { nis },
         UpdateError::Numerical => Rejection::Numerical,

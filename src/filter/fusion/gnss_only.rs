@@ -15,28 +15,28 @@ use crate::filter::ekf::predict::ProcessNoise;
 use crate::math::sqrt;
 
 /// Time constant of the turn rate, s.
-pub const YAW_RATE_TAU_S: f64 = 1.0;
+pub(super) const YAW_RATE_TAU_S: f64 = 1.0;
 /// Time constant of the along-track acceleration, s.
-pub const ACCEL_TAU_S: f64 = 2.0;
+pub(super) const ACCEL_TAU_S: f64 = 2.0;
 /// Spread of the turn rate before any fix has shown one (the city drive's 0.11), rad/s.
-pub const YAW_RATE_SIGMA_PRIOR_RAD_S: f64 = 0.1;
+pub(super) const YAW_RATE_SIGMA_PRIOR_RAD_S: f64 = 0.1;
 /// Spread of the acceleration before any fix has shown one (the city drive's 1.0), m/s².
-pub const ACCEL_SIGMA_PRIOR_MPS2: f64 = 1.0;
+pub(super) const ACCEL_SIGMA_PRIOR_MPS2: f64 = 1.0;
 /// Least spread of the turn rate, rad/s (a motorway's curves).
-pub const YAW_RATE_SIGMA_MIN_RAD_S: f64 = 0.01;
+pub(super) const YAW_RATE_SIGMA_MIN_RAD_S: f64 = 0.01;
 /// Least spread of the acceleration, m/s².
-pub const ACCEL_SIGMA_MIN_MPS2: f64 = 0.1;
+pub(super) const ACCEL_SIGMA_MIN_MPS2: f64 = 0.1;
 /// Window of the learned spreads, s.
-pub const SPREAD_WINDOW_S: f64 = 120.0;
+pub(super) const SPREAD_WINDOW_S: f64 = 120.0;
 /// Acceleration noise while fixes arrive, (m/s²)²/Hz: loose, so that the speed and position
 /// follow the receiver's between fixes rather than lag it.
-pub const TRACKING_ACCEL_PSD: f64 = 36.0;
+pub(super) const TRACKING_ACCEL_PSD: f64 = 36.0;
 
 /// Mean squares of the turn rate and the along-track acceleration over the last
 /// [`SPREAD_WINDOW_S`] of fixes (exponentially weighted), from the filter's turn rate and
 /// speed after each fix.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DrivingSpread {
+pub(super) struct DrivingSpread {
     last: Option<(f64, f64)>,
     yaw_rate_ms: f64,
     accel_ms: f64,
@@ -55,7 +55,7 @@ impl Default for DrivingSpread {
 impl DrivingSpread {
     /// Takes the turn rate and speed after a fix at `t_s`. Non-finite values and gaps of
     /// more than 5 s between fixes (across which no acceleration is seen) are skipped.
-    pub fn observe(&mut self, t_s: f64, yaw_rate_rad_s: f64, speed_mps: f64) {
+    pub(super) fn observe(&mut self, t_s: f64, yaw_rate_rad_s: f64, speed_mps: f64) {
         if !(t_s.is_finite() && yaw_rate_rad_s.is_finite() && speed_mps.is_finite()) {
             return;
         }
@@ -72,12 +72,12 @@ impl DrivingSpread {
     }
 
     /// Spread of the turn rate, rad/s.
-    pub fn yaw_rate_sigma_rad_s(&self) -> f64 {
+    pub(super) fn yaw_rate_sigma_rad_s(&self) -> f64 {
         sqrt(self.yaw_rate_ms).max(YAW_RATE_SIGMA_MIN_RAD_S)
     }
 
     /// Spread of the along-track acceleration, m/s².
-    pub fn accel_sigma_mps2(&self) -> f64 {
+    pub(super) fn accel_sigma_mps2(&self) -> f64 {
         sqrt(self.accel_ms).max(ACCEL_SIGMA_MIN_MPS2)
     }
 }
@@ -88,7 +88,11 @@ impl DrivingSpread {
 /// arrive). In an outage the speed, with no acceleration state, takes the random walk `2σ²τ` that
 /// integrating a Gauss-Markov acceleration gives beyond `τ`; while fixes arrive it takes
 /// [`TRACKING_ACCEL_PSD`].
-pub fn process_noise(free: &ProcessNoise, spread: &DrivingSpread, in_outage: bool) -> ProcessNoise {
+pub(super) fn process_noise(
+    free: &ProcessNoise,
+    spread: &DrivingSpread,
+    in_outage: bool,
+) -> ProcessNoise {
     let sw = if in_outage {
         spread.yaw_rate_sigma_rad_s()
     } else {

@@ -42,7 +42,7 @@ pub(super) struct CompassSample {
 
 /// Circular mean of angle samples (radians), for the heading bias start.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct CircularMean {
+pub(super) struct CircularMean {
     sin_sum: f64,
     cos_sum: f64,
     /// Samples taken.
@@ -51,7 +51,7 @@ pub struct CircularMean {
 
 impl CircularMean {
     /// Adds a sample.
-    pub fn add(&mut self, rad: f64) {
+    pub(super) fn add(&mut self, rad: f64) {
         let (s, c) = sin_cos(rad);
         self.sin_sum += s;
         self.cos_sum += c;
@@ -59,7 +59,7 @@ impl CircularMean {
     }
 
     /// The mean direction and the mean resultant length `R̄ ∈ [0, 1]` (1: all equal).
-    pub fn mean(&self) -> Option<(f64, f64)> {
+    pub(super) fn mean(&self) -> Option<(f64, f64)> {
         if self.count == 0 {
             return None;
         }

@@ -18,19 +18,19 @@
 //! Model and Jacobians: `docs/filter.md`.
 
 mod acquisition;
-pub mod chain;
+pub(crate) mod chain;
 mod compass_screen;
 mod disagreement;
-pub mod dynamics;
-pub mod gates;
+pub(crate) mod dynamics;
+pub(crate) mod gates;
 mod gnss;
 mod gnss_only;
 mod heading_bootstrap;
-pub mod mode;
-pub mod motion_batch;
+pub(crate) mod mode;
+pub(crate) mod motion_batch;
 mod smoothing;
 mod step;
-pub mod track;
+pub(crate) mod track;
 
 pub use disagreement::{ResetEvent, ResetReason};
 
@@ -216,7 +216,7 @@ impl Fusion {
     }
 
     /// The filter's state and covariance (`None` before initialisation). Indices:
-    /// [`state`].
+    /// `state`.
     pub fn state(&self) -> Option<&State> {
         self.core.as_ref().map(|c| &c.state)
     }
@@ -305,7 +305,7 @@ fn finite_input(input: &Input) -> bool {
         }
         Input::Heading(h) => {
             h.t_s.is_finite()
-                && h.heading_deg.is_finite()
+                && h.heading.deg().is_finite()
                 && (h.sigma_deg.is_finite() || h.sigma_deg.is_nan())
         }
         Input::Fix(f) => {

@@ -22,7 +22,7 @@ const MAX_GYRO_GAP_S: f64 = 2.0;
 
 /// The running mean of one stream's samples since the last update.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Mean {
+pub(crate) struct Mean {
     sum: f64,
     /// Samples taken.
     pub n: u32,
@@ -35,7 +35,7 @@ pub struct Mean {
 impl Mean {
     /// Adds a sample taken at `t_s`.
     #[inline]
-    pub fn add(&mut self, t_s: f64, v: f64) {
+    pub(crate) fn add(&mut self, t_s: f64, v: f64) {
         if self.n == 0 {
             self.first_t_s = t_s;
         }
@@ -46,14 +46,14 @@ impl Mean {
 
     /// The mean, `None` without samples.
     #[inline]
-    pub fn mean(&self) -> Option<f64> {
+    pub(crate) fn mean(&self) -> Option<f64> {
         (self.n > 0).then(|| self.sum / f64::from(self.n))
     }
 }
 
 /// The samples waiting for the next update.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct MotionBatch {
+pub(crate) struct MotionBatch {
     /// Vehicle speed, m/s.
     pub speed: Mean,
     /// Yaw rate, rad/s.
@@ -63,7 +63,7 @@ pub struct MotionBatch {
 impl MotionBatch {
     /// Whether no sample waits.
     #[inline]
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.speed.n == 0 && self.yaw.n == 0
     }
 
@@ -71,7 +71,7 @@ impl MotionBatch {
     /// state's time densely: it is fused there and the prediction carries its mean across.
     /// A single sample (a stream fused sample by sample) is fused at its own time and held
     /// until the next, as a filter fusing every sample would. Never before the state's time.
-    pub fn fuse_at_s(&self, state_t_s: f64) -> f64 {
+    pub(crate) fn fuse_at_s(&self, state_t_s: f64) -> f64 {
         match (self.speed.n, self.yaw.n) {
             (1, 0) => self.speed.first_t_s.max(state_t_s),
             (0, 1) => self.yaw.first_t_s.max(state_t_s),
@@ -81,7 +81,7 @@ impl MotionBatch {
 
     /// Empties the batch.
     #[inline]
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         *self = Self::default();
     }
 }

@@ -15,7 +15,7 @@ fn sq(x: f64) -> f64 {
 
 impl Fusion {
     /// From now on, carries what a smoother needs through every prediction and update (the
-    /// cross-covariance to the last epoch, [`Cross`]). Costs a 13×13 product per prediction
+    /// cross-covariance to the last epoch, `Cross`). Costs a 13×13 product per prediction
     /// step and per update; the estimates do not change.
     pub fn track_for_smoothing(&mut self) {
         self.smoothing = true;

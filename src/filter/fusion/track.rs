@@ -14,29 +14,34 @@ use crate::math::{atan2, hypot};
 use core::f64::consts::PI;
 
 /// A direction is taken from a displacement only when it is this many combined sigmas long.
-pub const BASELINE_SIGMAS: f64 = 6.0;
+pub(crate) const BASELINE_SIGMAS: f64 = 6.0;
 /// Shortest baseline whatever the sigmas, m: below it the fixes of a car manoeuvring (a
 /// car park, pulling away) trace no direction worth starting a heading from, and a course
 /// usually comes first (the simulated drives do not change).
-pub const MIN_BASELINE_M: f64 = 50.0;
+pub(crate) const MIN_BASELINE_M: f64 = 50.0;
 /// Floor of the sigma of a heading from the track, rad (1.5°): the fixes' errors are
 /// correlated over tens of seconds, so they are not independent across the baseline.
-pub const SIGMA_FLOOR_RAD: f64 = 1.5 * PI / 180.0;
+pub(crate) const SIGMA_FLOOR_RAD: f64 = 1.5 * PI / 180.0;
 /// Sigma added per radian the vehicle turned along the baseline (the turn rate was not
 /// constant, the gyro's scale is not known).
-pub const SIGMA_PER_TURN: f64 = 0.2;
+pub(crate) const SIGMA_PER_TURN: f64 = 0.2;
 /// Most turning along a baseline for a heading from it, rad (120°).
-pub const MAX_TURN_RAD: f64 = 2.0 * PI / 3.0;
+pub(crate) const MAX_TURN_RAD: f64 = 2.0 * PI / 3.0;
 
 /// The shortest displacement between fixes of per-axis sigmas `sigma_a_m` and `sigma_b_m` from
 /// which a direction of travel is taken, m.
-pub fn min_baseline_m(sigma_a_m: f64, sigma_b_m: f64) -> f64 {
+pub(crate) fn min_baseline_m(sigma_a_m: f64, sigma_b_m: f64) -> f64 {
     (BASELINE_SIGMAS * hypot(sigma_a_m, sigma_b_m)).max(MIN_BASELINE_M)
 }
 
 /// The direction of travel from a displacement `(de, dn)` between fixes of sigmas `sigma_a_m`
 /// and `sigma_b_m`, rad, with its sigma; `None` when the baseline is too short.
-pub fn direction(de_m: f64, dn_m: f64, sigma_a_m: f64, sigma_b_m: f64) -> Option<(f64, f64)> {
+pub(crate) fn direction(
+    de_m: f64,
+    dn_m: f64,
+    sigma_a_m: f64,
+    sigma_b_m: f64,
+) -> Option<(f64, f64)> {
     let d = hypot(de_m, dn_m);
     (d.is_finite() && d >= min_baseline_m(sigma_a_m, sigma_b_m)).then(|| {
         (
@@ -48,7 +53,7 @@ pub fn direction(de_m: f64, dn_m: f64, sigma_a_m: f64, sigma_b_m: f64) -> Option
 
 /// One fix of a track: where it was and the filter's heading then.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackPoint {
+pub(crate) struct TrackPoint {
     /// Time, s.
     pub t_s: f64,
     /// East, m (the filter's frame).
@@ -63,7 +68,7 @@ pub struct TrackPoint {
 
 /// The direction of travel from a track, at its last fix.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackHeading {
+pub(crate) struct TrackHeading {
     /// Direction of travel at the last fix, rad, (−π, π].
     pub travel_rad: f64,
     /// Its sigma, rad.
@@ -76,7 +81,7 @@ pub struct TrackHeading {
 
 /// The first and last fixes of a run, and how much the filter's heading turned between them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Track {
+pub(crate) struct Track {
     first: Option<TrackPoint>,
     last: Option<TrackPoint>,
     /// Signed sum of the heading changes between successive fixes, rad.
@@ -87,17 +92,12 @@ pub struct Track {
 
 impl Track {
     /// Empties the track.
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         *self = Track::default();
     }
 
-    /// Whether the track holds no fix.
-    pub fn is_empty(&self) -> bool {
-        self.first.is_none()
-    }
-
     /// Restarts the track at `p`.
-    pub fn start(&mut self, p: TrackPoint) {
+    pub(crate) fn start(&mut self, p: TrackPoint) {
         *self = Track {
             first: Some(p),
             last: Some(p),
@@ -108,7 +108,7 @@ impl Track {
 
     /// Adds `p`; restarts at it when the track is empty, when time went backwards, or when
     /// it comes more than `max_gap_s` after the last fix.
-    pub fn extend(&mut self, p: TrackPoint, max_gap_s: f64) {
+    pub(crate) fn extend(&mut self, p: TrackPoint, max_gap_s: f64) {
         match self.last {
             Some(last) if (0.0..=max_gap_s).contains(&(p.t_s - last.t_s)) => {
                 let d = wrap_rad_pi(p.psi_rad - last.psi_rad);
@@ -122,7 +122,7 @@ impl Track {
 
     /// The direction of travel at the last fix, once the chord from the first is long enough
     /// for the sigmas and the vehicle has not turned too much along it.
-    pub fn heading(&self) -> Option<TrackHeading> {
+    pub(crate) fn heading(&self) -> Option<TrackHeading> {
         let (a, b) = (self.first?, self.last?);
         let dt = b.t_s - a.t_s;
         if dt.is_nan() || dt <= 0.0 || self.turn_abs_rad > MAX_TURN_RAD {

@@ -15,7 +15,7 @@ use crate::sim::trajectory::TruthState;
 
 /// A simulated accelerometer.
 #[derive(Debug, Clone)]
-pub struct Accelerometer {
+pub(crate) struct Accelerometer {
     cfg: AccConfig,
     sensor_from_body: Matrix3<f64>,
     gravity_mps2: f64,
@@ -24,7 +24,12 @@ pub struct Accelerometer {
 
 impl Accelerometer {
     /// An accelerometer with `cfg`, mounted as `mount`, where gravity is `gravity_mps2`.
-    pub fn new(cfg: &AccConfig, mount: &MountConfig, gravity_mps2: f64, rng: ChaCha8Rng) -> Self {
+    pub(crate) fn new(
+        cfg: &AccConfig,
+        mount: &MountConfig,
+        gravity_mps2: f64,
+        rng: ChaCha8Rng,
+    ) -> Self {
         Self {
             cfg: cfg.clone(),
             sensor_from_body: sensor_from_body(&mount.rpy_deg),
@@ -34,7 +39,7 @@ impl Accelerometer {
     }
 
     /// The true specific force in the body frame, m/s².
-    pub fn specific_force_body(&self, st: &TruthState) -> Vector3<f64> {
+    pub(crate) fn specific_force_body(&self, st: &TruthState) -> Vector3<f64> {
         let (sg, cg) = st.grade_rad.sin_cos();
         let (sh, ch) = st.heading_rad.sin_cos();
         let along = Vector3::new(cg * ch, cg * sh, -sg);
@@ -46,7 +51,7 @@ impl Accelerometer {
     }
 
     /// What the sensor reads, m/s², sensor frame.
-    pub fn sample(&mut self, st: &TruthState) -> [f64; 3] {
+    pub(crate) fn sample(&mut self, st: &TruthState) -> [f64; 3] {
         let f = self.sensor_from_body * self.specific_force_body(st);
         let sigma = self
             .cfg

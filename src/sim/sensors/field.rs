@@ -34,7 +34,7 @@ impl EarthField {
 ///
 /// # Errors
 /// [`SimError::Wmm`] when the model rejects the place or the date (outside WMM2020/2025).
-pub fn earth_field(at: &Geodetic, utc: DateTime<Utc>) -> Result<EarthField, SimError> {
+pub(crate) fn earth_field(at: &Geodetic, utc: DateTime<Utc>) -> Result<EarthField, SimError> {
     let date = Date::from_ordinal_date(utc.year(), utc.ordinal() as u16)
         .map_err(|e| SimError::Wmm(e.to_string()))?;
     let f = GeomagneticField::new(

@@ -20,7 +20,7 @@ use crate::sim::trajectory::TruthState;
 
 /// Why an epoch's position is off beyond the ordinary noise (for tests and plots).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum FixFault {
+pub(crate) enum FixFault {
     /// Ordinary noise only.
     #[default]
     None,
@@ -34,7 +34,7 @@ pub enum FixFault {
 
 /// A simulated receiver.
 #[derive(Debug, Clone)]
-pub struct GnssReceiver {
+pub(crate) struct GnssReceiver {
     cfg: GnssConfig,
     rng: ChaCha8Rng,
     gm: [f64; 3],
@@ -53,7 +53,7 @@ pub struct GnssReceiver {
 
 impl GnssReceiver {
     /// A receiver with `cfg`.
-    pub fn new(cfg: &GnssConfig, mut rng: ChaCha8Rng) -> Self {
+    pub(crate) fn new(cfg: &GnssConfig, mut rng: ChaCha8Rng) -> Self {
         let gm = [
             StandardNormal.sample(&mut rng),
             StandardNormal.sample(&mut rng),
@@ -96,7 +96,7 @@ impl GnssReceiver {
     /// reacquisition). `frame` maps the truth's east/north to latitude and longitude,
     /// `origin_height_m` and `declination_deg` fill the altitude and magnetic variation,
     /// `start_utc` is the UTC of `t = 0`. Calls must come in time order.
-    pub fn epoch(
+    pub(crate) fn epoch(
         &mut self,
         st: &TruthState,
         frame: &LocalFrame,

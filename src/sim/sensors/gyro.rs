@@ -12,7 +12,7 @@ use crate::sim::trajectory::TruthState;
 
 /// A simulated three-axis gyro.
 #[derive(Debug, Clone)]
-pub struct Gyro {
+pub(crate) struct Gyro {
     cfg: GyroConfig,
     sensor_from_body: Matrix3<f64>,
     earth_ned: Vector3<f64>,
@@ -23,7 +23,12 @@ pub struct Gyro {
 
 impl Gyro {
     /// A gyro with `cfg`, mounted as `mount`, at latitude `lat_deg` (for Earth rotation).
-    pub fn new(cfg: &GyroConfig, mount: &MountConfig, lat_deg: f64, rng: ChaCha8Rng) -> Self {
+    pub(crate) fn new(
+        cfg: &GyroConfig,
+        mount: &MountConfig,
+        lat_deg: f64,
+        rng: ChaCha8Rng,
+    ) -> Self {
         let (s, c) = lat_deg.to_radians().sin_cos();
         Self {
             cfg: cfg.clone(),
@@ -35,13 +40,14 @@ impl Gyro {
         }
     }
 
+    #[cfg(test)]
     /// The current bias, rad/s, sensor frame.
-    pub fn bias_rad_s(&self) -> [f64; 3] {
+    pub(crate) fn bias_rad_s(&self) -> [f64; 3] {
         [self.bias.x, self.bias.y, self.bias.z]
     }
 
     /// The true angular rate of the body (relative to inertial space), rad/s, body frame.
-    pub fn rate_body(&self, st: &TruthState) -> Vector3<f64> {
+    pub(crate) fn rate_body(&self, st: &TruthState) -> Vector3<f64> {
         let (sr, cr) = st.roll_rad.sin_cos();
         let (sp, cp) = st.pitch_rad.sin_cos();
         let (dr, dp, dy) = (
@@ -59,7 +65,7 @@ impl Gyro {
 
     /// What the sensor reads at `st.t_s`, rad/s, sensor frame. Calls must come in time order
     /// (the bias walks between them).
-    pub fn sample(&mut self, st: &TruthState) -> [f64; 3] {
+    pub(crate) fn sample(&mut self, st: &TruthState) -> [f64; 3] {
         if let Some(t0) = self.last_t_s {
             let dt = (st.t_s - t0).max(0.0);
             let q = self.cfg.bias_walk_rad_s_per_sqrt_s * dt.sqrt();

@@ -26,7 +26,7 @@ struct Truck {
 
 /// A simulated magnetometer.
 #[derive(Debug, Clone)]
-pub struct Magnetometer {
+pub(crate) struct Magnetometer {
     cfg: MagConfig,
     sensor_from_body: Matrix3<f64>,
     soft: Matrix3<f64>,
@@ -38,7 +38,12 @@ pub struct Magnetometer {
 
 impl Magnetometer {
     /// A magnetometer with `cfg`, mounted as `mount`, for a drive of `duration_s`.
-    pub fn new(cfg: &MagConfig, mount: &MountConfig, duration_s: f64, mut rng: ChaCha8Rng) -> Self {
+    pub(crate) fn new(
+        cfg: &MagConfig,
+        mount: &MountConfig,
+        duration_s: f64,
+        mut rng: ChaCha8Rng,
+    ) -> Self {
         let mut phases = [0.0; 6];
         for p in &mut phases {
             *p = rng.random_range(0.0..core::f64::consts::TAU);
@@ -78,7 +83,7 @@ impl Magnetometer {
     }
 
     /// The external anomaly (north, east, down, µT) at the vehicle's place and time.
-    pub fn anomaly_ned_ut(&self, st: &TruthState) -> [f64; 3] {
+    pub(crate) fn anomaly_ned_ut(&self, st: &TruthState) -> [f64; 3] {
         let s = st.odometer_m;
         let p = &self.phases;
         let amp = if st.env.tunnel {
@@ -108,7 +113,7 @@ impl Magnetometer {
     }
 
     /// What the sensor reads (µT, sensor frame) with the Earth field `field_ned_ut` here.
-    pub fn sample(&mut self, st: &TruthState, field_ned_ut: &[f64; 3]) -> [f64; 3] {
+    pub(crate) fn sample(&mut self, st: &TruthState, field_ned_ut: &[f64; 3]) -> [f64; 3] {
         let an = self.anomaly_ned_ut(st);
         let b_ned = Vector3::new(
             field_ned_ut[0] + an[0],
@@ -119,7 +124,7 @@ impl Magnetometer {
     }
 
     /// What the sensor reads for a field `b_body_ut` in the body frame (no anomaly added).
-    pub fn sample_clean(&mut self, b_body_ut: &Vector3<f64>) -> [f64; 3] {
+    pub(crate) fn sample_clean(&mut self, b_body_ut: &Vector3<f64>) -> [f64; 3] {
         let m = self.soft * (self.sensor_from_body * b_body_ut) + self.hard;
         let mut out = [0.0; 3];
         for (o, mi) in out.iter_mut().zip(m.iter()) {

@@ -3,19 +3,19 @@
 //!
 //! [`TruthState`]: super::trajectory::TruthState
 
-pub mod accelerometer;
-pub mod field;
-pub mod gnss;
-pub mod gyro;
-pub mod magnetometer;
-pub mod speed;
+pub(crate) mod accelerometer;
+pub(crate) mod field;
+pub(crate) mod gnss;
+pub(crate) mod gyro;
+pub(crate) mod magnetometer;
+pub(crate) mod speed;
 
-pub use accelerometer::Accelerometer;
-pub use field::{EarthField, earth_field};
-pub use gnss::GnssReceiver;
-pub use gyro::Gyro;
-pub use magnetometer::Magnetometer;
-pub use speed::SpeedSensor;
+pub(crate) use accelerometer::Accelerometer;
+pub(crate) use field::{EarthField, earth_field};
+pub(crate) use gnss::GnssReceiver;
+pub(crate) use gyro::Gyro;
+pub(crate) use magnetometer::Magnetometer;
+pub(crate) use speed::SpeedSensor;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use rand::SeedableRng;
@@ -24,10 +24,10 @@ use rand_chacha::ChaCha8Rng;
 use super::trajectory::TruthState;
 
 /// Earth's rotation rate, rad/s (WGS84).
-pub const EARTH_RATE_RAD_S: f64 = 7.292_115e-5;
+pub(crate) const EARTH_RATE_RAD_S: f64 = 7.292_115e-5;
 
 /// An independent, reproducible random stream: one per sensor, all from the drive's seed.
-pub fn stream(seed: u64, id: u64) -> ChaCha8Rng {
+pub(crate) fn stream(seed: u64, id: u64) -> ChaCha8Rng {
     let mut r = ChaCha8Rng::seed_from_u64(seed);
     r.set_stream(id);
     r
@@ -35,7 +35,7 @@ pub fn stream(seed: u64, id: u64) -> ChaCha8Rng {
 
 /// Rotation taking north/east/down vectors into the body frame (x fwd, y right, z down) for
 /// the vehicle's roll, pitch and heading (z-y-x, [`conventions`](crate::conventions)).
-pub fn body_from_ned(st: &TruthState) -> Matrix3<f64> {
+pub(crate) fn body_from_ned(st: &TruthState) -> Matrix3<f64> {
     Rotation3::from_euler_angles(st.roll_rad, st.pitch_rad, st.heading_rad)
         .matrix()
         .transpose()
@@ -43,7 +43,7 @@ pub fn body_from_ned(st: &TruthState) -> Matrix3<f64> {
 
 /// Rotation taking body vectors into the sensor board's frame, for a board whose attitude in
 /// the body frame is `rpy_deg` (roll, pitch, yaw).
-pub fn sensor_from_body(rpy_deg: &[f64; 3]) -> Matrix3<f64> {
+pub(crate) fn sensor_from_body(rpy_deg: &[f64; 3]) -> Matrix3<f64> {
     Rotation3::from_euler_angles(
         rpy_deg[0].to_radians(),
         rpy_deg[1].to_radians(),
@@ -55,14 +55,14 @@ pub fn sensor_from_body(rpy_deg: &[f64; 3]) -> Matrix3<f64> {
 
 /// Normal gravity on WGS84 at a latitude and height (Somigliana with the free-air term),
 /// m/s². Munich, 520 m: 9.8075.
-pub fn normal_gravity_mps2(lat_deg: f64, height_m: f64) -> f64 {
+pub(crate) fn normal_gravity_mps2(lat_deg: f64, height_m: f64) -> f64 {
     let s2 = lat_deg.to_radians().sin().powi(2);
     let s22 = (2.0 * lat_deg.to_radians()).sin().powi(2);
     9.780_327 * (1.0 + 0.005_302_4 * s2 - 0.000_005_8 * s22) - 3.086e-6 * height_m
 }
 
 /// Rounds `x` to a multiple of `step` (no rounding for `step == 0`).
-pub fn quantise(x: f64, step: f64) -> f64 {
+pub(crate) fn quantise(x: f64, step: f64) -> f64 {
     if step > 0.0 {
         (x / step).round() * step
     } else {
@@ -83,7 +83,7 @@ pub(crate) fn m3(a: &[[f64; 3]; 3]) -> Matrix3<f64> {
 #[cfg(test)]
 pub(crate) mod test_util {
     /// Mean and sample standard deviation.
-    pub fn mean_sd(x: &[f64]) -> (f64, f64) {
+    pub(crate) fn mean_sd(x: &[f64]) -> (f64, f64) {
         let n = x.len() as f64;
         let m = x.iter().sum::<f64>() / n;
         let v = x.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (n - 1.0);

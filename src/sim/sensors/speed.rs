@@ -10,14 +10,14 @@ use crate::sim::trajectory::TruthState;
 
 /// A simulated speed sensor.
 #[derive(Debug, Clone)]
-pub struct SpeedSensor {
+pub(crate) struct SpeedSensor {
     cfg: SpeedConfig,
     rng: ChaCha8Rng,
 }
 
 impl SpeedSensor {
     /// A speed sensor with `cfg`.
-    pub fn new(cfg: &SpeedConfig, rng: ChaCha8Rng) -> Self {
+    pub(crate) fn new(cfg: &SpeedConfig, rng: ChaCha8Rng) -> Self {
         Self {
             cfg: cfg.clone(),
             rng,
@@ -25,7 +25,7 @@ impl SpeedSensor {
     }
 
     /// What the sensor reads, m/s.
-    pub fn sample(&mut self, st: &TruthState) -> f64 {
+    pub(crate) fn sample(&mut self, st: &TruthState) -> f64 {
         let n: f64 = StandardNormal.sample(&mut self.rng);
         if st.speed_mps < self.cfg.cutoff_mps {
             return 0.0;
