@@ -69,10 +69,13 @@ impl DeviationGate {
 
 /// Quality of a deviation fit.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
 pub struct DeviationStats {
     /// Pairs used.
     pub samples: usize,
-    /// 45° compass-heading sectors with data (0–8).
+    /// 45° compass-heading sectors with data (0–8); 0 when read from a file written before
+    /// it was stored.
+    #[cfg_attr(feature = "std", serde(default))]
     pub coverage_8: u8,
     /// RMS of reference − compass before correction, degrees.
     pub rms_before_deg: f64,

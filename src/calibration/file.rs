@@ -9,74 +9,22 @@
 
 use super::deviation::{DeviationStats, SectorTable};
 use super::fit::{Calibration, FitMethod};
-use crate::compass::{CompassConfig, DeviationCurve, IronCorrection};
+use super::report::CalibrationReport;
+use crate::compass::{CompassConfig, DeviationCurve, IronCorrection, PaperCalibration};
 use serde::{Deserialize, Serialize};
 
-/// The paper's figures in its own convention (X = Xsf·Xreading + Xoff).
+/// The deviation part of the file: the curve, its sector table and the quality of the fit,
+/// stored as one flat object.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PaperJson {
-    /// X scale factor.
-    pub xsf: f64,
-    /// Y scale factor.
-    pub ysf: f64,
-    /// X offset, input unit.
-    pub xoff: f64,
-    /// Y offset, input unit.
-    pub yoff: f64,
-}
-
-/// The report, as stored.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ReportJson {
-    /// Finite samples used.
-    pub samples: usize,
-    /// Non-finite samples skipped.
-    pub samples_skipped: usize,
-    /// Residual before, input unit.
-    pub residual_before_in: f64,
-    /// Residual after, input unit.
-    pub residual_after_in: f64,
-    /// Sectors of 22.5° with data.
-    pub coverage_16: u8,
-    /// Mean corrected field.
-    pub fitted_field_ut: f64,
-    /// Mean corrected horizontal field.
-    pub fitted_horizontal_ut: f64,
-    /// Model's horizontal intensity at the place, µT.
-    pub expected_horizontal_ut: Option<f64>,
-    /// Model's total intensity at the place, µT.
-    pub expected_total_ut: Option<f64>,
-    /// Largest over smallest singular value of S.
-    pub eigenvalue_ratio: f64,
-    /// Direction spread (min/max eigenvalue of the directions' second moment).
-    pub direction_ratio: f64,
-}
-
-/// The deviation part, as stored.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct DeviationJson {
-    /// A, degrees.
-    pub a_deg: f64,
-    /// B (sin ψ), degrees.
-    pub b_deg: f64,
-    /// C (cos ψ), degrees.
-    pub c_deg: f64,
-    /// D (sin 2ψ), degrees.
-    pub d_deg: f64,
-    /// E (cos 2ψ), degrees.
-    pub e_deg: f64,
+pub struct StoredDeviation {
+    /// The curve's coefficients (`a_deg` … `e_deg`).
+    #[serde(flatten)]
+    pub curve: DeviationCurve,
     /// 16-sector table, degrees (null where no data).
     pub table_16_deg: [Option<f64>; 16],
-    /// Pairs used.
-    pub samples: usize,
-    /// RMS compass − course before, degrees.
-    pub rms_before_deg: f64,
-    /// RMS after the curve, degrees.
-    pub rms_after_deg: f64,
-    /// RMS after the table, degrees.
-    pub rms_after_table_deg: f64,
-    /// Whether all five terms were fitted.
-    pub full_curve: bool,
+    /// The fit's quality (`samples`, `rms_*_deg`, `full_curve`).
+    #[serde(flatten)]
+    pub stats: DeviationStats,
 }
 
 /// Where the calibration was made.
@@ -111,12 +59,12 @@ pub struct CalibrationFile {
     pub unit: String,
     /// The paper's figures (min/max only).
     #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub paper: Option<PaperJson>,
+    pub paper: Option<PaperCalibration>,
     /// Quality.
-    pub report: ReportJson,
+    pub report: CalibrationReport,
     /// Course-based deviation, when fitted.
     #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub deviation: Option<DeviationJson>,
+    pub deviation: Option<StoredDeviation>,
     /// Where it was made, when given.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub place: Option<PlaceJson>,
@@ -159,37 +107,12 @@ impl CalibrationFile {
             samples: r.samples,
             coverage_8: r.coverage_8,
             unit: if c.scaled_to_place { "uT" } else { "input" }.to_string(),
-            paper: c.paper.map(|p| PaperJson {
-                xsf: p.xsf,
-                ysf: p.ysf,
-                xoff: p.xoff,
-                yoff: p.yoff,
-            }),
-            report: ReportJson {
-                samples: r.samples,
-                samples_skipped: r.samples_skipped,
-                residual_before_in: r.residual_before_in,
-                residual_after_in: r.residual_after_in,
-                coverage_16: r.coverage_16,
-                fitted_field_ut: r.fitted_field_ut,
-                fitted_horizontal_ut: r.fitted_horizontal_ut,
-                expected_horizontal_ut: r.expected_horizontal_ut,
-                expected_total_ut: r.expected_total_ut,
-                eigenvalue_ratio: r.eigenvalue_ratio,
-                direction_ratio: r.direction_ratio,
-            },
-            deviation: deviation.map(|(c, t, s)| DeviationJson {
-                a_deg: c.a_deg,
-                b_deg: c.b_deg,
-                c_deg: c.c_deg,
-                d_deg: c.d_deg,
-                e_deg: c.e_deg,
+            paper: c.paper,
+            report: c.report,
+            deviation: deviation.map(|(curve, t, stats)| StoredDeviation {
+                curve,
                 table_16_deg: t.deviation_deg,
-                samples: s.samples,
-                rms_before_deg: s.rms_before_deg,
-                rms_after_deg: s.rms_after_deg,
-                rms_after_table_deg: s.rms_after_table_deg,
-                full_curve: s.full_curve,
+                stats,
             }),
             place,
         }
@@ -201,7 +124,11 @@ impl CalibrationFile {
     /// `FileError::Parse` for bad JSON, `FileError::Invalid` for non-finite values or an
     /// unknown method.
     pub fn from_json(text: &str) -> Result<Self, FileError> {
-        let f: CalibrationFile = serde_json::from_str(text).map_err(FileError::Parse)?;
+        let mut f: CalibrationFile = serde_json::from_str(text).map_err(FileError::Parse)?;
+        // The report repeats three top-level keys; files written before it did lack them.
+        f.report.residual_before_pct = f.residual_before_pct;
+        f.report.residual_after_pct = f.residual_after_pct;
+        f.report.coverage_8 = f.coverage_8;
         if FitMethod::from_name(&f.method).is_none() {
             return Err(FileError::Invalid(format!("unknown method '{}'", f.method)));
         }
@@ -229,13 +156,7 @@ impl CalibrationFile {
 
     /// The deviation curve it holds.
     pub fn deviation_curve(&self) -> Option<DeviationCurve> {
-        self.deviation.map(|d| DeviationCurve {
-            a_deg: d.a_deg,
-            b_deg: d.b_deg,
-            c_deg: d.c_deg,
-            d_deg: d.d_deg,
-            e_deg: d.e_deg,
-        })
+        self.deviation.map(|d| d.curve)
     }
 
     /// Whether the correction outputs µT (scaled to the model's field at a place).
@@ -312,6 +233,36 @@ mod tests {
         ut.apply_to(&mut compass);
         assert_eq!(compass.deviation, None);
         assert!(compass.check_field_magnitude);
+    }
+
+    #[test]
+    fn a_file_without_the_reports_repeated_keys_still_reads() {
+        // The layout before the report carried the top-level percentages and coverage, and
+        // before the deviation object carried its coverage.
+        let text = r#"{"method": "ellipse", "hard_iron": [3.0, -1.0, 0.0],
+            "soft_iron": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            "residual_before_pct": 15.0, "residual_after_pct": 0.5, "samples": 360,
+            "coverage_8": 8, "unit": "input",
+            "report": {"samples": 360, "samples_skipped": 0, "residual_before_in": 3.0,
+                "residual_after_in": 0.1, "coverage_16": 16, "fitted_field_ut": 20.0,
+                "fitted_horizontal_ut": 20.0, "expected_horizontal_ut": null,
+                "expected_total_ut": null, "eigenvalue_ratio": 1.0, "direction_ratio": 0.9},
+            "deviation": {"a_deg": 1.5, "b_deg": 0.0, "c_deg": -0.5, "d_deg": 0.0, "e_deg": 0.0,
+                "table_16_deg": [null, null, null, null, null, null, null, null,
+                    null, null, null, null, null, null, null, null],
+                "samples": 40, "rms_before_deg": 2.0, "rms_after_deg": 0.5,
+                "rms_after_table_deg": 0.6, "full_curve": true}}"#;
+        let f = CalibrationFile::from_json(text).unwrap();
+        assert_eq!(f.report.residual_before_pct, 15.0);
+        assert_eq!(f.report.residual_after_pct, 0.5);
+        assert_eq!(f.report.coverage_8, 8);
+        let d = f.deviation.unwrap();
+        assert_eq!(
+            (d.curve.a_deg, d.curve.c_deg, d.stats.samples),
+            (1.5, -0.5, 40)
+        );
+        assert!(d.stats.full_curve);
+        assert_eq!(d.stats.coverage_8, 0);
     }
 
     #[test]

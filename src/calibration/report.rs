@@ -12,6 +12,7 @@ use nalgebra::Matrix3;
 /// `*_in` in the input unit; `fitted_*_ut` and `expected_*_ut` in the corrected unit (µT when
 /// a place was given); percentages of the field.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
 pub struct CalibrationReport {
     /// Finite samples used.
     pub samples: usize,
@@ -22,10 +23,13 @@ pub struct CalibrationReport {
     /// RMS of `|m| − R` after correction, expressed in the input unit.
     pub residual_after_in: f64,
     /// `residual_before_in` as % of the fitted field radius.
+    #[cfg_attr(feature = "std", serde(default))]
     pub residual_before_pct: f64,
     /// `residual_after` as % of the corrected field.
+    #[cfg_attr(feature = "std", serde(default))]
     pub residual_after_pct: f64,
     /// 45° heading sectors with data after correction (0–8), headings taken level.
+    #[cfg_attr(feature = "std", serde(default))]
     pub coverage_8: u8,
     /// 22.5° heading sectors with data (0–16).
     pub coverage_16: u8,

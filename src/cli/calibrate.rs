@@ -233,16 +233,16 @@ pub fn run(a: &CalibrateArgs) -> Result<(), CliError> {
             let _ = writeln!(
                 out,
                 "deviation:    A {:+.2} B {:+.2} C {:+.2} D {:+.2} E {:+.2} deg from {} course pairs; RMS vs course {:.2}° -> {:.2}° (table {:.2}°){}",
-                dv.a_deg,
-                dv.b_deg,
-                dv.c_deg,
-                dv.d_deg,
-                dv.e_deg,
-                dv.samples,
-                dv.rms_before_deg,
-                dv.rms_after_deg,
-                dv.rms_after_table_deg,
-                if dv.full_curve {
+                dv.curve.a_deg,
+                dv.curve.b_deg,
+                dv.curve.c_deg,
+                dv.curve.d_deg,
+                dv.curve.e_deg,
+                dv.stats.samples,
+                dv.stats.rms_before_deg,
+                dv.stats.rms_after_deg,
+                dv.stats.rms_after_table_deg,
+                if dv.stats.full_curve {
                     ""
                 } else {
                     " (constant only: too few headings)"

@@ -13,6 +13,7 @@ use crate::math::{cos, sin};
 
 /// The deviation curve's coefficients, degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
 pub struct DeviationCurve {
     /// A: constant (index error, mounting yaw).
     pub a_deg: f64,

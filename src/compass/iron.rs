@@ -145,6 +145,7 @@ impl MinMax {
 /// The paper's calibration in its own convention: `X = Xsf·Xreading + Xoff`,
 /// `Y = Ysf·Yreading + Yoff` (eq. 5).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
 pub struct PaperCalibration {
     /// X scale factor (eq. 6).
     pub xsf: f64,
