@@ -9,6 +9,7 @@
 //! nothing here looks ahead.
 
 use super::gravity::GravityYaw;
+use super::heading_rate::HeadingRate;
 use super::health::{Fault, HealthConfig, HealthMonitor, Stream};
 use super::mounting::{MountEstimator, MountMode, MountSettings, MountState, Mounting};
 use crate::calibration::{OnlineCalibrator, OnlineSettings};
@@ -198,6 +199,8 @@ pub struct Pipeline {
     last_speed: Option<(f64, f64)>,
     accel_long_mps2: f64,
     yaw_rate_rad_s: f64,
+    last_gyr_t_s: f64,
+    heading_rate: HeadingRate,
     online: Option<OnlineCalibrator>,
     online_pending: u32,
     last_heading_t_s: f64,
@@ -228,6 +231,8 @@ impl Pipeline {
             last_speed: None,
             accel_long_mps2: 0.0,
             yaw_rate_rad_s: 0.0,
+            last_gyr_t_s: f64::NEG_INFINITY,
+            heading_rate: HeadingRate::default(),
             online: None,
             online_pending: 0,
             last_heading_t_s: f64::NEG_INFINITY,
@@ -426,6 +431,7 @@ impl Pipeline {
                     rad_s[2]
                 };
                 self.yaw_rate_rad_s = yaw;
+                self.last_gyr_t_s = *t_s;
                 self.emit(Item::Input(Input::YawRate {
                     t_s: *t_s,
                     rad_s: yaw,
@@ -525,10 +531,16 @@ impl Pipeline {
         }
         let vehicle = if self.cfg.remove_vehicle_accel && acc.is_some() {
             let v = self.last_speed.map(|(_, v)| v).unwrap_or(0.0);
-            Some([self.accel_long_mps2, v * self.yaw_rate_rad_s, 0.0])
+            Some([self.accel_long_mps2, v * self.turn_rate_rad_s(t_s), 0.0])
         } else {
             None
         };
+        if t_s - self.last_gyr_t_s > GYRO_FRESH_S {
+            // The level heading's rate: no loop through the tilt it corrects.
+            if let Ok(Some(level)) = self.compass.heading(*ut, None, None).map(|r| r.magnetic) {
+                self.heading_rate.push(t_s, level.deg());
+            }
+        }
         let Ok(reading) = self.compass.heading(*ut, acc, vehicle) else {
             return self.drop(Dropped::NoHeading);
         };
@@ -549,6 +561,21 @@ impl Pipeline {
         })))
     }
 }
+
+impl Pipeline {
+    /// The vehicle's turn rate for the centripetal term of the tilt: the gyro's yaw rate while
+    /// it reports, else the rate of the compass's own heading.
+    fn turn_rate_rad_s(&self, t_s: f64) -> f64 {
+        if t_s - self.last_gyr_t_s <= GYRO_FRESH_S {
+            self.yaw_rate_rad_s
+        } else {
+            self.heading_rate.rate_rad_s(t_s)
+        }
+    }
+}
+
+/// How long a gyro reading stands for the turn rate, s.
+const GYRO_FRESH_S: f64 = 0.5;
 
 // ------------------------------------------------------------------ health hooks (E1, E7, E8, D3)
 

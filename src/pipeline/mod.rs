@@ -17,6 +17,7 @@
 pub(crate) mod convert;
 pub(crate) mod dead_reckoner;
 pub(crate) mod gravity;
+pub(crate) mod heading_rate;
 pub(crate) mod health;
 pub(crate) mod mounting;
 pub(crate) mod reorder;
