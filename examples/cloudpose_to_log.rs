@@ -26,7 +26,7 @@
 
 use chrono::{DateTime, NaiveDateTime, Utc};
 use deadreckon::gnss::GnssFix;
-use deadreckon::log::own::write_record;
+use deadreckon::log::write_record;
 use deadreckon::log::{Record, Truth};
 use deadreckon::units::STANDARD_GRAVITY_MPS2;
 use std::collections::HashMap;

@@ -11,9 +11,9 @@ use crate::math::{atan2, cos, sin, sqrt};
 use nalgebra::{SMatrix, SVector};
 
 /// Sectors of compass heading in the deviation table.
-pub const SECTORS: usize = 16;
+pub(crate) const SECTORS: usize = 16;
 /// Width of one sector, degrees (22.5°).
-pub const SECTOR_DEG: f64 = 360.0 / SECTORS as f64;
+pub(crate) const SECTOR_DEG: f64 = 360.0 / SECTORS as f64;
 
 /// Mean deviation per [`SECTOR_DEG`] sector of compass heading (sector k centred on
 /// k·[`SECTOR_DEG`]), degrees; `None` where no data fell.
@@ -74,10 +74,13 @@ impl DeviationGate {
 
 /// Quality of a deviation fit.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
 pub struct DeviationStats {
     /// Pairs used.
     pub samples: usize,
-    /// 45° compass-heading sectors with data (0–8).
+    /// 45° compass-heading sectors with data (0–8); 0 when read from a file written before
+    /// it was stored.
+    #[cfg_attr(feature = "std", serde(default))]
     pub coverage_8: u8,
     /// RMS of reference − compass before correction, degrees.
     pub rms_before_deg: f64,
@@ -125,7 +128,7 @@ impl DeviationFit {
     }
 
     /// Empty, fitting deviations relative to `centre_deg` (use the circular mean of the
-    /// deviations, [`circular_mean_deg`], when it may be large).
+    /// deviations, `circular_mean_deg`, when it may be large).
     pub fn with_centre(centre_deg: f64) -> Self {
         DeviationFit {
             centre_deg: if centre_deg.is_finite() {
@@ -264,7 +267,7 @@ impl DeviationFit {
 }
 
 /// Circular mean of angles in degrees (0 for none).
-pub fn circular_mean_deg(angles: impl Iterator<Item = f64>) -> f64 {
+pub(crate) fn circular_mean_deg(angles: impl Iterator<Item = f64>) -> f64 {
     let (mut s, mut c) = (0.0, 0.0);
     for a in angles.filter(|a| a.is_finite()) {
         let r = a.to_radians();

@@ -3,7 +3,7 @@
 /// The heading sigma reported by a navigator without a heading estimate (the `hold`
 /// baseline), degrees: the standard deviation of a heading uniform on the circle,
 /// 360°/√12 = 103.92°, written to 0.1°.
-pub const UNIFORM_HEADING_SIGMA_DEG: f64 = 103.9;
+pub(crate) const UNIFORM_HEADING_SIGMA_DEG: f64 = 103.9;
 
 /// The navigator's mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -9,10 +9,11 @@
 //! nothing here looks ahead.
 
 use super::gravity::GravityYaw;
+use super::heading_rate::HeadingRate;
 use super::health::{Fault, HealthConfig, HealthMonitor, Stream};
 use super::mounting::{MountEstimator, MountMode, MountSettings, MountState, Mounting};
 use crate::calibration::{OnlineCalibrator, OnlineSettings};
-use crate::compass::{Compass, CompassConfig, CompassError, Declination, wmm_field};
+use crate::compass::{Compass, CompassConfig, CompassError, Declination, Heading, wmm_field};
 use crate::filter::{HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
 use crate::gnss::{GnssFix, PLAUSIBLE_ALT_M};
@@ -54,7 +55,7 @@ pub struct PipelineConfig {
     /// calibration stays right, and the tracker's small steps on anomalies inside the gate
     /// (bridges, trucks) cost more than they gain (60 s outages, median d/S 0.82 % → 0.95 %).
     pub online_hard_iron: Option<OnlineSettings>,
-    /// Sensor health checks (stuck, saturated, stale fixes, wheel vs GNSS): [`crate::pipeline::health`].
+    /// Sensor health checks (stuck, saturated, stale fixes, wheel vs GNSS): `crate::pipeline::health`.
     pub health: HealthConfig,
     /// Take the yaw rate as the gyro vector projected on the down direction found from the
     /// (low-passed) accelerometer, `−ω·f̂` (`f` the specific force, which points up), instead
@@ -72,7 +73,7 @@ pub struct PipelineConfig {
     /// that lags its row by a second, a receiver latency.
     pub reorder_window_s: f64,
     /// The sensor mounting: estimated from the data (default) or fixed
-    /// ([`super::mounting`]).
+    /// (`super::mounting`).
     pub mount: MountMode,
     /// Settings of the mounting estimator.
     pub mount_settings: MountSettings,
@@ -123,9 +124,9 @@ pub enum Dropped {
     Accelerometer,
     /// A non-finite sensor value, or one no sensor of the kind can report.
     InvalidSensor,
-    /// A sample of a stuck sensor stream ([`crate::pipeline::health`]).
+    /// A sample of a stuck sensor stream (`crate::pipeline::health`).
     Stuck,
-    /// A saturated (full-scale or clipped) sample ([`crate::pipeline::health`]).
+    /// A saturated (full-scale or clipped) sample (`crate::pipeline::health`).
     Saturated,
     /// A GNSS fix repeating the previous position while the vehicle moves.
     StaleFix,
@@ -205,6 +206,8 @@ pub struct Pipeline {
     last_speed: Option<(f64, f64)>,
     accel_long_mps2: f64,
     yaw_rate_rad_s: f64,
+    last_gyr_t_s: f64,
+    heading_rate: HeadingRate,
     online: Option<OnlineCalibrator>,
     online_pending: u32,
     last_heading_t_s: f64,
@@ -235,6 +238,8 @@ impl Pipeline {
             last_speed: None,
             accel_long_mps2: 0.0,
             yaw_rate_rad_s: 0.0,
+            last_gyr_t_s: f64::NEG_INFINITY,
+            heading_rate: HeadingRate::default(),
             online: None,
             online_pending: 0,
             last_heading_t_s: f64::NEG_INFINITY,
@@ -252,7 +257,7 @@ impl Pipeline {
         &self.stats
     }
 
-    /// The sensor streams' health ([`crate::pipeline::health`]).
+    /// The sensor streams' health (`crate::pipeline::health`).
     pub fn health(&self) -> &HealthMonitor {
         &self.health
     }
@@ -283,7 +288,7 @@ impl Pipeline {
         }
     }
 
-    /// The mounting estimator ([`super::mounting`]).
+    /// The mounting estimator (`super::mounting`).
     pub fn mount_estimator(&self) -> &MountEstimator {
         &self.mount_estimator
     }
@@ -433,6 +438,7 @@ impl Pipeline {
                     rad_s[2]
                 };
                 self.yaw_rate_rad_s = yaw;
+                self.last_gyr_t_s = *t_s;
                 self.emit(Item::Input(Input::YawRate {
                     t_s: *t_s,
                     rad_s: yaw,
@@ -471,13 +477,15 @@ impl Pipeline {
                 heading_deg,
                 is_true,
             } => {
-                if !heading_deg.is_finite() || !t_s.is_finite() {
+                let Ok(heading) = Heading::try_from_deg(*heading_deg, *is_true) else {
+                    return self.drop(Dropped::InvalidSensor);
+                };
+                if !t_s.is_finite() {
                     return self.drop(Dropped::InvalidSensor);
                 }
                 self.emit(Item::Input(Input::Heading(HeadingObs {
                     t_s: *t_s,
-                    heading_deg: crate::angle::wrap_deg_360(*heading_deg),
-                    is_true: *is_true,
+                    heading,
                     sigma_deg: self.cfg.heading_sentence_sigma_deg,
                     flags: Default::default(),
                 })))
@@ -530,16 +538,22 @@ impl Pipeline {
         }
         let vehicle = if self.cfg.remove_vehicle_accel && acc.is_some() {
             let v = self.last_speed.map(|(_, v)| v).unwrap_or(0.0);
-            Some([self.accel_long_mps2, v * self.yaw_rate_rad_s, 0.0])
+            Some([self.accel_long_mps2, v * self.turn_rate_rad_s(t_s), 0.0])
         } else {
             None
         };
+        if t_s - self.last_gyr_t_s > GYRO_FRESH_S {
+            // The level heading's rate: no loop through the tilt it corrects.
+            if let Ok(Some(level)) = self.compass.heading(*ut, None, None).map(|r| r.magnetic) {
+                self.heading_rate.push(t_s, level.deg());
+            }
+        }
         let Ok(reading) = self.compass.heading(*ut, acc, vehicle) else {
             return self.drop(Dropped::NoHeading);
         };
-        let (heading_deg, is_true) = match (reading.true_heading, reading.magnetic) {
-            (Some(t), _) => (t.deg(), true),
-            (None, Some(m)) => (m.deg(), false),
+        let heading = match (reading.true_heading, reading.magnetic) {
+            (Some(t), _) => Heading::True(t),
+            (None, Some(m)) => Heading::Magnetic(m),
             (None, None) => return self.drop(Dropped::NoHeading),
         };
         if reading.flags.magnetic_disturbance {
@@ -548,13 +562,27 @@ impl Pipeline {
         self.last_heading_t_s = t_s;
         self.emit(Item::Input(Input::Heading(HeadingObs {
             t_s,
-            heading_deg,
-            is_true,
+            heading,
             sigma_deg: self.cfg.heading_sigma_deg,
             flags: reading.flags,
         })))
     }
 }
+
+impl Pipeline {
+    /// The vehicle's turn rate for the centripetal term of the tilt: the gyro's yaw rate while
+    /// it reports, else the rate of the compass's own heading.
+    fn turn_rate_rad_s(&self, t_s: f64) -> f64 {
+        if t_s - self.last_gyr_t_s <= GYRO_FRESH_S {
+            self.yaw_rate_rad_s
+        } else {
+            self.heading_rate.rate_rad_s(t_s)
+        }
+    }
+}
+
+/// How long a gyro reading stands for the turn rate, s.
+const GYRO_FRESH_S: f64 = 0.5;
 
 // ------------------------------------------------------------------ health hooks (E1, E7, E8, D3)
 

@@ -2,6 +2,7 @@
 
 use super::base::Base;
 use super::{BaselineConfig, K95};
+use crate::filter::estimate::UNIFORM_HEADING_SIGMA_DEG;
 use crate::filter::{Counters, Estimate, Input, Navigator, Outcome};
 
 /// `hold`: the last accepted fix.
@@ -52,7 +53,7 @@ impl Navigator for Hold {
             0.0,
             0.0,
             a.course_deg.unwrap_or(0.0),
-            103.9,
+            UNIFORM_HEADING_SIGMA_DEG,
             0.0,
             r95,
         )

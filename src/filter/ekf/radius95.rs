@@ -3,9 +3,9 @@
 use crate::math::{exp, sqrt};
 
 /// `√χ²₂(0.95) = √(−2 ln 0.05)`: the 95 % radius of a circular Gaussian, in per-axis sigmas.
-pub const K95_2D: f64 = 2.447_746_830_680_816_6;
+pub(crate) const K95_2D: f64 = 2.447_746_830_680_816_6;
 /// `√χ²₁(0.95)`: the 95 % half-width of a 1-D Gaussian, in sigmas.
-pub const K95_1D: f64 = 1.959_963_984_540_054_3;
+pub(crate) const K95_1D: f64 = 1.959_963_984_540_054_3;
 
 /// Probability that a zero-mean Gaussian with principal variances `l1`, `l2` lies within `r`,
 /// and its derivative in `r`. With `tan θ = √(l2/l1) tan u` the polar integral becomes
@@ -40,7 +40,7 @@ fn nodes_for(ratio: f64) -> usize {
 
 /// 95 % horizontal radius, m, of the position covariance `[[ee, en], [en, nn]]` (m²).
 /// Returns `f64::INFINITY` for a non-finite or non-positive covariance.
-pub fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
+pub(crate) fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
     if !(ee.is_finite() && en.is_finite() && nn.is_finite()) || ee <= 0.0 || nn <= 0.0 {
         return f64::INFINITY;
     }
