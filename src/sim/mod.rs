@@ -19,7 +19,6 @@
 
 pub mod config;
 pub mod drive;
-pub mod reference;
 pub mod scenario;
 pub mod sensors;
 pub mod trajectory;
