@@ -10,6 +10,46 @@ use crate::gnss::GnssFix;
 /// Fastest speed input the baselines take, m/s; beyond it a reading is invalid.
 const MAX_SPEED_MPS: f64 = 100.0;
 
+/// A baseline that only takes fixes and speeds (`hold`, `cv`): its constructors and its
+/// [`Navigator`](crate::filter::Navigator) around the [`Base`] in its field `base`; the type
+/// gives the rest as `fn extrapolate(&self, t_s: f64) -> Option<Estimate>`.
+macro_rules! fix_and_speed_baseline {
+    ($ty:ident, $name:literal) => {
+        impl $ty {
+            #[doc = concat!("`", $name, "` with the default assumptions.")]
+            pub fn new() -> Self {
+                Self::default()
+            }
+            /// With explicit assumptions.
+            pub fn with_config(cfg: BaselineConfig) -> Self {
+                Self {
+                    base: Base::new(cfg),
+                }
+            }
+        }
+
+        impl Navigator for $ty {
+            fn name(&self) -> &'static str {
+                $name
+            }
+
+            fn counters(&self) -> Counters {
+                self.base.counters
+            }
+
+            fn push(&mut self, input: &Input) -> Outcome {
+                self.base.hear(input);
+                self.base.take_fix_or_speed(input)
+            }
+
+            fn estimate(&self, t_s: f64) -> Option<Estimate> {
+                self.extrapolate(t_s)
+            }
+        }
+    };
+}
+pub(super) use fix_and_speed_baseline;
+
 /// The last accepted fix.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Anchor {

@@ -1,6 +1,6 @@
 //! `cv`: from the last fix, straight on at its GNSS speed and course.
 
-use super::base::Base;
+use super::base::{Base, fix_and_speed_baseline};
 use super::{BaselineConfig, K95};
 use crate::filter::{Counters, Estimate, Input, Navigator, Outcome};
 use crate::math::{cos, sin, sqrt};
@@ -11,34 +11,11 @@ pub struct ConstantVelocity {
     base: Base,
 }
 
+fix_and_speed_baseline!(ConstantVelocity, "cv");
+
 impl ConstantVelocity {
-    /// A constant-velocity baseline with the default assumptions.
-    pub fn new() -> Self {
-        Self::default()
-    }
-    /// With explicit assumptions.
-    pub fn with_config(cfg: BaselineConfig) -> Self {
-        Self {
-            base: Base::new(cfg),
-        }
-    }
-}
-
-impl Navigator for ConstantVelocity {
-    fn name(&self) -> &'static str {
-        "cv"
-    }
-
-    fn counters(&self) -> Counters {
-        self.base.counters
-    }
-
-    fn push(&mut self, input: &Input) -> Outcome {
-        self.base.hear(input);
-        self.base.take_fix_or_speed(input)
-    }
-
-    fn estimate(&self, t_s: f64) -> Option<Estimate> {
+    /// The estimate at `t_s` ([`Navigator::estimate`]).
+    fn extrapolate(&self, t_s: f64) -> Option<Estimate> {
         let (a, t) = self.base.at(t_s)?;
         let tau = t - a.t_s;
         let c = &self.base.cfg;

@@ -1,6 +1,6 @@
 //! `hold`: the last accepted fix, as if the vehicle had stopped.
 
-use super::base::Base;
+use super::base::{Base, fix_and_speed_baseline};
 use super::{BaselineConfig, K95};
 use crate::filter::{Counters, Estimate, Input, Navigator, Outcome};
 
@@ -10,34 +10,11 @@ pub struct Hold {
     base: Base,
 }
 
+fix_and_speed_baseline!(Hold, "hold");
+
 impl Hold {
-    /// A hold-last-fix baseline with the default assumptions.
-    pub fn new() -> Self {
-        Self::default()
-    }
-    /// With explicit assumptions.
-    pub fn with_config(cfg: BaselineConfig) -> Self {
-        Self {
-            base: Base::new(cfg),
-        }
-    }
-}
-
-impl Navigator for Hold {
-    fn name(&self) -> &'static str {
-        "hold"
-    }
-
-    fn counters(&self) -> Counters {
-        self.base.counters
-    }
-
-    fn push(&mut self, input: &Input) -> Outcome {
-        self.base.hear(input);
-        self.base.take_fix_or_speed(input)
-    }
-
-    fn estimate(&self, t_s: f64) -> Option<Estimate> {
+    /// The estimate at `t_s` ([`Navigator::estimate`]).
+    fn extrapolate(&self, t_s: f64) -> Option<Estimate> {
         let (a, t) = self.base.at(t_s)?;
         let tau = t - a.t_s;
         let accel = if self.base.speed.is_some() {
