@@ -3,7 +3,7 @@
 
 use deadreckon::filter::{Counters, SourceCounters};
 use deadreckon::log::Stats;
-use deadreckon::pipeline::DeadReckonerStats;
+use deadreckon::pipeline::{DeadReckonerStats, Dropped};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -67,23 +67,16 @@ pub fn dead_reckoner<'py>(py: Python<'py>, s: &DeadReckonerStats) -> PyResult<Bo
     let pipe = PyDict::new(py);
     for (k, v) in [
         ("records", p.records),
-        ("accelerometer", p.accelerometer),
         ("inputs", p.inputs),
         ("truths", p.truths),
-        ("awaiting_field", p.awaiting_field),
-        ("decimated", p.decimated),
-        ("no_heading", p.no_heading),
-        ("invalid_sensor", p.invalid_sensor),
         ("disturbed", p.disturbed),
         ("wmm_evaluations", p.wmm_evaluations),
         ("online_used", p.online_used),
-        ("stuck", p.stuck),
-        ("saturated", p.saturated),
-        ("stale_fix", p.stale_fix),
-        ("speed_disagrees_gnss", p.speed_disagrees_gnss),
-        ("awaiting_mount", p.awaiting_mount),
     ] {
         pipe.set_item(k, v)?;
+    }
+    for why in Dropped::ALL {
+        pipe.set_item(why.as_str(), p.count(why))?;
     }
     let d = PyDict::new(py);
     d.set_item("order", order)?;

@@ -101,88 +101,96 @@ pub enum Item {
     Truth(Truth),
 }
 
-/// Why a record produced nothing. Counted in [`PipelineStats`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Dropped {
-    /// A magnetometer sample before the declination was known (no fix with a date yet, or
-    /// only fixes dated outside the World Magnetic Model, after which headings go out
-    /// magnetic).
-    AwaitingField,
-    /// A magnetometer sample inside the heading interval of the previous heading.
-    Decimated,
-    /// The compass could not give a heading (non-finite input, zero horizontal field).
-    NoHeading,
-    /// An accelerometer sample: kept for pairing, not an input itself.
-    Accelerometer,
-    /// A non-finite sensor value, or one no sensor of the kind can report.
-    InvalidSensor,
-    /// A sample of a stuck sensor stream ([`crate::pipeline::health`]).
-    Stuck,
-    /// A saturated (full-scale or clipped) sample ([`crate::pipeline::health`]).
-    Saturated,
-    /// A GNSS fix repeating the previous position while the vehicle moves.
-    StaleFix,
-    /// A wheel speed of zero while GNSS says the vehicle moves.
-    SpeedDisagreesGnss,
-    /// A sensor sample while the automatic mounting is not yet known
-    /// ([`super::mounting::MountMode::Auto`]).
-    AwaitingMount,
+/// Declares the reasons a record produces nothing once: the [`Dropped`] enum, a counter of
+/// each in [`PipelineStats`] (the field named after it), and their sum.
+macro_rules! drop_reasons {
+    ($($(#[doc = $doc:literal])* $reason:ident => $field:ident,)*) => {
+        /// Why a record produced nothing. Counted in [`PipelineStats`], a field each.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum Dropped {
+            $($(#[doc = $doc])* $reason,)*
+        }
+
+        impl Dropped {
+            /// Every reason, in declaration order.
+            pub const ALL: [Dropped; [$(Dropped::$reason),*].len()] = [$(Dropped::$reason),*];
+
+            /// The reason's name: its counter's name in [`PipelineStats`].
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $(Dropped::$reason => stringify!($field),)*
+                }
+            }
+        }
+
+        /// Counters of the conversion.
+        #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+        pub struct PipelineStats {
+            /// Records seen: always `inputs + truths + dropped()`.
+            pub records: u64,
+            /// Inputs produced.
+            pub inputs: u64,
+            /// Truth records passed on.
+            pub truths: u64,
+            /// Headings flagged magnetically disturbed (still passed on, with the flag).
+            pub disturbed: u64,
+            /// Times the World Magnetic Model was evaluated.
+            pub wmm_evaluations: u64,
+            /// Magnetometer samples the online hard-iron tracker learned from.
+            pub online_used: u64,
+            $($(#[doc = $doc])* pub $field: u64,)*
+        }
+
+        impl PipelineStats {
+            /// The records dropped for `why`.
+            pub fn count(&self, why: Dropped) -> u64 {
+                match why {
+                    $(Dropped::$reason => self.$field,)*
+                }
+            }
+
+            fn count_mut(&mut self, why: Dropped) -> &mut u64 {
+                match why {
+                    $(Dropped::$reason => &mut self.$field,)*
+                }
+            }
+        }
+    };
 }
 
-/// Counters of the conversion.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct PipelineStats {
-    /// Records seen: always `inputs + truths + dropped()`.
-    pub records: u64,
-    /// Accelerometer samples (kept for pairing with the magnetometer, not inputs themselves).
-    pub accelerometer: u64,
-    /// Inputs produced.
-    pub inputs: u64,
-    /// Truth records passed on.
-    pub truths: u64,
-    /// Magnetometer samples dropped before the field was known.
-    pub awaiting_field: u64,
-    /// Magnetometer samples thinned out by the heading interval.
-    pub decimated: u64,
-    /// Magnetometer samples without a usable heading.
-    pub no_heading: u64,
-    /// Non-finite sensor values dropped.
-    pub invalid_sensor: u64,
-    /// Headings flagged magnetically disturbed (still passed on, with the flag).
-    pub disturbed: u64,
-    /// Times the World Magnetic Model was evaluated.
-    pub wmm_evaluations: u64,
-    /// Magnetometer samples the online hard-iron tracker learned from.
-    pub online_used: u64,
-    /// Samples of a stuck sensor dropped (hazard E7).
-    pub stuck: u64,
-    /// Saturated sensor samples dropped (hazard E7).
-    pub saturated: u64,
-    /// Stale GNSS fixes dropped (hazard D3).
-    pub stale_fix: u64,
-    /// Wheel speeds dropped because GNSS says the vehicle moves (hazard E8).
-    pub speed_disagrees_gnss: u64,
-    /// Sensor samples dropped while the automatic mounting was not yet known.
-    pub awaiting_mount: u64,
+drop_reasons! {
+    /// Accelerometer samples: kept for pairing with the magnetometer, not inputs themselves.
+    Accelerometer => accelerometer,
+    /// Magnetometer samples before the declination was known (no fix with a date yet, or
+    /// only fixes dated outside the World Magnetic Model, after which headings go out
+    /// magnetic).
+    AwaitingField => awaiting_field,
+    /// Magnetometer samples inside the heading interval of the previous heading.
+    Decimated => decimated,
+    /// Magnetometer samples without a usable heading (non-finite input, zero horizontal
+    /// field).
+    NoHeading => no_heading,
+    /// Non-finite sensor values, or ones no sensor of the kind can report.
+    InvalidSensor => invalid_sensor,
+    /// Samples of a stuck sensor stream ([`crate::pipeline::health`], hazard E7).
+    Stuck => stuck,
+    /// Saturated (full-scale or clipped) samples ([`crate::pipeline::health`], hazard E7).
+    Saturated => saturated,
+    /// GNSS fixes repeating the previous position while the vehicle moves (hazard D3).
+    StaleFix => stale_fix,
+    /// Wheel speeds of zero while GNSS says the vehicle moves (hazard E8).
+    SpeedDisagreesGnss => speed_disagrees_gnss,
+    /// Sensor samples while the automatic mounting is not yet known
+    /// ([`super::mounting::MountMode::Auto`]).
+    AwaitingMount => awaiting_mount,
 }
 
 impl PipelineStats {
     /// Records that produced no input, by any reason (accelerometer samples included).
     pub fn dropped(&self) -> u64 {
-        [
-            self.accelerometer,
-            self.awaiting_field,
-            self.decimated,
-            self.no_heading,
-            self.invalid_sensor,
-            self.stuck,
-            self.saturated,
-            self.stale_fix,
-            self.speed_disagrees_gnss,
-            self.awaiting_mount,
-        ]
-        .iter()
-        .fold(0u64, |a, b| a.saturating_add(*b))
+        Dropped::ALL
+            .iter()
+            .fold(0u64, |a, &why| a.saturating_add(self.count(why)))
     }
 }
 
@@ -334,18 +342,7 @@ impl Pipeline {
     }
 
     fn drop(&mut self, why: Dropped) -> Result<Item, Dropped> {
-        let c = match why {
-            Dropped::AwaitingField => &mut self.stats.awaiting_field,
-            Dropped::Decimated => &mut self.stats.decimated,
-            Dropped::NoHeading => &mut self.stats.no_heading,
-            Dropped::InvalidSensor => &mut self.stats.invalid_sensor,
-            Dropped::Stuck => &mut self.stats.stuck,
-            Dropped::Saturated => &mut self.stats.saturated,
-            Dropped::StaleFix => &mut self.stats.stale_fix,
-            Dropped::SpeedDisagreesGnss => &mut self.stats.speed_disagrees_gnss,
-            Dropped::Accelerometer => &mut self.stats.accelerometer,
-            Dropped::AwaitingMount => &mut self.stats.awaiting_mount,
-        };
+        let c = self.stats.count_mut(why);
         *c = c.saturating_add(1);
         Err(why)
     }
