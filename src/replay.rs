@@ -12,10 +12,17 @@
 //! one-hour replay about 8 % faster. The estimates are the same, in the same order; only the
 //! source runs ahead of them. A live source that must not be waited on takes
 //! [`Replay::with_read_ahead`] and 1.
+//!
+//! [`ReplayPlan`] picks what a replay runs, as `deadreckon replay` and the Python binding do:
+//! a navigator's forward pass ([`Replay`]) or the smoother over the fusion filter's run
+//! ([`SmoothedReplay`]), both [`Estimates`] on one grid.
 
-use crate::filter::Navigator;
-use crate::pipeline::{DeadReckoner, Grid, Sample};
+use crate::filter::{AnyNavigator, Fusion, FusionSettings, Method, Navigator, SettingsError};
+use crate::pipeline::{
+    DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Pipeline, PipelineConfig, Sample,
+};
 use crate::sample::Record;
+use crate::smoothing::SmoothedReplay;
 use std::collections::VecDeque;
 
 /// Estimates on a grid from a stream of records.
@@ -136,6 +143,146 @@ where
     }
 }
 
+/// What a replay runs: the navigator of `method` over the records, or (`smooth`) the smoother
+/// over the fusion filter's run, with estimates on `grid`.
+#[derive(Debug, Clone)]
+pub struct ReplayPlan {
+    config: PipelineConfig,
+    settings: FusionSettings,
+    method: Method,
+    grid: Grid,
+    smooth: bool,
+}
+
+/// Why a [`ReplayPlan`] cannot be made or started.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlanError {
+    /// Smoothing asked of a method other than [`Method::Fusion`] (the smoother runs over the
+    /// fusion filter).
+    SmoothNeedsFusion(Method),
+    /// The fusion settings are invalid.
+    Settings(SettingsError),
+    /// The dead reckoner could not be built (the pipeline configuration).
+    DeadReckoner(DeadReckonerError),
+}
+
+impl core::fmt::Display for PlanError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            PlanError::SmoothNeedsFusion(m) => {
+                write!(f, "smoothing needs the fusion filter's run, not {m}")
+            }
+            PlanError::Settings(e) => write!(f, "{e}"),
+            PlanError::DeadReckoner(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for PlanError {}
+
+impl ReplayPlan {
+    /// A plan.
+    ///
+    /// # Errors
+    /// [`PlanError::SmoothNeedsFusion`] for `smooth` with a method other than fusion.
+    pub fn new(
+        config: PipelineConfig,
+        settings: FusionSettings,
+        method: Method,
+        grid: Grid,
+        smooth: bool,
+    ) -> Result<Self, PlanError> {
+        if smooth && method != Method::Fusion {
+            return Err(PlanError::SmoothNeedsFusion(method));
+        }
+        Ok(Self {
+            config,
+            settings,
+            method,
+            grid,
+            smooth,
+        })
+    }
+
+    /// The fusion settings.
+    pub fn settings(&self) -> &FusionSettings {
+        &self.settings
+    }
+
+    /// Starts the replay of `records`; `read_ahead`: records read before they are fused
+    /// (the forward replay, see [`Replay::with_read_ahead`]).
+    ///
+    /// # Errors
+    /// [`PlanError::Settings`] and [`PlanError::DeadReckoner`].
+    pub fn start<I: Iterator>(
+        self,
+        records: I,
+        read_ahead: usize,
+    ) -> Result<Estimates<I>, PlanError> {
+        if self.smooth {
+            let fusion = Fusion::new(self.settings).map_err(PlanError::Settings)?;
+            let r = SmoothedReplay::new(records, self.config, fusion, self.grid)
+                .map_err(PlanError::DeadReckoner)?;
+            return Ok(Estimates::Smoothed(r));
+        }
+        let nav = self
+            .method
+            .navigator(&self.settings)
+            .map_err(PlanError::Settings)?;
+        let dr = DeadReckoner::with_schedule(self.config, nav, self.grid)
+            .map_err(PlanError::DeadReckoner)?;
+        Ok(Estimates::Forward(Replay::with_read_ahead(
+            records, dr, read_ahead,
+        )))
+    }
+}
+
+/// The estimates of a [`ReplayPlan`]: the forward replay or the smoothed one.
+pub enum Estimates<I: Iterator> {
+    /// A navigator's forward pass.
+    Forward(Replay<I, AnyNavigator>),
+    /// The smoother over the fusion filter's run.
+    Smoothed(SmoothedReplay<I>),
+}
+
+impl<I: Iterator> Estimates<I> {
+    /// The record source (a reader's counters).
+    pub fn records(&self) -> &I {
+        match self {
+            Estimates::Forward(r) => r.records(),
+            Estimates::Smoothed(r) => r.records(),
+        }
+    }
+
+    /// The source, the dead reckoner's counters and the pipeline (its mounting) at the end.
+    pub fn into_parts(self) -> (I, DeadReckonerStats, Pipeline) {
+        match self {
+            Estimates::Forward(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats(), dr.pipeline().clone())
+            }
+            Estimates::Smoothed(r) => {
+                let (i, dr) = r.into_parts();
+                (i, dr.stats(), dr.pipeline().clone())
+            }
+        }
+    }
+}
+
+impl<I, E> Iterator for Estimates<I>
+where
+    I: Iterator<Item = Result<Record, E>>,
+{
+    type Item = Result<Sample, E>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        match self {
+            Estimates::Forward(r) => r.next(),
+            Estimates::Smoothed(r) => r.next(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -204,5 +351,51 @@ mod tests {
         let mut r = Replay::new(source(None).into_iter(), dead_reckoner());
         assert!(r.by_ref().all(|s| s.is_ok()));
         assert!(r.dead_reckoner().stats().order.reordered > 0);
+    }
+
+    #[test]
+    fn a_plan_smooths_only_the_fusion_filter_and_runs_either_pass() {
+        let grid = Grid::new(0.5).expect("grid");
+        let plan = |method, smooth| {
+            ReplayPlan::new(
+                PipelineConfig::default(),
+                FusionSettings::default(),
+                method,
+                grid,
+                smooth,
+            )
+        };
+        assert_eq!(
+            plan(Method::Hold, true).err(),
+            Some(PlanError::SmoothNeedsFusion(Method::Hold))
+        );
+        let forward: Vec<_> = plan(Method::Fusion, false)
+            .expect("plan")
+            .start(source(None).into_iter(), READ_AHEAD)
+            .expect("start")
+            .collect();
+        let direct: Vec<_> = Replay::new(source(None).into_iter(), dead_reckoner()).collect();
+        assert_eq!(forward, direct);
+        let smoothed = plan(Method::Fusion, true)
+            .expect("plan")
+            .start(source(None).into_iter(), READ_AHEAD)
+            .expect("start");
+        assert!(matches!(smoothed, Estimates::Smoothed(_)));
+        let smoothed: Vec<_> = smoothed.collect::<Result<_, _>>().expect("no source error");
+        assert!(smoothed.len() >= 110, "{} estimates", smoothed.len());
+        assert!(
+            smoothed
+                .iter()
+                .all(|s| (s.estimate.t_s * 2.0).fract() == 0.0)
+        );
+        let bad = FusionSettings {
+            gnss_latency_s: -1.0,
+            ..FusionSettings::default()
+        };
+        let e = ReplayPlan::new(PipelineConfig::default(), bad, Method::Fusion, grid, false)
+            .expect("plan")
+            .start(source(None).into_iter(), 1)
+            .err();
+        assert!(matches!(e, Some(PlanError::Settings(_))), "{e:?}");
     }
 }

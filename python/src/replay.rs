@@ -9,13 +9,10 @@ use crate::kwargs::{Kwargs, text};
 use crate::options::{method, pipeline_config, read_options};
 use crate::source::Records;
 use crate::stats;
-use deadreckon::filter::{AnyNavigator, Fusion, FusionSettings, Method};
+use deadreckon::filter::FusionSettings;
 use deadreckon::log::Stats;
-use deadreckon::pipeline::{
-    DeadReckoner, DeadReckonerError, DeadReckonerStats, Grid, Pipeline, PipelineConfig, Sample,
-};
-use deadreckon::replay::Replay;
-use deadreckon::smoothing::SmoothedReplay;
+use deadreckon::pipeline::{DeadReckonerError, DeadReckonerStats, Grid, Pipeline, Sample};
+use deadreckon::replay::{PlanError, READ_AHEAD, ReplayPlan};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -83,65 +80,17 @@ impl Rows {
     }
 }
 
-/// The forward replay or the smoothed one, over a log's records.
-enum Estimates {
-    Forward(Replay<Records, AnyNavigator>),
-    Smoothed(SmoothedReplay<Records>),
-}
-
-impl Estimates {
-    /// The records, the dead reckoner's counters and the pipeline (its mounting) at the end.
-    fn into_parts(self) -> (Records, DeadReckonerStats, Pipeline) {
-        match self {
-            Estimates::Forward(r) => {
-                let (i, dr) = r.into_parts();
-                (i, dr.stats(), dr.pipeline().clone())
-            }
-            Estimates::Smoothed(r) => {
-                let (i, dr) = r.into_parts();
-                (i, dr.stats(), dr.pipeline().clone())
-            }
-        }
-    }
-}
-
-impl Iterator for Estimates {
-    type Item = Result<Sample, deadreckon::log::ReadError>;
-
-    fn next(&mut self) -> Option<Self::Item> {
-        match self {
-            Estimates::Forward(r) => r.next(),
-            Estimates::Smoothed(r) => r.next(),
-        }
-    }
-}
-
-/// What runs the records, as the CLI's plan: the navigator of `method` on `grid`, or the
-/// smoother.
-struct Plan {
-    cfg: PipelineConfig,
-    settings: FusionSettings,
-    method: Method,
-    grid: Grid,
-    smooth: bool,
-}
-
-impl Plan {
-    fn start(self, records: Records) -> Result<Estimates, Failure> {
-        let latency = |e| {
-            usage(format!(
-                "--gnss-latency-s {}: {e}",
-                self.settings.gnss_latency_s
-            ))
-        };
-        if self.smooth {
-            let fusion = Fusion::new(self.settings).map_err(latency)?;
-            let r = SmoothedReplay::new(records, self.cfg, fusion, self.grid).map_err(dr_error)?;
-            return Ok(Estimates::Smoothed(r));
-        }
-        let nav = self.method.navigator(&self.settings).map_err(latency)?;
-        let dr = DeadReckoner::with_schedule(self.cfg, nav, self.grid).map_err(dr_error)?;
-        Ok(Estimates::Forward(Replay::new(records, dr)))
+/// The command line's words for why a plan cannot be made or started.
+fn plan_error(e: PlanError, settings: &FusionSettings) -> Failure {
+    match e {
+        PlanError::SmoothNeedsFusion(m) => usage(format!(
+            "--smooth smooths the fusion filter's run: not --method {m}"
+        )),
+        PlanError::Settings(e) => usage(format!(
+            "--gnss-latency-s {}: {e}",
+            settings.gnss_latency_s
+        )),
+        PlanError::DeadReckoner(e) => dr_error(e),
     }
 }
 
@@ -180,10 +129,13 @@ type Run = (
     Pipeline,
 );
 
-fn run(path: &str, o: &deadreckon::log::ReadOptions, plan: Plan) -> Result<Run, Failure> {
+fn run(path: &str, o: &deadreckon::log::ReadOptions, plan: ReplayPlan) -> Result<Run, Failure> {
     let src = Records::open(path, o, false)?;
     let mut rows = Rows::default();
-    let mut estimates = plan.start(src)?;
+    let settings = *plan.settings();
+    let mut estimates = plan
+        .start(src, READ_AHEAD)
+        .map_err(|e| plan_error(e, &settings))?;
     for s in estimates.by_ref() {
         rows.push(&s.map_err(|e| Failure::Io(e.to_string()))?);
     }
@@ -213,22 +165,12 @@ pub fn replay<'py>(
     let mut cfg = pipeline_config(&mut kw)?;
     cfg.mount = reading.mount;
     kw.finish()?;
-    if smooth && m != Method::Fusion {
-        return Err(usage(format!(
-            "--smooth smooths the fusion filter's run: not --method {m}"
-        ))
-        .into());
-    }
-    let plan = Plan {
-        cfg,
-        settings: FusionSettings {
-            gnss_latency_s: latency_s,
-            ..FusionSettings::default()
-        },
-        method: m,
-        grid,
-        smooth,
+    let settings = FusionSettings {
+        gnss_latency_s: latency_s,
+        ..FusionSettings::default()
     };
+    let plan =
+        ReplayPlan::new(cfg, settings, m, grid, smooth).map_err(|e| plan_error(e, &settings))?;
     let o = reading.unmounted();
     let (rows, st, drs, skipped, pipeline) = py.detach(|| run(&path, &o, plan))?;
     let attrs = PyDict::new(py);

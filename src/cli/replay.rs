@@ -10,14 +10,10 @@ use super::input::Source;
 use super::output::summary_tail;
 use super::track::{self, Point};
 use clap::Args;
-use deadreckon::filter::{AnyNavigator, Fusion, FusionSettings, Method};
+use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::{Merge, Reader};
-use deadreckon::pipeline::{
-    DeadReckoner, DeadReckonerStats, Grid, Mounting, Pipeline, PipelineConfig, Sample,
-};
-use deadreckon::replay::{READ_AHEAD, Replay};
-use deadreckon::sample::Record;
-use deadreckon::smoothing::SmoothedReplay;
+use deadreckon::pipeline::{Grid, Mounting, Pipeline, Sample};
+use deadreckon::replay::{PlanError, READ_AHEAD, ReplayPlan};
 use std::io::{self, BufWriter, IsTerminal, Read, Write};
 
 /// Arguments of `replay`.
@@ -59,77 +55,16 @@ pub struct ReplayArgs {
     pub smooth: bool,
 }
 
-/// The forward replay or the smoothed one.
-enum Estimates<I: Iterator> {
-    Forward(Replay<I, AnyNavigator>),
-    Smoothed(SmoothedReplay<I>),
-}
-
-impl<I: Iterator> Estimates<I> {
-    fn records(&self) -> &I {
-        match self {
-            Estimates::Forward(r) => r.records(),
-            Estimates::Smoothed(r) => r.records(),
+/// The CLI's words for why a plan cannot be made or started.
+fn plan_error(e: PlanError, settings: &FusionSettings) -> CliError {
+    match e {
+        PlanError::SmoothNeedsFusion(method) => CliError::Usage(format!(
+            "--smooth smooths the fusion filter's run: not --method {method}"
+        )),
+        PlanError::Settings(e) => {
+            CliError::Usage(format!("--gnss-latency-s {}: {e}", settings.gnss_latency_s))
         }
-    }
-
-    /// The source, the counters and the pipeline (its mounting) at the end.
-    fn into_parts(self) -> (I, DeadReckonerStats, Pipeline) {
-        match self {
-            Estimates::Forward(r) => {
-                let (i, dr) = r.into_parts();
-                (i, dr.stats(), dr.pipeline().clone())
-            }
-            Estimates::Smoothed(r) => {
-                let (i, dr) = r.into_parts();
-                (i, dr.stats(), dr.pipeline().clone())
-            }
-        }
-    }
-}
-
-impl<I, E> Iterator for Estimates<I>
-where
-    I: Iterator<Item = Result<Record, E>>,
-{
-    type Item = Result<Sample, E>;
-
-    fn next(&mut self) -> Option<Self::Item> {
-        match self {
-            Estimates::Forward(r) => r.next(),
-            Estimates::Smoothed(r) => r.next(),
-        }
-    }
-}
-
-/// What runs the records: the navigator of `--method` on `grid`, or the smoother.
-struct Plan {
-    cfg: PipelineConfig,
-    settings: FusionSettings,
-    method: Method,
-    grid: Grid,
-    smooth: bool,
-}
-
-impl Plan {
-    /// `read_ahead`: records read before they are fused (forward replay).
-    fn start<I: Iterator>(self, records: I, read_ahead: usize) -> Result<Estimates<I>, CliError> {
-        let latency = |e| {
-            CliError::Usage(format!(
-                "--gnss-latency-s {}: {e}",
-                self.settings.gnss_latency_s
-            ))
-        };
-        if self.smooth {
-            let fusion = Fusion::new(self.settings).map_err(latency)?;
-            let r = SmoothedReplay::new(records, self.cfg, fusion, self.grid).map_err(dr_error)?;
-            return Ok(Estimates::Smoothed(r));
-        }
-        let nav = self.method.navigator(&self.settings).map_err(latency)?;
-        let dr = DeadReckoner::with_schedule(self.cfg, nav, self.grid).map_err(dr_error)?;
-        Ok(Estimates::Forward(Replay::with_read_ahead(
-            records, dr, read_ahead,
-        )))
+        PlanError::DeadReckoner(e) => dr_error(e),
     }
 }
 
@@ -195,19 +130,8 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         gnss_latency_s: a.gnss_latency_s,
         ..FusionSettings::default()
     };
-    let method = Method::from(a.method);
-    if a.smooth && method != Method::Fusion {
-        return Err(CliError::Usage(format!(
-            "--smooth smooths the fusion filter's run: not --method {method}"
-        )));
-    }
-    let plan = Plan {
-        cfg,
-        settings,
-        method,
-        grid,
-        smooth: a.smooth,
-    };
+    let plan = ReplayPlan::new(cfg, settings, Method::from(a.method), grid, a.smooth)
+        .map_err(|e| plan_error(e, &settings))?;
 
     let stdout = io::stdout();
     let mut out = BufWriter::new(stdout.lock());
@@ -235,7 +159,9 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
             for (p, why) in merged.skipped() {
                 eprintln!("deadreckon: {}: skipped: {why}", p.display());
             }
-            let mut replay = plan.start(merged, READ_AHEAD)?;
+            let mut replay = plan
+                .start(merged, READ_AHEAD)
+                .map_err(|e| plan_error(e, &settings))?;
             for s in replay.by_ref() {
                 write(&s.map_err(|e| CliError::Io(e.to_string()))?)?;
             }
@@ -259,7 +185,9 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
                 }
                 _ => (Box::new(io::stdin().lock()), None, 1),
             };
-            let mut replay = plan.start(Reader::new(reader, &o), read_ahead)?;
+            let mut replay = plan
+                .start(Reader::new(reader, &o), read_ahead)
+                .map_err(|e| plan_error(e, &settings))?;
             let mut failed = None;
             for s in replay.by_ref() {
                 match s {
