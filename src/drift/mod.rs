@@ -1,7 +1,8 @@
 //! The drift benchmark (std): withhold GNSS in outage windows, run every navigator on the same
 //! inputs, and measure how far each drifts.
 //!
-//! [`outage`] places the windows, [`run`](mod@run) runs the methods and scores them,
+//! [`outage`] places the windows, [`run`](mod@run) runs the methods and scores them against
+//! the reference (`reference`: the log's truth, else the withheld fixes),
 //! [`metrics`] holds the figures, [`report`] prints the table and writes the JSON, and
 //! `plot` (feature `cli`) draws the SVGs.
 
@@ -9,8 +10,8 @@ pub mod metrics;
 pub mod outage;
 #[cfg(feature = "cli")]
 pub mod plot;
+mod reference;
 pub mod report;
-
 pub mod run;
 
 pub use metrics::{ERR_AT_S, Epoch, OutageScore, Summary};
