@@ -86,10 +86,9 @@ fn plan_error(e: PlanError, settings: &FusionSettings) -> Failure {
         PlanError::SmoothNeedsFusion(m) => usage(format!(
             "--smooth smooths the fusion filter's run: not --method {m}"
         )),
-        PlanError::Settings(e) => usage(format!(
-            "--gnss-latency-s {}: {e}",
-            settings.gnss_latency_s
-        )),
+        PlanError::Settings(e) => {
+            usage(format!("--gnss-latency-s {}: {e}", settings.gnss_latency_s))
+        }
         PlanError::DeadReckoner(e) => dr_error(e),
     }
 }
