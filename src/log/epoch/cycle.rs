@@ -22,6 +22,10 @@ pub struct CycleKey {
     pub nth: u8,
 }
 
+/// The names of the cycle kinds, in [`CycleKey::kind`] order.
+const CYCLE_NAMES: [&str; CYCLE_KINDS] = ["GGA", "RMC", "GNS", "GLL", "GST", "VTG", "GSA"];
+
+/// A sentence's cycle kind ([`CycleKey::kind`]); `None` for sentences outside the cycle.
 pub(super) fn cycle_kind(s: &Sentence) -> Option<u8> {
     Some(match s {
         Sentence::Gga(_) => 0,
@@ -51,7 +55,8 @@ pub(super) enum Fate {
 pub struct CycleStats {
     /// Epochs closed at the receiver's cycle end.
     pub at_cycle_end: u64,
-    /// Epochs closed by the timeout of a timed stream ([`EpochOptions::cycle_timeout_s`]).
+    /// Epochs closed by the timeout of a timed stream
+    /// ([`EpochOptions::cycle_timeout_s`](super::EpochOptions::cycle_timeout_s)).
     pub by_timeout: u64,
     /// Epochs closed by the next epoch's start or a second VTG (the fallback).
     pub by_next_epoch: u64,
@@ -70,16 +75,10 @@ impl EpochAssembler {
     /// A sentence of an epoch kind was rejected for its values (`out_of_range`): it is
     /// still part of the receiver's cycle, and may end it. `kind` is its type (`GGA`, ...).
     pub fn rejected_sentence(&mut self, kind: &str, out: &mut impl FnMut(GnssFix)) {
-        let k = match kind {
-            "GGA" => 0,
-            "RMC" => 1,
-            "GNS" => 2,
-            "GLL" => 3,
-            "GST" => 4,
-            "VTG" => 5,
-            "GSA" => 6,
-            _ => return,
+        let Some(k) = CYCLE_NAMES.iter().position(|n| *n == kind) else {
+            return;
         };
+        let k = k as u8;
         if let Some(p) = self.cur.as_mut() {
             if p.stamp.is_some() {
                 let key = p.note(k, false);
@@ -184,7 +183,9 @@ impl EpochAssembler {
     }
 
     /// When the epoch in progress must be handed on in a timed stream: its first sentence's
-    /// logger time plus [`EpochOptions::cycle_timeout_s`]; `None` when nothing waits.
+    /// logger time plus
+    /// [`EpochOptions::cycle_timeout_s`](super::EpochOptions::cycle_timeout_s); `None` when
+    /// nothing waits.
     #[inline]
     pub fn deadline(&self) -> Option<f64> {
         let p = self.cur.as_ref()?;

@@ -12,11 +12,12 @@
 //!
 //! Position: from RMC or GLL (the last of them), else GNS or GGA, as gpsd chooses; speed and
 //! course: the last sentence that gives them (receivers repeat one value, so this only
-//! matters for re-sent data and for the decimals). Fix kind by
-//! priority GGA, GNS, RMC, GLL; altitude from GGA, else GNS; HDOP from GGA/GNS, else GSA. Any receiver
-//! dead-reckoning flag (GGA quality 6, FAA mode `E`, RMC status `E`) makes the epoch
-//! [`FixKind::Dr`]. The position sigma is GST's `sqrt((σ_lat² + σ_lon²)/2)` when present,
-//! else `HDOP × UERE / √2` (HDOP scales the horizontal RMS error, two axes).
+//! matters for re-sent data and for the decimals). Fix kind by priority GGA, GNS, RMC, GLL;
+//! altitude from GGA, else GNS; HDOP from GGA/GNS, else GSA. Any receiver dead-reckoning flag
+//! (GGA quality 6, FAA mode `E`, RMC status `E`) makes the epoch
+//! [`FixKind::Dr`](crate::gnss::FixKind::Dr). The position sigma is GST's
+//! `sqrt((σ_lat² + σ_lon²)/2)` when present, else `HDOP × UERE / √2` (HDOP scales the
+//! horizontal RMS error, two axes).
 //!
 //! # When an epoch is handed on
 //!

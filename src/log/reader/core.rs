@@ -170,7 +170,7 @@ impl Core {
         }
     }
 
-    /// The time-jump check ([`super::jump`]), then the line's effects.
+    /// The time-jump check ([`jump`](crate::log::jump)), then the line's effects.
     #[inline(always)]
     fn gate(&mut self, no: u64, bytes: &[u8], p: Parsed) {
         if self.jumps.is_holding() {

@@ -78,8 +78,8 @@ pub struct ReadOptions {
     pub accept_no_checksum: bool,
     /// A line more than this far ahead of its stream's clock is held until the lines after
     /// it confirm the new time (a real pause) or go on from the old one (a corrupted stamp,
-    /// rejected as `time_jump`), s; see [`super::jump`]. Default 5 s: well above the spacing
-    /// of a running logger's lines (at most 1 s for a 1 Hz receiver, 0.01–0.1 s for sensors)
+    /// rejected as `time_jump`), s; see [`jump`](crate::log::jump). Default 5 s: well above
+    /// the spacing of a running logger's lines (at most 1 s for a 1 Hz receiver, 0.01–0.1 s for sensors)
     /// and the offset between a phone's sensor and GNSS clocks (up to about a second), so an
     /// ordinary log is never held back; and small, because a corrupted stamp less than this
     /// ahead is accepted and costs the lines of its stream up to that far after it
