@@ -15,8 +15,8 @@ pub(crate) const SECTORS: usize = 16;
 /// Width of one sector, degrees (22.5°).
 pub(crate) const SECTOR_DEG: f64 = 360.0 / SECTORS as f64;
 
-/// Mean deviation per [`SECTOR_DEG`] sector of compass heading (sector k centred on
-/// k·[`SECTOR_DEG`]), degrees; `None` where no data fell.
+/// Mean deviation per `SECTOR_DEG` sector of compass heading (sector k centred on
+/// k·`SECTOR_DEG`), degrees; `None` where no data fell.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SectorTable {
     /// Deviation per sector, degrees.

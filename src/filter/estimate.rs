@@ -65,7 +65,7 @@ pub struct Estimate {
     pub lon_deg: f64,
     /// True heading of the vehicle's forward axis, degrees, `[0, 360)`.
     pub heading_deg: f64,
-    /// Heading standard deviation, degrees ([`UNIFORM_HEADING_SIGMA_DEG`] from a navigator
+    /// Heading standard deviation, degrees (`UNIFORM_HEADING_SIGMA_DEG` from a navigator
     /// without a heading estimate).
     pub heading_sigma_deg: f64,
     /// Speed, m/s (negative in reverse).
