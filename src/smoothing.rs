@@ -9,12 +9,16 @@
 //! The forward estimate at each grid time is the one `replay` gives; its mode, time and
 //! distance since the last fix stay as the forward pass saw them, and the position, heading,
 //! speed, sigmas and radius are the smoothed ones. A segment closes (its outputs are written)
-//! at a reset of the filter, once [`SETTLED_EPOCHS`] grid times in a row have had a fresh
-//! fix, or when it holds [`Smoother::max_epochs`] epochs.
+//! at a reset of the filter or when it holds [`Smoother::max_epochs`] epochs. Inside a
+//! sustained run of accepted fixes (none more than [`RUN_GAP_S`] after the one before), once
+//! the run has lasted [`SETTLED_S`], and then every [`FLUSH_EVERY_S`], the outputs before
+//! the last [`SETTLED_S`] are written: they have had at least that much of the run after
+//! them. These times are the forward pass's fixes, not the output grid, so the drift
+//! benchmark's sample times (only inside outages) smooth as the replay grid does.
 
 use crate::filter::ekf::cross::SmoothingEpoch;
 use crate::filter::smoother::{Smoothed, Smoother};
-use crate::filter::{Fusion, Mode};
+use crate::filter::{Fusion, Outcome};
 use crate::pipeline::dead_reckoner::MAX_REORDER_WINDOW_S;
 use crate::pipeline::reorder::{Key, rank};
 use crate::pipeline::{
@@ -24,10 +28,14 @@ use crate::sample::Record;
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
 
-/// Output times in a row with a fresh fix after which the open segment closes.
-pub const SETTLED_EPOCHS: usize = 10;
-/// A fix at most this old is fresh, s.
-pub const SETTLED_FIX_AGE_S: f64 = 2.0;
+/// Sustained fixes after which an output is final, s: inputs later than that barely move it
+/// (two minutes: the filter's speed scale, heading bias and gyro states, which carry an
+/// outage's end back to its start, are still learning from the fixes a minute after it).
+pub const SETTLED_S: f64 = 120.0;
+/// Within a sustained run, the longest time between two accepted fixes, s.
+pub const RUN_GAP_S: f64 = 2.0;
+/// Inside a sustained run, how often the final outputs are written, s.
+pub const FLUSH_EVERY_S: f64 = 60.0;
 
 /// A record waiting in the sorting window.
 struct Waiting {
@@ -66,7 +74,11 @@ pub struct SmoothedReplay<I, S = Grid> {
     last_t_s: f64,
     /// Epochs with the forward sample to write, or none (the closing anchor).
     smoother: Smoother<Option<Sample>>,
-    settled: usize,
+    /// The first and the latest accepted fix of the current run, s.
+    run_start_s: f64,
+    last_fix_s: f64,
+    /// When the final outputs were last written inside the run, s.
+    flushed_s: f64,
     ready: VecDeque<Sample>,
     done: bool,
 }
@@ -102,7 +114,9 @@ impl<I, S: Schedule> SmoothedReplay<I, S> {
             due: None,
             last_t_s: f64::NEG_INFINITY,
             smoother: Smoother::default(),
-            settled: 0,
+            run_start_s: f64::NEG_INFINITY,
+            last_fix_s: f64::NEG_INFINITY,
+            flushed_s: f64::NEG_INFINITY,
             ready: VecDeque::new(),
             done: false,
         })
@@ -169,8 +183,38 @@ impl<I, S: Schedule> SmoothedReplay<I, S> {
             self.started = true;
             self.due = self.schedule.at_or_after(t);
         }
-        self.dr.push(r);
+        let outcome = self.dr.push(r);
         self.last_t_s = self.last_t_s.max(t);
+        if matches!(r, Record::Fix(f) if f.kind.is_gnss_position()) && outcome == Outcome::Accepted
+        {
+            self.fix_taken(t);
+        }
+    }
+
+    /// An accepted fix at `t`: the run of fixes goes on (or starts); once it has lasted
+    /// [`SETTLED_S`], the outputs before its last [`SETTLED_S`] are written, every
+    /// [`FLUSH_EVERY_S`].
+    fn fix_taken(&mut self, t: f64) {
+        if t - self.last_fix_s > RUN_GAP_S {
+            self.run_start_s = t;
+        }
+        self.last_fix_s = t;
+        if t - self.run_start_s < SETTLED_S
+            || t - self.flushed_s < FLUSH_EVERY_S
+            || self.smoother.is_empty()
+        {
+            return;
+        }
+        self.flushed_s = t;
+        // An epoch at the fix, not written: every input up to here reaches the outputs.
+        let anchor = self.dr.smoothing_epoch(t);
+        let dr = &self.dr;
+        let ready = &mut self.ready;
+        let mut out = |s: Smoothed<Option<Sample>>| ready.extend(smoothed_sample(dr, &s));
+        if let Some(anchor) = anchor {
+            self.smoother.push(anchor, None, &mut out);
+        }
+        self.smoother.flush_before(t - SETTLED_S, &mut out);
     }
 
     /// The forward estimate and the smoothing epoch at every due grid time (as
@@ -209,19 +253,12 @@ impl<I, S: Schedule> SmoothedReplay<I, S> {
         }
     }
 
-    /// Hands an epoch to the smoother; closes the segment once the fixes have settled it.
+    /// Hands an epoch to the smoother.
     fn keep(&mut self, epoch: SmoothingEpoch, sample: Sample) {
-        let fresh =
-            sample.estimate.mode == Mode::Gnss && sample.estimate.since_fix_s <= SETTLED_FIX_AGE_S;
         let dr = &self.dr;
         let ready = &mut self.ready;
         let mut out = |s: Smoothed<Option<Sample>>| ready.extend(smoothed_sample(dr, &s));
         self.smoother.push(epoch, Some(sample), &mut out);
-        self.settled = if fresh { self.settled + 1 } else { 0 };
-        if self.settled >= SETTLED_EPOCHS {
-            self.smoother.close(&mut out);
-            self.settled = 0;
-        }
     }
 
     /// Smooths the open segment and hands its outputs on.
@@ -230,7 +267,6 @@ impl<I, S: Schedule> SmoothedReplay<I, S> {
         let ready = &mut self.ready;
         self.smoother
             .close(&mut |s: Smoothed<Option<Sample>>| ready.extend(smoothed_sample(dr, &s)));
-        self.settled = 0;
     }
 
     /// The end of the input: the rest of the window fused, the grid up to the last record,
@@ -299,5 +335,93 @@ where
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filter::FusionSettings;
+    use crate::geodesy::{Geodetic, LocalFrame};
+    use crate::gnss::GnssFix;
+    use crate::pipeline::Times;
+
+    /// 20 minutes north at 15 m/s with fixes at 1 Hz (none inside `outage`), speeds and a
+    /// compass 1.5° off at 10 Hz.
+    fn drive(outage: (f64, f64)) -> Vec<Record> {
+        let frame = LocalFrame::new(Geodetic {
+            lat_deg: 48.0,
+            lon_deg: 11.0,
+            height_m: 0.0,
+        });
+        let mut records = Vec::new();
+        for k in 0..=12_000 {
+            let t = f64::from(k) * 0.1;
+            let (lat, lon) = frame.en_to_lat_lon(0.0, 15.0 * t);
+            if k % 10 == 0 && !(outage.0..=outage.1).contains(&t) {
+                let mut f = GnssFix::new(t, lat, lon);
+                f.sigma_m = Some(2.0);
+                f.speed_mps = Some(15.0);
+                f.course_deg = Some(0.0);
+                records.push(Record::Fix(f));
+            }
+            records.push(Record::Spd { t_s: t, mps: 15.0 });
+            records.push(Record::Heading {
+                t_s: t,
+                heading_deg: 1.5,
+                is_true: true,
+            });
+        }
+        records
+    }
+
+    fn smoothed<S: Schedule>(records: &[Record], schedule: S) -> (Vec<Sample>, usize) {
+        let input = records
+            .iter()
+            .map(|r| Ok::<_, core::convert::Infallible>(r.clone()));
+        let fusion = Fusion::new(FusionSettings::default()).expect("settings");
+        let mut sr = SmoothedReplay::new(input, PipelineConfig::default(), fusion, schedule)
+            .expect("replay");
+        let (mut out, mut most_open) = (Vec::new(), 0);
+        while let Some(s) = sr.next() {
+            out.push(s.expect("infallible"));
+            most_open = most_open.max(sr.open_epochs());
+        }
+        (out, most_open)
+    }
+
+    #[test]
+    fn sample_times_inside_an_outage_smooth_as_the_whole_grid_does() {
+        let records = drive((600.0, 660.0));
+        let (grid, _) = smoothed(&records, Grid::new(1.0).expect("grid"));
+        let times: Vec<f64> = (601..=660).map(f64::from).collect();
+        let (only, _) = smoothed(&records, Times::new(&times).expect("times"));
+        assert_eq!(only.len(), times.len());
+        for s in &only {
+            let g = grid
+                .iter()
+                .find(|g| g.estimate.t_s == s.estimate.t_s)
+                .expect("on the grid");
+            let (a, b) = (&g.estimate, &s.estimate);
+            assert!((a.lat_deg - b.lat_deg).abs() < 1e-9, "t {}", a.t_s);
+            assert!((a.lon_deg - b.lon_deg).abs() < 1e-9, "t {}", a.t_s);
+            assert!((a.radius95_m - b.radius95_m).abs() < 1e-6, "t {}", a.t_s);
+        }
+    }
+
+    #[test]
+    fn a_sustained_run_of_fixes_writes_the_outputs_as_they_settle() {
+        let records = drive((600.0, 660.0));
+        let (out, most_open) = smoothed(&records, Grid::new(1.0).expect("grid"));
+        // Every grid time once, in order.
+        assert!(out.len() >= 1199, "{}", out.len());
+        assert!(
+            out.windows(2)
+                .all(|w| w[0].estimate.t_s < w[1].estimate.t_s)
+        );
+        // Open at most the settling time, a flush interval, and the outage.
+        let bound = (SETTLED_S + FLUSH_EVERY_S + 60.0) as usize + 5;
+        assert!(most_open <= bound, "{most_open} open epochs");
+        assert!(most_open > SETTLED_S as usize, "{most_open}");
     }
 }

@@ -20,9 +20,10 @@
 //!
 //! Memory: a segment's epochs (about 5.5 kB each) and nothing else. A segment ends at a reset
 //! of the forward filter (the chain of cross-covariances breaks there), when the caller
-//! closes it (`replay --smooth` does so once fixes have been taken for a sustained run:
-//! inputs after that barely move the states before it), or at [`Smoother::max_epochs`], so
-//! memory stays flat for a log of any length.
+//! closes it, or at [`Smoother::max_epochs`]; the caller may also write a segment's early
+//! outputs and keep the rest ([`Smoother::flush_before`]: `replay --smooth` does so inside a
+//! sustained run of fixes, once the inputs after them barely move them), so memory stays
+//! flat for a log of any length.
 
 use crate::angle::wrap_rad_pi;
 use crate::filter::ekf::cross::SmoothingEpoch;
@@ -104,14 +105,46 @@ impl<T> Smoother<T> {
         self.close_from(None, out);
     }
 
+    /// Smooths the open segment from its last epoch (smoothed = filtered, as at a close) and
+    /// hands `out` the outputs of the epochs whose output time is before `before_s`, in time
+    /// order; the later epochs stay in the segment, as the forward pass made them, and are
+    /// smoothed again with the inputs still to come. (A fixed lag: the epochs handed on
+    /// have had every input up to the last epoch.)
+    pub fn flush_before(&mut self, before_s: f64, out: &mut impl FnMut(Smoothed<T>)) {
+        let done = self.epochs.partition_point(|(e, _)| e.at.t_s < before_s);
+        if done == 0 {
+            return;
+        }
+        let smoothed = self.backward(None);
+        for ((epoch, payload), at_epoch) in self.epochs.drain(..done).zip(smoothed) {
+            out(Smoothed {
+                state: to_output_time(&epoch, &at_epoch),
+                forward: epoch.at,
+                payload,
+            });
+        }
+    }
+
     /// [`close`](Self::close), the last epoch's smoothed state `last` (its filtered state
     /// without it).
     fn close_from(&mut self, last: Option<State>, out: &mut impl FnMut(Smoothed<T>)) {
+        let smoothed = self.backward(last);
+        for ((epoch, payload), at_epoch) in self.epochs.drain(..).zip(smoothed) {
+            out(Smoothed {
+                state: to_output_time(&epoch, &at_epoch),
+                forward: epoch.at,
+                payload,
+            });
+        }
+    }
+
+    /// The smoothed states at the epochs' own times, in time order, from the last epoch's
+    /// smoothed state `last` (its filtered state without it).
+    fn backward(&self, last: Option<State>) -> Vec<State> {
         let n = self.epochs.len();
         if n == 0 {
-            return;
+            return Vec::new();
         }
-        // Smoothed states at the epochs' own times, last first.
         let mut smoothed: Vec<State> = Vec::with_capacity(n);
         smoothed.push(last.unwrap_or(self.epochs[n - 1].0.filtered));
         for j in (1..n).rev() {
@@ -122,13 +155,7 @@ impl<T> Smoother<T> {
             smoothed.push(step_back(&self.epochs[j].0, &later));
         }
         smoothed.reverse();
-        for ((epoch, payload), at_epoch) in self.epochs.drain(..).zip(smoothed) {
-            out(Smoothed {
-                state: to_output_time(&epoch, &at_epoch),
-                forward: epoch.at,
-                payload,
-            });
-        }
+        smoothed
     }
 }
 
@@ -273,6 +300,54 @@ mod tests {
             ee_s < 0.5 * ee_f,
             "east variance {ee_s} against forward {ee_f}"
         );
+    }
+
+    #[test]
+    fn a_flush_hands_on_the_early_epochs_and_keeps_the_rest_as_a_chain() {
+        // The run of `run(1)`, into one smoother closed at the end and one also flushed
+        // before epoch 15 at epoch 30 (a fix comes at 32, 36 and 40).
+        let q = q();
+        let mut st = start();
+        let mut cross = Cross::start(&st);
+        let (mut whole, mut flushed) = (Smoother::default(), Smoother::default());
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let first = cross.close(&st, &st);
+        whole.push(first, 0, &mut |s| a.push(s));
+        flushed.push(first, 0, &mut |s| b.push(s));
+        for step in 1..=40 {
+            let x_before = st.x;
+            predict(&mut st, 0.25, &q);
+            cross.predict(&x_before, 0.25);
+            let p_before = st.p;
+            let m = speed(&st.x, 12.0 + 0.01 * f64::from(step), 0.04);
+            apply(&mut st, &m, f64::INFINITY).expect("speed");
+            cross.update(&p_before, &m);
+            if step % 4 == 0 && !(12..28).contains(&step) {
+                let p_before = st.p;
+                let m = position(&st.x, st.x[E] + 0.7, st.x[NO] - 0.4, 1.0, 0.0);
+                apply(&mut st, &m, f64::INFINITY).expect("fix");
+                cross.update(&p_before, &m);
+            }
+            let e = cross.close(&st, &st);
+            whole.push(e, step as usize, &mut |s| a.push(s));
+            flushed.push(e, step as usize, &mut |s| b.push(s));
+            if step == 30 {
+                flushed.flush_before(15.0 * 0.25 - 1e-9, &mut |s| b.push(s));
+                assert_eq!(b.len(), 15, "epochs 0..15 handed on");
+                assert_eq!(flushed.len(), 16, "epochs 15..=30 kept");
+            }
+        }
+        whole.close(&mut |s| a.push(s));
+        flushed.close(&mut |s| b.push(s));
+        assert_eq!(a.len(), 41);
+        assert_eq!(b.len(), 41);
+        assert!(b.iter().enumerate().all(|(k, s)| s.payload == k));
+        // The kept epochs were smoothed again with every input: as in one pass.
+        assert_eq!(a[15..], b[15..]);
+        // The flushed ones lack the fixes after epoch 30: mid-outage, less certain.
+        let (ee_a, ee_b) = (a[14].state.p[(E, E)], b[14].state.p[(E, E)]);
+        assert!(ee_b > ee_a * (1.0 + 1e-6), "{ee_b} against {ee_a}");
+        assert!(b[14].state.is_healthy());
     }
 
     #[test]
