@@ -10,14 +10,17 @@
 //! - a measurement `z = h(x) + r` with `H`, `S = H P Hᵀ + R`, innovation `y` and gain `K`:
 //!   with `B = H M = Cov(z, x_k)`, `x_k ← x_k + Bᵀ S⁻¹ y`, `P_k ← P_k − Bᵀ S⁻¹ B` and
 //!   `M ← M − K B`;
-//! - a sign change of one state (reverse gear): that row of `M` changes sign.
+//! - a sign change of one state (reverse gear): that row of `M` changes sign;
+//! - states started afresh, independent of the rest (their rows of `P` zeroed, a new
+//!   variance: a heading forgotten or started again from a compass reading): their rows of
+//!   `M` are zero.
 //!
 //! At the next epoch `j` this gives `x_k|j`, `P_k|j` and `Cov(x_k, x_j | j) = Mᵀ`: what
 //! the backward pass ([`smoother`](crate::filter::smoother)) needs, and exact for the
 //! linearised model (inputs after `j` depend on `x_k` only through `x_j`). A reset that sets
-//! part of the state outright has no such form: it breaks the chain, and the smoother starts
-//! a new segment there; `x_k` given the inputs up to the break (the fix the filter reset to
-//! included) is then the smoothed state of the old segment's last epoch.
+//! part of the state outright from a measurement has no such form: it breaks the chain, and
+//! the smoother starts a new segment there; `x_k` given the inputs up to the break (the fix
+//! the filter reset to included) is then the smoothed state of the old segment's last epoch.
 
 use super::predict::jacobian_with;
 use super::state::{A, E, Matrix, N, NO, PSI, State, V, Vector, W, symmetrise};
@@ -118,6 +121,19 @@ impl Cross {
         row.neg_mut();
     }
 
+    /// States `rows` of the current state were started afresh, independent of everything
+    /// before (their rows and columns of `P` zeroed, a new variance set: a heading forgotten,
+    /// or started again from a compass reading): those rows of `M` are zero, and the chain
+    /// holds through the other states.
+    pub fn forget(&mut self, rows: &[usize]) {
+        if !self.joined {
+            return;
+        }
+        for &r in rows {
+            self.m.row_mut(r).fill(0.0);
+        }
+    }
+
     /// Part of the current state was set outright: the chain is broken, and the epoch's
     /// state stays as every input up to here made it (the smoother's value for it).
     pub fn break_chain(&mut self) {
@@ -214,6 +230,21 @@ pub(crate) mod tests {
 
     #[test]
     fn tracker_matches_the_augmented_filter() {
+        augmented_run(None);
+    }
+
+    #[test]
+    fn a_state_started_afresh_keeps_the_chain_through_the_others() {
+        // At step 20 the heading and turn rate start afresh (rows and columns zeroed, new
+        // variances), as a forgotten heading does: in the augmented filter that is the same
+        // on the `x_now` block of the joint covariance.
+        let cross = augmented_run(Some(20));
+        assert!(cross.joined);
+    }
+
+    /// The tracker and the augmented filter over 40 steps, states ψ and ω started afresh at
+    /// step `forget_at`; checks that they agree and returns the tracker.
+    fn augmented_run(forget_at: Option<usize>) -> Cross {
         let mut st = start();
         let mut cross = Cross::start(&st);
         let mut z = SVector::<f64, 26>::zeros();
@@ -225,6 +256,23 @@ pub(crate) mod tests {
         }
         let q = q();
         for step in 0..40 {
+            if forget_at == Some(step) {
+                for r in [PSI, W] {
+                    for i in 0..N {
+                        st.p[(r, i)] = 0.0;
+                        st.p[(i, r)] = 0.0;
+                    }
+                    for i in 0..26 {
+                        pj[(r, i)] = 0.0;
+                        pj[(i, r)] = 0.0;
+                    }
+                }
+                st.p[(PSI, PSI)] = 0.3;
+                st.p[(W, W)] = 0.02;
+                pj[(PSI, PSI)] = 0.3;
+                pj[(W, W)] = 0.02;
+                cross.forget(&[PSI, W]);
+            }
             let dt = 0.1;
             // Time update: x_now moves, x_k stays.
             let f = jacobian(&st.x, dt);
@@ -270,5 +318,6 @@ pub(crate) mod tests {
             }
         }
         assert!(cross.joined);
+        cross
     }
 }

@@ -9,7 +9,7 @@ use super::{Fusion, Outcome, Rejection, gates};
 use crate::angle::wrap_rad_pi;
 use crate::filter::HeadingObs;
 use crate::filter::ekf::reset::set_heading;
-use crate::filter::ekf::state::A;
+use crate::filter::ekf::state::{A, PSI};
 use crate::filter::ekf::update_heading;
 use crate::filter::settings::{DisturbedHeading, FusionSettings};
 use crate::math::hypot;
@@ -80,7 +80,8 @@ impl Fusion {
             let psi = wrap_rad_pi(z + core.state.x[A]);
             let var_psi = var + core.state.p[(A, A)];
             set_heading(&mut core.state, psi, var_psi);
-            core.break_chain();
+            // Independent of the rest (`set_heading`): the chain holds through the others.
+            core.forget(&[PSI]);
             self.heading_known = true;
             self.last_heading_t_s = Some(obs.t_s);
             return Ok(Outcome::Accepted);

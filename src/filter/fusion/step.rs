@@ -132,6 +132,14 @@ impl Core {
         }
     }
 
+    /// States `rows` were started afresh, independent of the rest ([`Cross::forget`]).
+    #[inline]
+    pub(super) fn forget(&mut self, rows: &[usize]) {
+        if let Some(c) = &mut self.cross {
+            c.forget(rows);
+        }
+    }
+
     /// Part of the state was set outright (a reset): the smoother's chain breaks here.
     #[inline]
     pub(super) fn break_chain(&mut self) {
@@ -199,7 +207,8 @@ impl Fusion {
             // about it means nothing any more. Start it afresh from the next course or compass.
             self.heading_known = false;
             forget_heading(&mut core.state);
-            core.break_chain();
+            // The heading and turn rate start afresh; the chain holds through the rest.
+            core.forget(&[PSI, W]);
         }
         let result = if !state::all_finite(&core.state.x) || !state::all_finite(&core.state.p) {
             // Defence in depth: never let a broken state out; fall back to the last good one.
