@@ -29,9 +29,11 @@ use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
 
 /// Sustained fixes after which an output is final, s: inputs later than that barely move it
-/// (two minutes: the filter's speed scale, heading bias and gyro states, which carry an
-/// outage's end back to its start, are still learning from the fixes a minute after it).
-pub const SETTLED_S: f64 = 120.0;
+/// (the filter's speed scale, heading bias and gyro states, which carry an outage's end back
+/// to its start, go on learning from the fixes for minutes: with 120 s the default drive's
+/// tunnel came out at 2.49 m mean error smoothed against 2.14 m smoothed over the whole log;
+/// with 300 s at 2.15 m).
+pub const SETTLED_S: f64 = 300.0;
 /// Within a sustained run, the longest time between two accepted fixes, s.
 pub const RUN_GAP_S: f64 = 2.0;
 /// Inside a sustained run, how often the final outputs are written, s.
@@ -419,7 +421,7 @@ mod tests {
             out.windows(2)
                 .all(|w| w[0].estimate.t_s < w[1].estimate.t_s)
         );
-        // Open at most the settling time, a flush interval, and the outage.
+        // After each output: open at most the settling time, a flush interval and the outage.
         let bound = (SETTLED_S + FLUSH_EVERY_S + 60.0) as usize + 5;
         assert!(most_open <= bound, "{most_open} open epochs");
         assert!(most_open > SETTLED_S as usize, "{most_open}");
