@@ -13,6 +13,7 @@ pub(crate) mod settings;
 #[cfg(feature = "std")]
 pub(crate) mod smoother;
 
+pub use ekf::cross::SmoothingEpoch;
 pub use ekf::state::{Matrix as StateCovariance, State, Vector as StateVector};
 pub use estimate::{Counters, Estimate, Mode, SourceCounters};
 pub use fusion::{Fusion, Learned, ResetEvent, ResetReason};
@@ -20,6 +21,7 @@ pub use input::{HeadingObs, Input};
 pub use methods::METHODS;
 pub use methods::{AnyNavigator, Method};
 pub use settings::{DisturbedHeading, FusionSettings, SettingsError};
+pub use smoother::{DEFAULT_MAX_EPOCHS, Smoothed, Smoother};
 
 /// What became of one input.
 #[derive(Debug, Clone, Copy, PartialEq)]
