@@ -119,7 +119,7 @@ pub fn process_noise(x: &Vector, dt: f64, q: &ProcessNoise) -> Matrix {
 /// `P ← P + Q` ([`process_noise`]) without forming `Q`; `(s, c)` is the sine and cosine of
 /// the midpoint heading.
 #[inline]
-fn add_process_noise(m: &mut Matrix, s: f64, c: f64, dt: f64, q: &ProcessNoise) {
+pub(crate) fn add_process_noise(m: &mut Matrix, s: f64, c: f64, dt: f64, q: &ProcessNoise) {
     let dt2 = dt * dt;
     let dt3 = dt2 * dt;
     // Along-track: speed and the position it integrates into.
@@ -157,7 +157,12 @@ fn add_process_noise(m: &mut Matrix, s: f64, c: f64, dt: f64, q: &ProcessNoise) 
 ///
 /// `F = I + G` with `G` nonzero only in rows `e`, `n`, `ψ`, `ω` and columns `ψ`, `v`, `ω`
 /// ([`jacobian_with`] at `q.yaw_rate_tau_s`), so `F P Fᵀ = P + G P + (G P)ᵀ + G P Gᵀ` is
-/// computed on those rows only.
+/// computed on those rows only; rows `ψ` and `ω` of `G` have their one entry in column `ω`.
+/// `P` comes in exactly symmetric (every operation on it keeps it so): an element outside
+/// the block of the four rows and their columns changes by the same `G P` term on both sides
+/// of the diagonal, so only that block's six pairs need symmetrising (`G P Gᵀ` is not
+/// symmetric to rounding). The result is the one of the plain `P + G P + (G P)ᵀ + G P Gᵀ`
+/// loops followed by a full symmetrisation, to the bit (up to the sign of zeros).
 #[inline]
 pub fn predict(state: &mut State, dt: f64, q: &ProcessNoise) {
     let x = state.x;
@@ -165,43 +170,57 @@ pub fn predict(state: &mut State, dt: f64, q: &ProcessNoise) {
     let psi_m = x[PSI] + 0.5 * x[W] * h;
     let (s, c) = sin_cos(psi_m);
     let v = x[V];
-    // G's rows e, n, ψ, ω over its columns ψ, v, ω (as in `jacobian_with`).
-    let rows = [E, NO, PSI, W];
-    let cols = [PSI, V, W];
-    let g = [
-        [v * c * dt, s * dt, 0.5 * v * c * dt * h],
-        [-v * s * dt, c * dt, -0.5 * v * s * dt * h],
-        [0.0, 0.0, h],
-        [0.0, 0.0, a - 1.0],
-    ];
+    // G's rows e and n over its columns ψ, v, ω; rows ψ and ω are `h` and `a − 1` in column ω.
+    let g_e = [v * c * dt, s * dt, 0.5 * v * c * dt * h];
+    let g_n = [-v * s * dt, c * dt, -0.5 * v * s * dt * h];
+    let g_w = a - 1.0;
     let p = &mut state.p;
-    // G P: 4×N.
+    // G P: 4×N, rows e, n, ψ, ω.
     let mut gp = [[0.0f64; N]; 4];
-    for (a, out) in gp.iter_mut().enumerate() {
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = g[a][0] * p[(cols[0], j)] + g[a][1] * p[(cols[1], j)] + g[a][2] * p[(cols[2], j)];
-        }
+    for j in 0..N {
+        let (pp, pv, pw) = (p[(PSI, j)], p[(V, j)], p[(W, j)]);
+        gp[0][j] = g_e[0] * pp + g_e[1] * pv + g_e[2] * pw;
+        gp[1][j] = g_n[0] * pp + g_n[1] * pv + g_n[2] * pw;
+        gp[2][j] = h * pw;
+        gp[3][j] = g_w * pw;
     }
-    // G P Gᵀ: 4×4, before P changes.
+    // G P Gᵀ: 4×4 over rows (e, n, ψ, ω), before P changes.
     let mut gpg = [[0.0f64; 4]; 4];
     for (i, out) in gpg.iter_mut().enumerate() {
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = gp[i][cols[0]] * g[k][0] + gp[i][cols[1]] * g[k][1] + gp[i][cols[2]] * g[k][2];
+        let (gps, gpv, gpw) = (gp[i][PSI], gp[i][V], gp[i][W]);
+        out[0] = gps * g_e[0] + gpv * g_e[1] + gpw * g_e[2];
+        out[1] = gps * g_n[0] + gpv * g_n[1] + gpw * g_n[2];
+        out[2] = gpw * h;
+        out[3] = gpw * g_w;
+    }
+    const ROWS: [usize; 4] = [E, NO, PSI, W];
+    const OTHERS: [usize; N - 4] = [V, K, A, BG, SG, DB, DC, DD, DE];
+    // Outside the block: the same sum on both sides.
+    for (i, &ri) in ROWS.iter().enumerate() {
+        for &j in &OTHERS {
+            let m = p[(ri, j)] + gp[i][j];
+            p[(ri, j)] = m;
+            p[(j, ri)] = m;
         }
     }
-    for (i, &ri) in rows.iter().enumerate() {
-        for j in 0..N {
-            p[(ri, j)] += gp[i][j];
-            p[(j, ri)] += gp[i][j];
-        }
-    }
-    for (i, &ri) in rows.iter().enumerate() {
-        for (k, &rk) in rows.iter().enumerate() {
-            p[(ri, rk)] += gpg[i][k];
+    // The block: (P + G P + (G P)ᵀ) is symmetric in it too; then G P Gᵀ on each side.
+    for (i, &ri) in ROWS.iter().enumerate() {
+        let d = (p[(ri, ri)] + gp[i][ri]) + gp[i][ri];
+        p[(ri, ri)] = d + gpg[i][i];
+        for (k, &rk) in ROWS.iter().enumerate().skip(i + 1) {
+            let m = (p[(ri, rk)] + gp[i][rk]) + gp[k][ri];
+            p[(ri, rk)] = m + gpg[i][k];
+            p[(rk, ri)] = m + gpg[k][i];
         }
     }
     add_process_noise(p, s, c, dt, q);
-    super::state::symmetrise(p);
+    for (i, &ri) in ROWS.iter().enumerate() {
+        for &rk in &ROWS[i + 1..] {
+            let m = 0.5 * (p[(ri, rk)] + p[(rk, ri)]);
+            p[(ri, rk)] = m;
+            p[(rk, ri)] = m;
+        }
+    }
     // `transition`, with the sine and cosine already at hand.
     let y = &mut state.x;
     y[E] += v * s * dt;

@@ -148,11 +148,25 @@ fn ldl_row<const I: usize>(p: &Matrix, l: &mut [[f64; N]; N], inv_d: &mut [f64; 
     true
 }
 
-/// Whether every element of a vector or matrix is finite (a branch-free pass over its
-/// storage, which the compiler vectorises; nalgebra's element iterator does not).
+/// Whether every element of a vector or matrix is finite: their sum is finite exactly when
+/// every element is, unless it overflows (then each is tested). The sum runs in four lanes,
+/// which the compiler vectorises.
 #[inline]
 pub fn all_finite<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> bool {
-    m.as_slice().iter().fold(true, |ok, v| ok & v.is_finite())
+    let v = m.as_slice();
+    let mut lanes = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (acc, x) in lanes.iter_mut().zip(c) {
+            *acc += x;
+        }
+    }
+    let mut sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    for x in rest {
+        sum += x;
+    }
+    sum.is_finite() || v.iter().all(|x| x.is_finite())
 }
 
 /// Makes `p` exactly symmetric: `(P + Pᵀ) / 2`.

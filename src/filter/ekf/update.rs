@@ -68,6 +68,21 @@ pub fn apply_gated_with<const M: usize>(
     r_gate: &SMatrix<f64, M, M>,
     gate: f64,
 ) -> Result<f64, UpdateError> {
+    if M == 1 {
+        let h: [f64; N] = core::array::from_fn(|j| m.h[(0, j)]);
+        return apply_scalar(state, m.y[0], &h, m.r[(0, 0)], r_gate[(0, 0)], gate);
+    }
+    apply_general(state, m, r_gate, gate)
+}
+
+/// [`apply_gated_with`] for any `M`: the computation the scalar one ([`apply_scalar`])
+/// reproduces to the bit.
+pub(crate) fn apply_general<const M: usize>(
+    state: &mut State,
+    m: &Linearised<M>,
+    r_gate: &SMatrix<f64, M, M>,
+    gate: f64,
+) -> Result<f64, UpdateError> {
     let h = Sparse::new(&m.h);
     let p = &state.p;
     let u = h.mul_t(p); // P Hᵀ, N×M
@@ -119,6 +134,107 @@ pub fn apply_gated_with<const M: usize>(
     }
     state.x = x;
     state.p = p_new;
+    Ok(nis)
+}
+
+/// [`apply_gated_with`] for a scalar measurement (every one but the GNSS position): innovation
+/// `y`, Jacobian row `h`, noise variance `r`, and `r_gate` for the gate's NIS. The same
+/// operations on the same numbers as [`apply_general`] with `M = 1`, in the same order (so the
+/// same result to the bit, up to the sign of zeros), without its matrix temporaries:
+/// `P Hᵀ` gathers the columns of the nonzero entries of `h`, and the new covariance's lower
+/// triangle is computed once, checked (finite: its sum is; positive diagonal) and mirrored
+/// into `P` only when the update is accepted.
+fn apply_scalar(
+    state: &mut State,
+    y: f64,
+    h: &[f64; N],
+    r: f64,
+    r_gate: f64,
+    gate: f64,
+) -> Result<f64, UpdateError> {
+    let p = &state.p;
+    // U = P Hᵀ over the nonzero entries of `h`, in column order.
+    let mut u = [0.0f64; N];
+    for (col, &v) in h.iter().enumerate() {
+        if v != 0.0 {
+            let pc = p.column(col);
+            for (ui, &pi) in u.iter_mut().zip(pc.iter()) {
+                *ui += pi * v;
+            }
+        }
+    }
+    let mut hph = 0.0;
+    for (col, &v) in h.iter().enumerate() {
+        if v != 0.0 {
+            hph += v * u[col];
+        }
+    }
+    let nis = if r_gate == r {
+        None
+    } else {
+        let g = hph + r_gate;
+        if !(g > 0.0 && g.is_finite()) {
+            return Err(UpdateError::Numerical);
+        }
+        let gi = 1.0 / g;
+        Some(y * (gi * y))
+    };
+    let s = hph + r;
+    if !(s > 0.0 && s.is_finite()) {
+        return Err(UpdateError::Numerical);
+    }
+    let s_inv = 1.0 / s;
+    let nis = nis.unwrap_or_else(|| y * (s_inv * y));
+    if !nis.is_finite() {
+        return Err(UpdateError::Numerical);
+    }
+    if nis > gate {
+        return Err(UpdateError::Gate { nis });
+    }
+    let k: [f64; N] = core::array::from_fn(|i| u[i] * s_inv);
+    let mut x: Vector = state.x;
+    for (xi, &ki) in x.iter_mut().zip(k.iter()) {
+        *xi += ki * y;
+    }
+    x[PSI] = wrap_rad_pi(x[PSI]);
+    x[A] = wrap_rad_pi(x[A]);
+    // Joseph form as in `apply_general`: P − K Uᵀ + C Kᵀ with C = K S − U, lower triangle.
+    let c: [f64; N] = core::array::from_fn(|i| k[i] * s - u[i]);
+    let mut lower = [0.0f64; N * (N + 1) / 2];
+    let mut sum = 0.0;
+    let mut at = 0;
+    for j in 0..N {
+        let pc = p.column(j);
+        for i in j..N {
+            let v = pc[i] + (0.0 + (c[i] * k[j] - k[i] * u[j]));
+            lower[at] = v;
+            sum += v;
+            at += 1;
+        }
+    }
+    // A finite sum has finite terms; a non-finite one may still (overflow): then each.
+    let finite = sum.is_finite() || lower.iter().all(|v| v.is_finite());
+    // The diagonal of column j is its first element.
+    let mut diag_at = 0;
+    let mut diag_ok = true;
+    for j in 0..N {
+        diag_ok &= lower[diag_at] > 0.0;
+        diag_at += N - j;
+    }
+    if !all_finite(&x) || !finite || !diag_ok {
+        return Err(UpdateError::Numerical);
+    }
+    state.x = x;
+    let p = &mut state.p;
+    let mut at = 0;
+    for j in 0..N {
+        for i in j..N {
+            let v = lower[at];
+            p[(i, j)] = v;
+            p[(j, i)] = v;
+            at += 1;
+        }
+    }
     Ok(nis)
 }
 
