@@ -2,25 +2,52 @@
 
 use crate::math::{exp, sqrt};
 
+/// `mass_within_q` over `nodes` midpoint nodes, each `q(u)` computed on the way.
+#[cfg(test)]
+fn mass_within(r: f64, l1: f64, l2: f64, nodes: usize) -> (f64, f64) {
+    let (mut acc, mut slope) = (0.0, 0.0);
+    for i in 0..nodes {
+        let e = node_term(r, node_variance(i, l1, l2, nodes), &mut slope);
+        acc += 1.0 - e;
+    }
+    (acc / nodes as f64, slope / nodes as f64)
+}
+
 /// Probability that a zero-mean Gaussian with principal variances `l1`, `l2` lies within `r`,
 /// and its derivative in `r`. With `tan θ = √(l2/l1) tan u` the polar integral becomes
 /// `P(r) = (1/2π) ∫₀^{2π} (1 − exp(−r² / (2 q(u)))) du`, `q(u) = l1 cos²u + l2 sin²u`:
 /// a bounded, smooth periodic integrand, taken by the midpoint rule on a quarter period.
 ///
 /// The midpoint rule converges geometrically on such an integrand, the faster the rounder the
-/// ellipse: `nodes` from [`nodes_for`] keeps the error below 1e-9 of the radius.
-fn mass_within(r: f64, l1: f64, l2: f64, nodes: usize) -> (f64, f64) {
+/// ellipse: `q.len()` nodes from [`nodes_for`] keep the error below 1e-9 of the radius. `q` holds
+/// `q(u)` at the nodes: they do not change with `r`.
+fn mass_within_q(r: f64, q: &[f64]) -> (f64, f64) {
     let (mut acc, mut slope) = (0.0, 0.0);
-    for i in 0..nodes {
-        let u = (i as f64 + 0.5) * core::f64::consts::FRAC_PI_2 / nodes as f64;
-        let (s, c) = crate::math::sin_cos(u);
-        let q = l1 * c * c + l2 * s * s;
-        let e = exp(-0.5 * r * r / q);
+    for &qi in q {
+        let e = node_term(r, qi, &mut slope);
         acc += 1.0 - e;
-        slope += r / q * e;
     }
-    (acc / nodes as f64, slope / nodes as f64)
+    (acc / q.len() as f64, slope / q.len() as f64)
 }
+
+/// `q(u)` at midpoint node `i` of `nodes`.
+#[inline]
+fn node_variance(i: usize, l1: f64, l2: f64, nodes: usize) -> f64 {
+    let u = (i as f64 + 0.5) * core::f64::consts::FRAC_PI_2 / nodes as f64;
+    let (s, c) = crate::math::sin_cos(u);
+    l1 * c * c + l2 * s * s
+}
+
+/// The integrand `exp(−r²/(2q))` at a node, its term of the slope added to `slope`.
+#[inline]
+fn node_term(r: f64, q: f64, slope: &mut f64) -> f64 {
+    let e = exp(-0.5 * r * r / q);
+    *slope += r / q * e;
+    e
+}
+
+/// The most nodes [`nodes_for`] asks for.
+const MAX_NODES: usize = 48;
 
 /// Midpoint nodes on the quarter period for principal variances with ratio `l2/l1 ∈ (0, 1]`.
 fn nodes_for(ratio: f64) -> usize {
@@ -49,8 +76,13 @@ pub fn radius95_m(ee: f64, en: f64, nn: f64) -> f64 {
     let (mut lo, mut hi) = (1.959_963_985 * sqrt(l1), 2.447_746_831 * sqrt(l1));
     let mut r = hi;
     let nodes = nodes_for(l2 / l1);
+    let mut q_at = [0.0f64; MAX_NODES];
+    for (i, q) in q_at.iter_mut().enumerate().take(nodes) {
+        *q = node_variance(i, l1, l2, nodes);
+    }
+    let q = &q_at[..nodes];
     for _ in 0..40 {
-        let (mass, slope) = mass_within(r, l1, l2, nodes);
+        let (mass, slope) = mass_within_q(r, q);
         let f = mass - 0.95;
         if f < 0.0 {
             lo = r;

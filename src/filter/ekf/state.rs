@@ -153,7 +153,12 @@ fn ldl_row<const I: usize>(p: &Matrix, l: &mut [[f64; N]; N], inv_d: &mut [f64; 
 /// which the compiler vectorises.
 #[inline]
 pub fn all_finite<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> bool {
-    let v = m.as_slice();
+    all_finite_slice(m.as_slice())
+}
+
+/// [`all_finite`] of a slice.
+#[inline]
+pub fn all_finite_slice(v: &[f64]) -> bool {
     let mut lanes = [0.0f64; 4];
     let chunks = v.chunks_exact(4);
     let rest = chunks.remainder();

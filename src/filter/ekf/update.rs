@@ -184,7 +184,7 @@ fn apply_scalar(
         return Err(UpdateError::Numerical);
     }
     let s_inv = 1.0 / s;
-    let nis = nis.unwrap_or_else(|| y * (s_inv * y));
+    let nis = nis.unwrap_or(y * (s_inv * y));
     if !nis.is_finite() {
         return Err(UpdateError::Numerical);
     }
@@ -201,19 +201,15 @@ fn apply_scalar(
     // Joseph form as in `apply_general`: P − K Uᵀ + C Kᵀ with C = K S − U, lower triangle.
     let c: [f64; N] = core::array::from_fn(|i| k[i] * s - u[i]);
     let mut lower = [0.0f64; N * (N + 1) / 2];
-    let mut sum = 0.0;
     let mut at = 0;
     for j in 0..N {
         let pc = p.column(j);
         for i in j..N {
-            let v = pc[i] + (0.0 + (c[i] * k[j] - k[i] * u[j]));
-            lower[at] = v;
-            sum += v;
+            lower[at] = pc[i] + (0.0 + (c[i] * k[j] - k[i] * u[j]));
             at += 1;
         }
     }
-    // A finite sum has finite terms; a non-finite one may still (overflow): then each.
-    let finite = sum.is_finite() || lower.iter().all(|v| v.is_finite());
+    let finite = super::state::all_finite_slice(&lower);
     // The diagonal of column j is its first element.
     let mut diag_at = 0;
     let mut diag_ok = true;
