@@ -76,7 +76,7 @@ impl AccelTracker {
 impl Fusion {
     /// While stopped, the vehicle does not turn: `ω = 0` (which also calibrates the gyro
     /// bias). Silently skipped when it fails its gate.
-    pub(super) fn zero_rate(&mut self, core: &mut Core, t_s: f64) {
+    pub(super) fn zero_rate(&self, core: &mut Core, t_s: f64) {
         if core
             .last_zero_rate_t_s
             .is_some_and(|t| t_s - t < ZERO_RATE_INTERVAL_S)

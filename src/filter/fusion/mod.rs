@@ -234,7 +234,15 @@ impl Fusion {
     /// What the filter has learned (speed scale, heading bias and deviation, gyro bias and
     /// scale) with sigmas; `None` before initialisation.
     pub fn learned(&self) -> Option<Learned> {
-        let st = &self.core.as_ref()?.state;
+        let core = self.core.as_ref()?;
+        // The single samples still waiting count, as their steps would have.
+        let fused = (!core.lone.is_empty())
+            .then(|| {
+                let mut c = *core;
+                self.fuse_lone(&mut c).ok().map(|_| c)
+            })
+            .flatten();
+        let st = &fused.as_ref().unwrap_or(core).state;
         let sd = |i: usize| sqrt(st.p[(i, i)].max(0.0));
         let r2d = 180.0 / PI;
         Some(Learned {
@@ -374,7 +382,7 @@ impl Navigator for Fusion {
         if let Some(outcome) = self.take_motion(input, t, source) {
             return outcome;
         }
-        self.step(input, t, source)
+        self.step(Some(input), t, source)
     }
 
     fn estimate(&self, t_s: f64) -> Option<Estimate> {
@@ -403,6 +411,12 @@ impl Fusion {
         }
         let mut core = saved;
         // The waiting speed and yaw-rate samples count, as they will when fused.
+        if !core.lone.is_empty() {
+            let mut fused = core;
+            if self.fuse_lone(&mut fused).is_ok() {
+                core = fused;
+            }
+        }
         let mut fused = core;
         if !core.batch.is_empty() && self.fuse_batch(&mut fused, &core.batch).is_ok() {
             core = fused;

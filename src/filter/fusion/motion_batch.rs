@@ -13,12 +13,16 @@
 use super::step::Core;
 use super::{Fusion, Outcome, Rejection, Source, gates::apply, sq};
 use crate::filter::Input;
-use crate::filter::ekf::state::{K, State, V, W};
+use crate::filter::ekf::state::{self, K, State, V, W};
 use crate::filter::ekf::{update_speed, update_yaw};
 use core::f64::consts::PI;
 
 /// Longest gap between gyro samples over which the turn rate's variance grows, s.
 const MAX_GYRO_GAP_S: f64 = 2.0;
+/// A stream whose samples come at least this fraction of the motion window apart is fused
+/// sample by sample (fewer than about three per window: a mean gains little and loses their
+/// timing within it).
+const LONE_FRACTION: f64 = 0.4;
 
 /// The running mean of one stream's samples since the last update.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -86,6 +90,86 @@ impl MotionBatch {
     }
 }
 
+/// Most single samples ([`LoneQueue`]) that wait for the next step.
+pub const LONE_SAMPLES: usize = 8;
+
+/// A sample of a stream fused sample by sample (fewer than about three per motion window),
+/// waiting to be fused at its own time.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Lone {
+    /// Time of the sample, s.
+    pub t_s: f64,
+    /// Speed, m/s, or yaw rate, rad/s.
+    pub value: f64,
+    /// Whether it is a yaw-rate sample (else a speed sample).
+    pub yaw: bool,
+    /// A speed sample: whether the vehicle counted as stopped when it came.
+    pub stopped: bool,
+}
+
+/// Single samples waiting, in time order. A stream fused sample by sample costs one step
+/// per sample if each is fused when it comes; they wait instead, and the next step (the next
+/// fix or heading, a full queue, or a sample of a batched stream) fuses each at its own time
+/// before its own input: the same predictions and updates as steps of their own, one health
+/// check for all. A speed sample's gate is then taken against the state at its turn, as it
+/// would have been when it came. A step that fails is taken apart into the steps of its own
+/// ([`Fusion::step`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoneQueue {
+    items: [Lone; LONE_SAMPLES],
+    len: usize,
+}
+
+impl LoneQueue {
+    /// The samples waiting, oldest first.
+    #[inline]
+    pub fn as_slice(&self) -> &[Lone] {
+        &self.items[..self.len]
+    }
+
+    /// Whether none waits.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Whether no more can wait.
+    #[inline]
+    pub fn is_full(&self) -> bool {
+        self.len == LONE_SAMPLES
+    }
+
+    /// Adds a sample (the caller makes room first).
+    #[inline]
+    fn push(&mut self, lone: Lone) {
+        if let Some(slot) = self.items.get_mut(self.len) {
+            *slot = lone;
+            self.len += 1;
+        }
+    }
+
+    /// Empties the queue.
+    #[inline]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// The time of the newest sample waiting, s.
+    #[inline]
+    fn last_t_s(&self) -> Option<f64> {
+        self.as_slice().last().map(|l| l.t_s)
+    }
+}
+
+/// What fusing the [`LoneQueue`] changed beyond the core.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct LoneFused {
+    /// Speed samples that failed their gate: counted accepted when they came, rejected now.
+    pub(super) gated: u64,
+    /// The heading was lost on the way ([`super::step`]'s `forget_heading`).
+    pub(super) heading_lost: bool,
+}
+
 /// What [`Fusion::flush_batch`] did with the waiting samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Flush {
@@ -100,7 +184,7 @@ pub(super) enum Flush {
 impl Fusion {
     /// NIS of a speed sample at `t_s` against the state `st` (whose speed may have moved by
     /// the process noise since the state's time); `None` when it cannot be computed.
-    fn speed_sample_nis(&self, st: &State, t_s: f64, mps: f64) -> Option<f64> {
+    pub(super) fn speed_sample_nis(&self, st: &State, t_s: f64, mps: f64) -> Option<f64> {
         let ahead_s = (t_s - st.t_s).max(0.0) + self.settings.motion_window_s;
         let drift = sq(st.x[K]) * self.q.accel * ahead_s;
         update_speed::sample_nis(st, mps, sq(self.settings.speed_sigma_mps) + drift)
@@ -115,12 +199,83 @@ impl Fusion {
         t_s: f64,
         source: Source,
     ) -> Option<Outcome> {
+        let core = self.core.as_ref()?;
+        let since = |previous: Option<f64>| previous.map_or(f64::INFINITY, |p| t_s - p);
+        let (interval_s, previous_t_s) = match *input {
+            Input::Speed { .. } => (since(self.last_speed_t_s), self.last_speed_t_s),
+            Input::YawRate { .. } => (since(self.last_gyro_t_s), self.last_gyro_t_s),
+            Input::Heading(_) | Input::Fix(_) => return None,
+        };
+        // A sample fused on its own waits in the queue while nothing else does; it would set
+        // the stream's last time ahead of the samples waiting, which is safe while that time
+        // is recent for them anyway (the process noise asks whether a source is).
+        let lone = interval_s >= LONE_FRACTION * self.settings.motion_window_s;
+        let (queue_empty, queue_full) = (core.lone.is_empty(), core.lone.is_full());
+        if lone && core.batch.is_empty() {
+            let recent_for_queue = core.lone.last_t_s().is_none_or(|last| {
+                previous_t_s.is_some_and(|p| last - p <= super::SOURCE_RECENT_S)
+            });
+            if queue_full || !recent_for_queue {
+                self.step(None, t_s, source);
+            }
+            let yaw = matches!(input, Input::YawRate { .. });
+            let (value, stopped) = match *input {
+                Input::Speed { mps, .. } => {
+                    self.last_speed_t_s = Some(t_s);
+                    self.last_speed_mps = Some(mps);
+                    let stopped = self.stop.observe(t_s, mps, self.settings.stop_speed_mps);
+                    (mps, stopped)
+                }
+                Input::YawRate { rad_s, .. } => {
+                    self.last_gyro_t_s = Some(t_s);
+                    (rad_s, false)
+                }
+                Input::Heading(_) | Input::Fix(_) => return None,
+            };
+            if let Some(core) = &mut self.core {
+                core.lone.push(Lone {
+                    t_s,
+                    value,
+                    yaw,
+                    stopped,
+                });
+            }
+            return Some(self.count(source, Outcome::Accepted));
+        }
+        if !queue_empty {
+            // The state up to date first: a batched sample is gated against it. A speed
+            // sample the gate rejects leaves everything as it was, the single samples waiting.
+            if let Input::Speed { mps, .. } = *input {
+                let mut preview = *core;
+                let nis = self
+                    .fuse_lone(&mut preview)
+                    .ok()
+                    .and_then(|_| self.speed_sample_nis(&preview.state, t_s, mps));
+                if !nis.is_some_and(|v| v <= self.gates.one) {
+                    self.last_speed_t_s = Some(t_s);
+                    self.last_speed_mps = Some(mps);
+                    self.stop.observe(t_s, mps, self.settings.stop_speed_mps);
+                    let why = nis.map_or(Rejection::Numerical, |v| Rejection::Gate { nis: v });
+                    return Some(self.count(source, Outcome::Rejected(why)));
+                }
+            }
+            self.step(None, t_s, source);
+        }
+        self.take_batched(input, t_s, source, interval_s)
+    }
+
+    /// [`Self::take_motion`] for a sample of a batched stream, the single samples fused.
+    fn take_batched(
+        &mut self,
+        input: &Input,
+        t_s: f64,
+        source: Source,
+        interval_s: f64,
+    ) -> Option<Outcome> {
         let st = &self.core.as_ref()?.state;
         let state_t_s = st.t_s;
-        let since = |previous: Option<f64>| previous.map_or(f64::INFINITY, |p| t_s - p);
         match *input {
             Input::Speed { mps, .. } => {
-                let interval_s = since(self.last_speed_t_s);
                 let nis = self.speed_sample_nis(st, t_s, mps);
                 self.last_speed_t_s = Some(t_s);
                 self.last_speed_mps = Some(mps);
@@ -142,12 +297,53 @@ impl Fusion {
                 self.motion_taken(source, t_s, state_t_s, interval_s)
             }
             Input::YawRate { rad_s, .. } => {
-                let interval_s = since(self.last_gyro_t_s);
                 self.take_yaw(t_s, rad_s);
                 self.motion_taken(source, t_s, state_t_s, interval_s)
             }
             Input::Heading(_) | Input::Fix(_) => None,
         }
+    }
+
+    /// Fuses the waiting single samples into `core`, each at its own time and in order, as
+    /// the steps of their own would have (a speed sample gated first, the heading checked
+    /// after each), and empties the queue. `Err` when one cannot be fused: the caller takes
+    /// the step apart ([`Self::step`]).
+    pub(super) fn fuse_lone(&self, core: &mut Core) -> Result<LoneFused, Rejection> {
+        let queue = core.lone;
+        core.lone.clear();
+        let mut done = LoneFused::default();
+        for lone in queue.as_slice() {
+            let mut batch = MotionBatch::default();
+            if lone.yaw {
+                batch.yaw.add(lone.t_s, lone.value);
+            } else {
+                match self.speed_sample_nis(&core.state, lone.t_s, lone.value) {
+                    Some(v) if v <= self.gates.one => batch.speed.add(lone.t_s, lone.value),
+                    _ => {
+                        done.gated += 1;
+                        continue;
+                    }
+                }
+            }
+            self.fuse_batch(core, &batch)?;
+            if lone.yaw {
+                core.last_gyro_fused_t_s = Some(lone.t_s);
+            } else {
+                core.accel.observe(lone.t_s, core.state.x[V]);
+                if lone.stopped {
+                    self.zero_rate(core, lone.t_s);
+                }
+            }
+            if super::step::heading_lost(&core.state) {
+                super::step::forget_heading(&mut core.state);
+                core.break_chain();
+                done.heading_lost = true;
+            }
+            if !state::all_finite(&core.state.x) || !state::all_finite(&core.state.p) {
+                return Err(Rejection::Numerical);
+            }
+        }
+        Ok(done)
     }
 
     /// A motion sample joined the batch `interval_s` after its stream's previous one: it is
@@ -164,7 +360,7 @@ impl Fusion {
     ) -> Option<Outcome> {
         self.count(source, Outcome::Accepted);
         let window_s = self.settings.motion_window_s;
-        let waits = t_s - state_t_s < window_s && interval_s < 0.4 * window_s;
+        let waits = t_s - state_t_s < window_s && interval_s < LONE_FRACTION * window_s;
         waits.then_some(Outcome::Accepted)
     }
 

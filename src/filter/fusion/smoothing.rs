@@ -2,8 +2,8 @@
 //! fixed-interval smoother ([`SmoothingEpoch`]), and the estimate a smoothed state makes.
 //! The backward pass itself is [`Smoother`](crate::filter::smoother::Smoother) (std).
 
-use super::Fusion;
 use super::step::Core;
+use super::{Fusion, Source};
 use crate::filter::Estimate;
 use crate::filter::ekf::cross::{Cross, SmoothingEpoch};
 use crate::filter::ekf::radius95::radius95_m;
@@ -43,6 +43,10 @@ impl Fusion {
     /// record in the reorder window) would leave the epochs already closed behind. A
     /// smoothed replay sorts its records before the filter sees them.
     pub fn smoothing_epoch(&mut self, t_s: f64) -> Option<SmoothingEpoch> {
+        if self.core.as_ref().is_some_and(|c| !c.lone.is_empty()) {
+            // The epoch is the state with every single sample so far (their steps).
+            self.step(None, t_s, Source::Speed);
+        }
         let at: Core = self.core_at(t_s)?;
         let core = self.core.as_mut()?;
         let cross = core.cross.as_mut()?;

@@ -6,7 +6,7 @@ use super::acquisition::INIT_YAW_RATE_SIGMA_RAD_S;
 use super::disagreement::ResetReason;
 use super::dynamics::AccelTracker;
 use super::gnss_only;
-use super::motion_batch::{Flush, MotionBatch};
+use super::motion_batch::{Flush, LoneQueue, MotionBatch};
 use super::{Fusion, Outcome, Rejection, Source, sq};
 use crate::filter::Input;
 use crate::filter::ekf::cross::Cross;
@@ -33,8 +33,10 @@ pub(super) struct Core {
     pub(super) state: State,
     /// Distance driven since the last fix taken, m.
     pub(super) dist_since_fix_m: f64,
-    /// Speed and yaw-rate samples waiting to be fused.
+    /// Speed and yaw-rate samples waiting to be fused as means.
     pub(super) batch: MotionBatch,
+    /// Single speed and yaw-rate samples waiting to be fused at their own times.
+    pub(super) lone: LoneQueue,
     /// Longitudinal acceleration from the fused speeds.
     pub(super) accel: AccelTracker,
     /// Latest zero-rate pseudo-measurement, s.
@@ -55,6 +57,7 @@ impl Core {
             state,
             dist_since_fix_m: 0.0,
             batch: MotionBatch::default(),
+            lone: LoneQueue::default(),
             accel: AccelTracker::default(),
             last_zero_rate_t_s: None,
             last_gyro_fused_t_s: None,
@@ -74,6 +77,7 @@ impl Core {
             state: self.state,
             dist_since_fix_m: self.dist_since_fix_m,
             batch: self.batch,
+            lone: self.lone,
             accel: self.accel,
             last_zero_rate_t_s: self.last_zero_rate_t_s,
             last_gyro_fused_t_s: self.last_gyro_fused_t_s,
@@ -87,6 +91,7 @@ impl Core {
         self.state = from.state;
         self.dist_since_fix_m = from.dist_since_fix_m;
         self.batch = from.batch;
+        self.lone = from.lone;
         self.accel = from.accel;
         self.last_zero_rate_t_s = from.last_zero_rate_t_s;
         self.last_gyro_fused_t_s = from.last_gyro_fused_t_s;
@@ -175,15 +180,103 @@ impl Fusion {
     }
 
     /// One step of the initialised filter at `t`: the waiting speed and yaw-rate samples are
-    /// fused, the state is predicted to `t`, the input (a fix, a heading, or the motion
-    /// sample that closed the batch) is applied, and the result is checked. A rejected fix
-    /// or heading changes nothing: the state as it was, the samples still waiting.
-    pub(super) fn step(&mut self, input: &Input, t: f64, source: Source) -> Outcome {
+    /// fused (the single ones of the [`LoneQueue`](super::motion_batch::LoneQueue) at their
+    /// own times, then the batch), the state is predicted to `t`, the input (a fix, a heading,
+    /// or the motion sample that closed the batch; `None`: only the waiting samples, the
+    /// state left at the last one's time) is applied, and the result is checked. A rejected
+    /// fix or heading changes nothing: the state as it was, the samples still waiting.
+    ///
+    /// A step that fused waiting single samples and fails is taken apart: from the state as
+    /// it was, each sample takes a step of its own (its gate, its check), and then the input,
+    /// exactly as if they had never waited.
+    pub(super) fn step(&mut self, input: Option<&Input>, t: f64, source: Source) -> Outcome {
         // The step works on a copy; `self.core` stays as it was until the step is accepted.
         let Some(mut core) = self.core.as_ref().map(Core::snapshot) else {
             return Outcome::Ignored;
         };
-        let motion = matches!(input, Input::Speed { .. } | Input::YawRate { .. });
+        if core.lone.is_empty() {
+            return self.step_core(core, input, t, source);
+        }
+        let Ok(done) = self.fuse_lone(&mut core) else {
+            return self.step_apart(input, t, source);
+        };
+        if done.heading_lost {
+            // As the samples' own steps would have, before the input.
+            self.heading_known = false;
+        }
+        let after_queue = core.snapshot();
+        let outcome = self.step_core(core, input, t, source);
+        if !matches!(outcome, Outcome::Rejected(_)) {
+            // The samples' own steps, taken with the input's (and checked with it).
+            let c = &mut self.counters.speed;
+            c.accepted = c.accepted.saturating_sub(done.gated);
+            c.rejected = c.rejected.saturating_add(done.gated);
+        } else if input.is_none() || !state::is_healthy_fast(&after_queue.state) {
+            // The waiting samples broke the state: each in a step of its own (an input's
+            // rejection stands).
+            self.step_apart(None, t, source);
+        }
+        // Otherwise the input alone was rejected: the state as it was, the samples waiting.
+        outcome
+    }
+
+    /// [`Self::step`] taken apart: the waiting single samples each in a step of their own from
+    /// the state as it was, then the input.
+    #[cold]
+    #[inline(never)]
+    fn step_apart(&mut self, input: Option<&Input>, t: f64, source: Source) -> Outcome {
+        let Some(core) = &mut self.core else {
+            return Outcome::Ignored;
+        };
+        let queue = core.lone;
+        core.lone.clear();
+        for lone in queue.as_slice() {
+            if lone.yaw {
+                if let Some(core) = &mut self.core {
+                    core.batch.yaw.add(lone.t_s, lone.value);
+                }
+                let input = Input::YawRate {
+                    t_s: lone.t_s,
+                    rad_s: lone.value,
+                };
+                self.step(Some(&input), lone.t_s, Source::YawRate);
+                continue;
+            }
+            let nis = self
+                .core
+                .as_ref()
+                .and_then(|c| self.speed_sample_nis(&c.state, lone.t_s, lone.value));
+            if !nis.is_some_and(|v| v <= self.gates.one) {
+                let c = &mut self.counters.speed;
+                c.accepted = c.accepted.saturating_sub(1);
+                c.rejected = c.rejected.saturating_add(1);
+                continue;
+            }
+            if let Some(core) = &mut self.core {
+                core.batch.speed.add(lone.t_s, lone.value);
+            }
+            let input = Input::Speed {
+                t_s: lone.t_s,
+                mps: lone.value,
+            };
+            self.step(Some(&input), lone.t_s, Source::Speed);
+        }
+        match input {
+            Some(_) => self.step(input, t, source),
+            None => Outcome::Ignored,
+        }
+    }
+
+    /// The step after the waiting single samples (fused into `core` and `self.core`): the
+    /// batch, the prediction to `t`, the input, the check.
+    fn step_core(
+        &mut self,
+        mut core: Core,
+        input: Option<&Input>,
+        t: f64,
+        source: Source,
+    ) -> Outcome {
+        let motion = matches!(input, Some(Input::Speed { .. } | Input::YawRate { .. }));
         let mut flush = self.flush_batch(&mut core);
         if flush == Flush::Rejected {
             // Rejected for good (counted): not to be restored; the step goes on from the
@@ -193,8 +286,10 @@ impl Fusion {
                 core.assign(saved);
             }
         }
-        self.predict_to(&mut core, t);
-        if core.state.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD) {
+        if input.is_some() {
+            self.predict_to(&mut core, t);
+        }
+        if heading_lost(&core.state) {
             // Dead reckoning without a heading sensor has lost the heading: a linearisation
             // about it means nothing any more. Start it afresh from the next course or compass.
             self.heading_known = false;
@@ -207,13 +302,13 @@ impl Fusion {
             Err(Rejection::Numerical)
         } else {
             match input {
-                Input::Speed { .. } | Input::YawRate { .. } => Ok(Outcome::Accepted),
-                Input::Heading(h) => {
+                None | Some(Input::Speed { .. } | Input::YawRate { .. }) => Ok(Outcome::Accepted),
+                Some(Input::Heading(h)) => {
                     let mut h2 = *h;
                     h2.t_s = t;
                     self.push_heading(&mut core, &h2)
                 }
-                Input::Fix(f) => {
+                Some(Input::Fix(f)) => {
                     let mut f2 = f.clone();
                     f2.t_s = t;
                     self.push_fix(&mut core, &f2).map(|_| Outcome::Accepted)
@@ -268,13 +363,22 @@ impl Fusion {
                 Outcome::Accepted
             };
         }
+        if input.is_none() {
+            return outcome;
+        }
         self.count(source, outcome)
     }
 }
 
+/// Whether dead reckoning has lost the heading (its sigma beyond the "lost" level).
+#[inline]
+pub(super) fn heading_lost(st: &State) -> bool {
+    st.p[(PSI, PSI)] > sq(HEADING_LOST_SIGMA_RAD)
+}
+
 /// The heading is unknown: its variance capped at the "lost" level and its correlations
 /// dropped; the turn rate back to zero with its initial uncertainty.
-fn forget_heading(st: &mut State) {
+pub(super) fn forget_heading(st: &mut State) {
     for i in 0..state::N {
         for r in [PSI, W] {
             st.p[(r, i)] = 0.0;
