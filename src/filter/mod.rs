@@ -21,6 +21,7 @@ pub use input::{HeadingObs, Input};
 pub use methods::METHODS;
 pub use methods::{AnyNavigator, Method};
 pub use settings::{DisturbedHeading, FusionSettings, SettingsError};
+#[cfg(feature = "std")]
 pub use smoother::{DEFAULT_MAX_EPOCHS, Smoothed, Smoother};
 
 /// What became of one input.
