@@ -12,7 +12,7 @@ use deadreckon::filter::ekf::{update, update_gnss, update_heading};
 use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
 
-mod push_cases;
+use deadreckon_tools::push_cases;
 
 type M = SMatrix<f64, N, N>;
 type V = SVector<f64, N>;

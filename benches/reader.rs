@@ -8,7 +8,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deadreckon::log::{Format, ReadOptions, Reader, Record};
 use std::hint::black_box;
 
-mod nmea_gen;
+use deadreckon_tools::nmea_gen;
 
 fn bench(c: &mut Criterion) {
     let data = nmea_gen::generate(1_000_000);

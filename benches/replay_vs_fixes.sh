@@ -3,7 +3,7 @@
 # one-hour log, user CPU time, runs interleaved (the machines are shared: a ratio within one
 # run, and the minimum and median of each command).
 #
-#   cargo build --release && cargo run --release --example make_bench_log -- /tmp/bench-1h.log
+#   cargo build --release && cargo run --release -p deadreckon-tools --bin make_bench_log -- /tmp/bench-1h.log
 #   benches/replay_vs_fixes.sh /tmp/bench-1h.log [RUNS]
 set -eu
 log=${1:?usage: $0 LOG [RUNS]}

@@ -7,7 +7,7 @@
 # read): the default 30-minute mixed drive with seed 1 and 60 s outages, and eight drives
 # (seeds 1-8) pooled with 30, 60 and 120 s outages. Every key under "drift" is what
 # `deadreckon drift --json` writes for that run. DEADRECKON names the binary to run
-# (default: a release build of this repository). tests/figures.rs runs this script and
+# (default: a release build of this repository). tests/golden/figures.rs runs this script and
 # compares its output with docs/figures.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -8,7 +8,7 @@
 //! - [`epoch`]: one output epoch as its sentences.
 //!
 //! The reader of this crate reads what this module writes back into the same position,
-//! speed, course and flags (`tests/live_nmea.rs`).
+//! speed, course and flags (`tests/live/nmea_out.rs`).
 
 pub mod epoch;
 pub mod fields;

@@ -1,0 +1,9 @@
+//! Property tests (proptest; regressions beside each module, `*.proptest-regressions`).
+//!
+//! - `filter`: the fusion filter's state stays finite and its covariance SPD.
+//! - `reader`: no panic on any bytes, balanced accounting, split invariance.
+//! - `reorder`: the reorder window gives the estimates of the time-sorted records.
+
+mod filter;
+mod reader;
+mod reorder;
