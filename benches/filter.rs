@@ -9,7 +9,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
 
-mod push_cases;
+use deadreckon_tools::push_cases;
 
 /// The fusion filter's number of states.
 const N: usize = 13;
