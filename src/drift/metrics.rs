@@ -119,8 +119,8 @@ pub struct Summary {
     pub cep50_m: Option<f64>,
     /// CEP95 of the end errors, m.
     pub cep95_m: Option<f64>,
-    /// Median error at each of [`ERR_AT_S`] that fits in the outage: `(t_s, m)`.
-    pub err_at_s: Vec<(f64, Option<f64>)>,
+    /// Median error at each of [`ERR_AT_S`] that fits in the outage.
+    pub err_at_s: Vec<ErrAt>,
     /// Largest error anywhere in any outage, m.
     pub err_max_m: Option<f64>,
     /// RMS heading error over every outage epoch, degrees.
@@ -134,6 +134,15 @@ pub struct Summary {
     pub epochs: usize,
 }
 
+/// The median error a given time into the outages.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrAt {
+    /// Time into the outage, s.
+    pub t_s: f64,
+    /// Median error over the outages at that time, m (`None` when no outage was scored then).
+    pub median_m: Option<f64>,
+}
+
 /// Summarises the outages of one method and one outage length. `tol_s` is the tolerance
 /// for [`OutageScore::err_at`].
 pub(crate) fn summarize(length_s: f64, scores: &[OutageScore], tol_s: f64) -> Summary {
@@ -145,7 +154,10 @@ pub(crate) fn summarize(length_s: f64, scores: &[OutageScore], tol_s: f64) -> Su
         .filter(|t| **t <= length_s + 1e-9)
         .map(|&t| {
             let v: Vec<f64> = scored.iter().filter_map(|s| s.err_at(t, tol_s)).collect();
-            (t, median(&v))
+            ErrAt {
+                t_s: t,
+                median_m: median(&v),
+            }
         })
         .collect();
     let all: Vec<&Epoch> = scored.iter().flat_map(|s| s.epochs.iter()).collect();
@@ -269,6 +281,7 @@ mod tests {
         assert_eq!(s.err_end_max_m, Some(2.0));
         assert_eq!(s.err_max_m, Some(3.0));
         assert_eq!(s.heading_err_rms_deg, None);
-        assert_eq!(s.err_at_s, vec![(10.0, Some(1.0)), (30.0, Some(2.0))]);
+        let at: Vec<(f64, Option<f64>)> = s.err_at_s.iter().map(|a| (a.t_s, a.median_m)).collect();
+        assert_eq!(at, vec![(10.0, Some(1.0)), (30.0, Some(2.0))]);
     }
 }

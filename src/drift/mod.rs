@@ -14,9 +14,9 @@ mod reference;
 pub mod report;
 pub(crate) mod run;
 
-pub use metrics::{ERR_AT_S, Epoch, OutageScore, Summary, median};
+pub use metrics::{ERR_AT_S, Epoch, ErrAt, OutageScore, Summary, median};
 pub use outage::{OutageConfig, Window};
 pub use run::{
-    DriftConfig, DriftError, DriftResult, LengthResult, MethodResult, ReferenceKind,
-    err_at_tolerance, pool, run,
+    DriftConfig, DriftError, DriftResult, LengthResult, MethodResult, OutageWindows, ReferenceKind,
+    ReferencePoint, err_at_tolerance, pool, run,
 };

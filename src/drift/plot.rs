@@ -78,7 +78,8 @@ pub fn plot_error(r: &DriftResult, path: &Path, bin_s: f64) -> Result<(), PlotEr
     let root = SVGBackend::new(path, (960, 360 * n as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(pe)?;
     let panels = root.split_evenly((n, 1));
-    for (li, (panel, (length_s, wins))) in panels.iter().zip(&r.windows).enumerate() {
+    for (li, (panel, w)) in panels.iter().zip(&r.windows).enumerate() {
+        let (length_s, wins) = (&w.length_s, &w.windows);
         let all: Vec<Vec<(f64, f64, f64)>> = (0..r.methods.len())
             .map(|m| curves(r, m, li, bin_s.max(0.1)))
             .collect();
@@ -143,17 +144,18 @@ pub fn plot_error(r: &DriftResult, path: &Path, bin_s: f64) -> Result<(), PlotEr
 /// # Errors
 /// [`PlotError`] when the file cannot be written or there is no track.
 pub fn plot_track(r: &DriftResult, path: &Path) -> Result<(), PlotError> {
-    let &(_, lat0, lon0) = r
+    let start = r
         .track
         .first()
         .ok_or_else(|| PlotError("no track".into()))?;
+    let (lat0, lon0) = (start.lat_deg, start.lon_deg);
     let frame = LocalFrame::new(Geodetic {
         lat_deg: lat0,
         lon_deg: lon0,
         height_m: 0.0,
     });
     let en = |lat: f64, lon: f64| frame.lat_lon_to_en(lat, lon);
-    let track: Vec<(f64, f64)> = r.track.iter().map(|p| en(p.1, p.2)).collect();
+    let track: Vec<(f64, f64)> = r.track.iter().map(|p| en(p.lat_deg, p.lon_deg)).collect();
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for &(x, y) in &track {
         x0 = x0.min(x);
@@ -171,12 +173,12 @@ pub fn plot_track(r: &DriftResult, path: &Path) -> Result<(), PlotError> {
         .windows
         .iter()
         .enumerate()
-        .max_by(|a, b| a.1.0.total_cmp(&b.1.0))
+        .max_by(|a, b| a.1.length_s.total_cmp(&b.1.length_s))
         .map(|(i, _)| i);
     let title = match li {
         Some(i) => format!(
             "track with {} s outages and each method's bridged path",
-            r.windows[i].0
+            r.windows[i].length_s
         ),
         None => "track".to_string(),
     };
@@ -207,12 +209,12 @@ pub fn plot_track(r: &DriftResult, path: &Path) -> Result<(), PlotError> {
     if let Some(li) = li {
         // Outage windows: the reference inside them, thick black, a circle where each starts.
         let mut labelled = false;
-        for w in &r.windows[li].1 {
+        for w in &r.windows[li].windows {
             let inside: Vec<(f64, f64)> = r
                 .track
                 .iter()
                 .zip(&track)
-                .filter(|(p, _)| w.contains(p.0))
+                .filter(|(p, _)| w.contains(p.t_s))
                 .map(|(_, q)| *q)
                 .collect();
             let Some(&first) = inside.first() else {

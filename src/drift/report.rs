@@ -14,7 +14,7 @@ use std::io::{self, Write};
 use serde_json::{Map, Value, json};
 
 use super::metrics::Summary;
-use super::run::{DriftResult, ReferenceKind};
+use super::run::{DriftResult, OutageWindows, ReferenceKind};
 
 /// `60.0` → `"60"`, `7.5` → `"7.5"`.
 pub fn seconds_key(s: f64) -> String {
@@ -33,8 +33,8 @@ fn num(x: Option<f64>, decimals: i32) -> Value {
 
 fn summary_json(s: &Summary) -> Value {
     let mut at = Map::new();
-    for (t, v) in &s.err_at_s {
-        at.insert(seconds_key(*t), num(*v, 3));
+    for a in &s.err_at_s {
+        at.insert(seconds_key(a.t_s), num(a.median_m, 3));
     }
     json!({
         "count": s.count,
@@ -110,8 +110,8 @@ fn write_rows<W: Write>(w: &mut W, rows: &[(&str, &Summary)]) -> io::Result<()> 
         let at = |t: f64| {
             s.err_at_s
                 .iter()
-                .find(|(x, _)| *x == t)
-                .and_then(|(_, v)| *v)
+                .find(|a| a.t_s == t)
+                .and_then(|a| a.median_m)
         };
         let ratio = |base: Option<f64>| match (s.d_over_s_median_pct, base) {
             (Some(a), Some(b)) if b > 0.0 => Some(a / b),
@@ -180,7 +180,11 @@ pub fn write_table<W: Write>(w: &mut W, r: &DriftResult) -> io::Result<()> {
         "vs_paper",
         "vs_hold"
     );
-    for (length_s, wins) in &r.windows {
+    for OutageWindows {
+        length_s,
+        windows: wins,
+    } in &r.windows
+    {
         writeln!(w)?;
         writeln!(w, "outage {length_s} s ({} windows)", wins.len())?;
         writeln!(w, "{header}")?;
@@ -241,7 +245,10 @@ mod tests {
         let summary = summarize(30.0, std::slice::from_ref(&o), 0.5);
         DriftResult {
             reference: ReferenceKind::Truth,
-            windows: vec![(30.0, vec![o.window])],
+            windows: vec![OutageWindows {
+                length_s: 30.0,
+                windows: vec![o.window],
+            }],
             methods: vec![MethodResult {
                 name: "paper".into(),
                 lengths: vec![LengthResult {

@@ -109,21 +109,41 @@ pub struct DriftResult {
     /// The reference used.
     pub reference: ReferenceKind,
     /// The windows per outage length.
-    pub windows: Vec<(f64, Vec<Window>)>,
+    pub windows: Vec<OutageWindows>,
     /// Per method.
     pub methods: Vec<MethodResult>,
     /// Per method, on the log's own GNSS gaps of at least `NATURAL_MIN_S` (tunnels),
     /// nothing withheld; scored only when the log has truth. One [`LengthResult`] each, whose
     /// `length_s` is the longest gap. Empty without truth or gaps.
     pub natural: Vec<MethodResult>,
-    /// The reference track `(t_s, latitude, longitude)`, for plots.
-    pub track: Vec<(f64, f64, f64)>,
+    /// The reference track, for plots.
+    pub track: Vec<ReferencePoint>,
+}
+
+/// The outage windows of one length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutageWindows {
+    /// The outages' length, s.
+    pub length_s: f64,
+    /// Where they were placed.
+    pub windows: Vec<Window>,
+}
+
+/// A point of the reference track (the truth, else the fixes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferencePoint {
+    /// Time, s.
+    pub t_s: f64,
+    /// Latitude, degrees.
+    pub lat_deg: f64,
+    /// Longitude, degrees.
+    pub lon_deg: f64,
 }
 
 impl DriftResult {
     /// Total outage windows over all lengths.
     pub fn outage_count(&self) -> usize {
-        self.windows.iter().map(|(_, w)| w.len()).sum()
+        self.windows.iter().map(|w| w.windows.len()).sum()
     }
 }
 
@@ -241,23 +261,31 @@ pub fn run(
             })
             .collect()
     };
-    let track: Vec<(f64, f64, f64)> = if truths.is_empty() {
+    let point = |t_s, lat_deg, lon_deg| ReferencePoint {
+        t_s,
+        lat_deg,
+        lon_deg,
+    };
+    let track: Vec<ReferencePoint> = if truths.is_empty() {
         reference
             .fixes
             .iter()
-            .map(|f| (f.t_s, f.lat_deg, f.lon_deg))
+            .map(|f| point(f.t_s, f.lat_deg, f.lon_deg))
             .collect()
     } else {
         truths
             .iter()
-            .map(|t| (t.t_s, t.lat_deg, t.lon_deg))
+            .map(|t| point(t.t_s, t.lat_deg, t.lon_deg))
             .collect()
     };
 
-    let windows: Vec<(f64, Vec<Window>)> = cfg
+    let windows: Vec<OutageWindows> = cfg
         .outages_s
         .iter()
-        .map(|&l| (l, plan(l, &fix_times, &motion, &cfg.outage, cfg.seed)))
+        .map(|&l| OutageWindows {
+            length_s: l,
+            windows: plan(l, &fix_times, &motion, &cfg.outage, cfg.seed),
+        })
         .collect();
     let total = (records.len() * runners.len() * windows.len()) as u64;
     let mut done = 0u64;
@@ -270,7 +298,11 @@ pub fn run(
             lengths: Vec::new(),
         })
         .collect();
-    for (length_s, wins) in &windows {
+    for OutageWindows {
+        length_s,
+        windows: wins,
+    } in &windows
+    {
         let plans: Vec<(Window, Vec<f64>, f64)> = wins
             .iter()
             .map(|w| {
@@ -356,10 +388,10 @@ pub fn pool(results: Vec<DriftResult>, cfg: &DriftConfig) -> Option<DriftResult>
             return None;
         }
         for (a, b) in acc.windows.iter_mut().zip(r.windows) {
-            if a.0 != b.0 {
+            if a.length_s != b.length_s {
                 return None;
             }
-            a.1.extend(b.1);
+            a.windows.extend(b.windows);
         }
         for (a, b) in acc.methods.iter_mut().zip(r.methods) {
             if a.name != b.name || a.lengths.len() != b.lengths.len() {
@@ -558,7 +590,7 @@ mod tests {
         };
         let r = run(&records, &methods(), &cfg, &mut |_, _| {}).unwrap();
         assert_eq!(r.reference, ReferenceKind::Truth);
-        let n = r.windows[0].1.len();
+        let n = r.windows[0].windows.len();
         assert!(n >= 5, "{n}");
         let get =
             |name: &str| &r.methods.iter().find(|m| m.name == name).unwrap().lengths[0].summary;
@@ -579,7 +611,7 @@ mod tests {
         let h = get("hold");
         let d = h.d_over_s_median_pct.unwrap();
         assert!((100.0..=101.7).contains(&d), "{d}");
-        let e10 = h.err_at_s[0].1.unwrap();
+        let e10 = h.err_at_s[0].median_m.unwrap();
         assert!((150.0..=165.0).contains(&e10), "{e10}");
         assert_eq!(h.consistency, Some(1.0));
         // Distance of each outage: 60 s × 15 m/s.
@@ -600,7 +632,7 @@ mod tests {
         };
         let r = run(&records, &methods(), &cfg, &mut |_, _| {}).unwrap();
         // Injected windows keep clear of it.
-        for w in &r.windows[0].1 {
+        for w in &r.windows[0].windows {
             assert!(w.end_s + 5.0 < 600.0 || w.start_s - 60.0 > 640.0, "{w:?}");
         }
         assert_eq!(r.natural.len(), 3);
@@ -637,7 +669,7 @@ mod tests {
             ..DriftConfig::default()
         };
         let a = run(&records, &methods(), &cfg, &mut |_, _| {}).unwrap();
-        let n = a.windows[0].1.len();
+        let n = a.windows[0].windows.len();
         let p = pool(vec![a.clone(), a.clone()], &cfg).unwrap();
         assert_eq!(p.outage_count(), 2 * n);
         assert_eq!(p.methods[0].lengths[0].summary.count, 2 * n);

@@ -21,7 +21,7 @@ fn pixel6a_drive_with_injected_outages() {
     records.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
     let r = drift_30_60(&records, &PipelineConfig::default());
     // 8 516 s of driving holds dozens of windows per length.
-    assert!(r.windows.iter().all(|(_, w)| w.len() >= 20));
+    assert!(r.windows.iter().all(|w| w.windows.len() >= 20));
     for l in [30.0, 60.0] {
         let hold = report::summary_of(&r, "hold", l).unwrap();
         let cv = report::summary_of(&r, "cv", l).unwrap();
@@ -43,7 +43,7 @@ fn cloudpose_phone_with_injected_outages() {
     // their own time.
     let r = drift_30_60(&records, &PipelineConfig::default());
     // 342 s of driving: one window of each length after the 180 s lead-in.
-    assert!(r.windows.iter().all(|(_, w)| w.len() == 1));
+    assert!(r.windows.iter().all(|w| w.windows.len() == 1));
     for l in [30.0, 60.0] {
         for m in METHODS {
             assert_eq!(report::summary_of(&r, m, l).unwrap().count, 1, "{m} {l}");
