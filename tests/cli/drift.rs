@@ -86,6 +86,44 @@ fn drift_prints_the_table_and_writes_json_and_plots() {
 }
 
 #[test]
+fn a_drive_whose_calibration_cannot_be_fitted_runs_uncalibrated_with_a_warning() {
+    // Highway seed 2: the ellipse fitted to the drive's own samples is not an ellipse.
+    let out = bin()
+        .args([
+            "drift",
+            "--scenario",
+            "highway",
+            "--seed",
+            "2",
+            "--minutes",
+            "6",
+            "--outage",
+            "30",
+            "--methods",
+            "fusion",
+        ])
+        .output()
+        .expect("run drift");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("warning: seed 2:") && l.ends_with("runs uncalibrated")),
+        "{err}"
+    );
+    // The drive is still benchmarked: an outage scored, with a finite end error.
+    let text = String::from_utf8(out.stdout).unwrap();
+    let row: Vec<&str> = text
+        .lines()
+        .find(|l| l.starts_with("fusion"))
+        .unwrap_or_else(|| panic!("{text}"))
+        .split_whitespace()
+        .collect();
+    assert!(row[1].parse::<u32>().unwrap() >= 1, "{text}");
+    assert!(row[2].parse::<f64>().unwrap().is_finite(), "{text}");
+}
+
+#[test]
 fn drift_replays_a_log_file() {
     let log = tmp("tunnel.log");
     assert!(
