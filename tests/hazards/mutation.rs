@@ -7,6 +7,7 @@
 //! accounting holds (`lines = accepted + Σ rejected`), and the filter's state stays finite
 //! with a symmetric positive definite covariance after every input.
 
+use common::nmea::{dm, sentence as nmea};
 use deadreckon::DeadReckoner;
 use deadreckon::filter::{Fusion, FusionSettings, Outcome, Rejection};
 use deadreckon::log::{ReadOptions, Reader, Record, own};
@@ -14,18 +15,6 @@ use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn nmea(body: &str) -> String {
-    let cs = deadreckon::log::checksum(body);
-    format!("${body}*{cs:02X}")
-}
-
-fn dm(v: f64, deg_digits: usize) -> String {
-    let a = v.abs();
-    let d = a.floor();
-    let m = (a - d) * 60.0;
-    format!("{:0w$}{:07.4}", d as u32, m, w = deg_digits)
-}
 
 /// GGA and RMC for one fix.
 fn sentences(f: &deadreckon::gnss::GnssFix) -> [String; 2] {

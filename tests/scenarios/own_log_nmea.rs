@@ -6,21 +6,10 @@
 //! never comes, the fix comes out within `EpochOptions::cycle_timeout_s` of its first
 //! sentence.
 
+use common::nmea::{dm, sentence as nmea};
 use deadreckon::gnss::GnssFix;
 use deadreckon::log::{EpochOptions, ReadOptions, Reader, Record, own};
 use deadreckon::sim::{Scenario, SimConfig, simulate};
-
-fn nmea(body: &str) -> String {
-    let cs = deadreckon::log::checksum(body);
-    format!("${body}*{cs:02X}")
-}
-
-fn dm(v: f64, deg_digits: usize) -> String {
-    let a = v.abs();
-    let d = a.floor();
-    let m = (a - d) * 60.0;
-    format!("{:0w$}{:07.4}", d as u32, m, w = deg_digits)
-}
 
 /// The receiver's cycle for one fix: `(delay after its first sentence, s, sentence)`.
 /// `full`: RMC, VTG, GGA, GSA spread over 80 ms; otherwise RMC and GGA at the same `T`

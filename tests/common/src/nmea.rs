@@ -13,12 +13,19 @@ use deadreckon::pipeline::{Pipeline, PipelineConfig};
 /// Speed of the generated vehicle, m/s (north).
 pub const SPEED_MPS: f64 = 15.0;
 
-pub fn nmea(body: &str) -> String {
+/// `$body*hh`: a sentence with its checksum, no line end.
+pub fn sentence(body: &str) -> String {
     let cs = deadreckon::log::checksum(body);
-    format!("${body}*{cs:02X}\r\n")
+    format!("${body}*{cs:02X}")
 }
 
-fn dm(v: f64, deg_digits: usize) -> String {
+/// [`sentence`] with the CR LF that ends it on the wire.
+pub fn nmea(body: &str) -> String {
+    sentence(body) + "\r\n"
+}
+
+/// Degrees as NMEA's `ddmm.mmmm` (`deg_digits` 2 for latitude, 3 for longitude), no sign.
+pub fn dm(v: f64, deg_digits: usize) -> String {
     let a = v.abs();
     let d = a.floor();
     let m = (a - d) * 60.0;
