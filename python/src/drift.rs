@@ -13,7 +13,8 @@ use deadreckon::filter::Method;
 use deadreckon::log::{ReadOptions, Record};
 use deadreckon::pipeline::PipelineConfig;
 use deadreckon::sample::Sensors;
-use deadreckon::sim::{Scenario, SimCalibration, SimConfig, simulate};
+use deadreckon::sim::{Scenario, SimCalibration, SimConfig, simulate, uncalibrated_warning};
+use pyo3::exceptions::PyRuntimeWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
@@ -132,8 +133,8 @@ enum Input {
 
 type Drive = (Vec<Record>, PipelineConfig);
 
-/// The drives, as the CLI's `load`.
-fn load(input: Input, seed: u64) -> Result<Vec<Drive>, Failure> {
+/// The drives, as the CLI's `load`, and the CLI's `warning:` lines about them.
+fn load(input: Input, seed: u64) -> Result<(Vec<Drive>, Vec<String>), Failure> {
     match input {
         Input::Log {
             path,
@@ -145,30 +146,38 @@ fn load(input: Input, seed: u64) -> Result<Vec<Drive>, Failure> {
             if drives != 1 {
                 return Err(usage("--drives applies to simulated drives only"));
             }
-            Ok(vec![(records, pipeline)])
+            Ok((vec![(records, pipeline)], Vec::new()))
         }
         Input::Sim(sim, base) => {
-            let mut out = Vec::new();
+            let (mut out, mut warnings) = (Vec::new(), Vec::new());
             for k in 0..u64::from(sim.drives) {
-                let d = simulate(sim.scenario, &sim.cfg, seed.wrapping_add(k))
+                let seed = seed.wrapping_add(k);
+                let d = simulate(sim.scenario, &sim.cfg, seed).map_err(|e| usage(e.to_string()))?;
+                let (compass, fit_failed) = d
+                    .compass_config_or_uncalibrated(sim.how)
                     .map_err(|e| usage(e.to_string()))?;
-                let compass = d
-                    .compass_config(sim.how)
-                    .map_err(|e| usage(e.to_string()))?;
+                if let Some(e) = fit_failed {
+                    warnings.push(uncalibrated_warning(seed, &e));
+                }
                 let pcfg = PipelineConfig {
                     compass,
                     ..base.clone()
                 };
                 out.push((d.records, pcfg));
             }
-            Ok(out)
+            Ok((out, warnings))
         }
     }
 }
 
 /// Runs the benchmark and returns its JSON document.
-fn run(input: Input, methods: &[Method], mut cfg: DriftConfig) -> Result<String, Failure> {
-    let drives = load(input, cfg.seed)?;
+/// The JSON document, and the `warning:` lines the CLI would print.
+fn run(
+    input: Input,
+    methods: &[Method],
+    mut cfg: DriftConfig,
+) -> Result<(String, Vec<String>), Failure> {
+    let (drives, warnings) = load(input, cfg.seed)?;
     let mut results = Vec::with_capacity(drives.len());
     for (records, pipeline) in drives {
         cfg.pipeline = pipeline;
@@ -179,7 +188,9 @@ fn run(input: Input, methods: &[Method], mut cfg: DriftConfig) -> Result<String,
         results.push(r);
     }
     let result = drift::pool(results, &cfg).ok_or_else(|| usage("no drives to pool"))?;
-    serde_json::to_string(&report::to_json(&result)).map_err(|e| Failure::Io(e.to_string()))
+    let json =
+        serde_json::to_string(&report::to_json(&result)).map_err(|e| Failure::Io(e.to_string()))?;
+    Ok((json, warnings))
 }
 
 /// The benchmark's settings from the arguments, checked as the CLI checks them.
@@ -273,7 +284,8 @@ fn parse<'py>(
     Ok((input, methods, cfg))
 }
 
-/// The JSON text of `deadreckon drift [FILE] --json`.
+/// The JSON text of `deadreckon drift [FILE] --json`; the CLI's `warning:` lines are Python
+/// `RuntimeWarning`s.
 #[pyfunction]
 #[pyo3(signature = (path=None, **kwargs))]
 pub fn drift_json<'py>(
@@ -283,7 +295,16 @@ pub fn drift_json<'py>(
 ) -> PyResult<String> {
     let path = path.filter(|p| !p.is_none()).map(text).transpose()?;
     let (input, methods, cfg) = parse(py, path, kwargs)?;
-    Ok(py.detach(|| run(input, &methods, cfg))?)
+    let (json, warnings) = py.detach(|| run(input, &methods, cfg))?;
+    for w in warnings {
+        PyErr::warn(
+            py,
+            &py.get_type::<PyRuntimeWarning>(),
+            &std::ffi::CString::new(w)?,
+            1,
+        )?;
+    }
+    Ok(json)
 }
 
 /// Checks the arguments of `drift` for a log (`with_path`) or a simulated drive, as

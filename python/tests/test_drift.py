@@ -58,6 +58,18 @@ def test_a_simulated_drive_without_a_path(cli, tmp_path):
     assert ours == want and ours["outages"] >= 1
 
 
+
+def test_a_drive_that_cannot_be_calibrated_warns_as_the_cli_and_goes_on(cli, tmp_path):
+    # Highway seed 2: the calibration fitted from the drive itself is not an ellipse.
+    args = ["--outage", "30", "--methods", "fusion", "--scenario", "highway", "--minutes", "6", "--seed", "2"]
+    with pytest.warns(RuntimeWarning) as caught:
+        ours = deadreckon.drift(outages=[30], methods=["fusion"], scenario="highway", minutes=6, seed=2)
+    status, _, err = cli("drift", *args)
+    assert status == 0
+    warned = [l for l in err.splitlines() if l.startswith("warning: seed 2:")]
+    assert warned and warned == [str(w.message) for w in caught]
+    assert ours == cli_json(cli, tmp_path, *args) and ours["outages"] >= 1
+
 @pytest.mark.parametrize(
     "kwargs, args",
     [

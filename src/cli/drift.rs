@@ -19,13 +19,12 @@ use super::args::{
 use super::config::{pipeline_config, sim_config};
 use super::error::CliError;
 use super::input::read_records;
-use deadreckon::compass::CompassConfig;
 use deadreckon::drift::{self, DriftConfig, plot, report};
 use deadreckon::filter::{FusionSettings, Method};
 use deadreckon::log::Record;
 use deadreckon::pipeline::{MountEstimator, MountMode, MountState, Mounting, PipelineConfig};
 use deadreckon::sample::Sensors;
-use deadreckon::sim::{Scenario, SimCalibrationError, simulate};
+use deadreckon::sim::{Scenario, simulate, uncalibrated_warning};
 
 /// Arguments of `drift`.
 #[derive(Args, Debug)]
@@ -187,21 +186,12 @@ fn load(a: &DriftArgs) -> Result<(Vec<Drive>, String), CliError> {
     for k in 0..u64::from(a.drives) {
         let seed = a.seed.wrapping_add(k);
         let d = simulate(scenario, &cfg, seed).map_err(|e| CliError::Usage(e.to_string()))?;
-        let compass = match d.compass_config(a.sim_cal.into()) {
-            Ok(c) => c,
-            // A drive whose own samples cannot be fitted is still a drive a user could have:
-            // its compass goes uncalibrated (the online hard-iron tracker still runs).
-            Err(SimCalibrationError::Fit(e)) => {
-                eprintln!(
-                    "warning: seed {seed}: the compass calibration fitted from the drive failed ({e}); its compass runs uncalibrated"
-                );
-                CompassConfig {
-                    check_field_magnitude: false,
-                    ..CompassConfig::default()
-                }
-            }
-            Err(e) => return Err(CliError::Usage(e.to_string())),
-        };
+        let (compass, fit_failed) = d
+            .compass_config_or_uncalibrated(a.sim_cal.into())
+            .map_err(|e| CliError::Usage(e.to_string()))?;
+        if let Some(e) = fit_failed {
+            eprintln!("{}", uncalibrated_warning(seed, &e));
+        }
         let mut pcfg = PipelineConfig {
             compass,
             reorder_window_s: a.reorder_window_s,

@@ -144,6 +144,30 @@ impl SimDrive {
         })
     }
 
+    /// As [`SimDrive::compass_config`], but a drive whose own samples cannot be fitted keeps
+    /// an uncalibrated compass (no correction, no field-magnitude check; the online
+    /// hard-iron tracker still runs) instead of failing: the drive is still one a user could
+    /// have. The fit's error comes back beside it, for a warning.
+    ///
+    /// # Errors
+    /// [`SimCalibrationError::Model`] when the model has no field at the start.
+    pub fn compass_config_or_uncalibrated(
+        &self,
+        how: SimCalibration,
+    ) -> Result<(CompassConfig, Option<CalibrationError>), SimCalibrationError> {
+        match self.compass_config(how) {
+            Ok(c) => Ok((c, None)),
+            Err(SimCalibrationError::Fit(e)) => Ok((
+                CompassConfig {
+                    check_field_magnitude: false,
+                    ..CompassConfig::default()
+                },
+                Some(e),
+            )),
+            Err(e) => Err(e),
+        }
+    }
+
     /// Magnitude of the external magnetic anomaly (tunnels, bridges, buildings, trucks) the
     /// magnetometer saw at `st`, µT.
     pub fn mag_anomaly_at(&self, st: &crate::sim::TruthState) -> f64 {
@@ -171,6 +195,14 @@ pub enum SimCalibrationError {
     Model(DeclinationError),
     /// No fit succeeded.
     Fit(CalibrationError),
+}
+
+/// The `warning:` line for a simulated drive whose compass runs uncalibrated because its
+/// fit failed ([`SimDrive::compass_config_or_uncalibrated`]).
+pub fn uncalibrated_warning(seed: u64, fit_error: &CalibrationError) -> String {
+    format!(
+        "warning: seed {seed}: the compass calibration fitted from the drive failed ({fit_error}); its compass runs uncalibrated"
+    )
 }
 
 impl fmt::Display for SimCalibrationError {
@@ -362,6 +394,13 @@ mod tests {
             "{e}"
         );
         assert!(d.compass_config(SimCalibration::Fitted).is_err());
+        // Or it goes uncalibrated, with the fit's error to warn about.
+        let (c, why) = d
+            .compass_config_or_uncalibrated(SimCalibration::Fitted)
+            .unwrap();
+        assert!(why.is_some());
+        assert_eq!(c.iron, IronCorrection::identity());
+        assert!(!c.check_field_magnitude);
         // The exact calibration needs no fit.
         assert!(d.compass_config(SimCalibration::Exact).is_ok());
     }

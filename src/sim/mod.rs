@@ -27,7 +27,9 @@ pub use config::{
     AccConfig, GnssConfig, GyroConfig, MAX_DURATION_S, MagConfig, MountConfig, SimConfig,
     SpeedConfig, VehicleConfig,
 };
-pub use drive::{CAL_FIT_S, SimCalibration, SimCalibrationError, SimDrive, simulate};
+pub use drive::{
+    CAL_FIT_S, SimCalibration, SimCalibrationError, SimDrive, simulate, uncalibrated_warning,
+};
 pub use scenario::{Scenario, UnknownScenario};
 pub use trajectory::{Env, Segment, Shape, Trajectory, TruthState};
 
