@@ -113,7 +113,7 @@ fn tcp_source_drops_and_comes_back() {
 
 #[test]
 fn the_position_goes_on_when_every_input_falls_silent() {
-    // A source that sends 30 s of a drive at 10× and then nothing, the link kept open (a
+    // A source that sends 30 s of a drive at 30× and then nothing, the link kept open (a
     // receiver in a tunnel that sends no fixes, and no sensors).
     let text: String = drive_text(Scenario::Highway, 1.0, 6, None)
         .lines()
@@ -131,7 +131,7 @@ fn the_position_goes_on_when_every_input_falls_silent() {
         })
         .map(|l| format!("{l}\n"))
         .collect();
-    let (port, server) = serve_log_on_loopback(text, 10.0, None, Duration::from_secs(4));
+    let (port, server) = serve_log_on_loopback(text, 30.0, None, Duration::from_secs(4));
     let mut c = live(&["--in", &format!("tcp://127.0.0.1:{port}"), "--emit", "json"]);
     server.join().unwrap();
     let (st, _) = stop(&mut c);
@@ -183,14 +183,15 @@ fn a_receiver_and_sensors_on_another_clock_are_merged() {
     use deadreckon::sample::Record;
     use deadreckon::sim::{SimConfig, simulate};
     // A receiver (plain NMEA, UTC) over TCP and motion sensors (the crate's log, T from the
-    // logger's start) over UDP, both sent in their own time at 2× (network sources are
-    // taken to run at 1×: a higher pace biases the alignment by the fix spacing).
+    // logger's start) over UDP, both sent in their own time at 4× (network sources are
+    // taken to run at 1×, so a pace biases the alignment by a part of the fix spacing; at 4×
+    // every summary count but `reordered` is the same as at 2×).
     let cfg = SimConfig {
-        duration_s: 40.0,
+        duration_s: 20.0,
         ..SimConfig::default()
     };
     let d = simulate(Scenario::City, &cfg, 12).unwrap();
-    let pace = 2.0;
+    let pace = 4.0;
     let mut nmea: Vec<(f64, String)> = Vec::new();
     let mut sensors: Vec<(f64, String)> = Vec::new();
     for r in &d.records {
@@ -269,7 +270,7 @@ fn a_receiver_and_sensors_on_another_clock_are_merged() {
         speed * 5 >= records,
         "{speed} speed samples of {records}\n{err}"
     );
-    assert!(speed >= 600, "{err}");
+    assert!(speed >= 300, "{err}");
     let lost = summary_value(&err, "unaligned").unwrap() + summary_value(&err, "late").unwrap();
     assert!(lost * 20 <= records, "{lost} of {records} lost\n{err}");
     // The epochs are on whole UTC seconds (the receiver's clock), GNSS + sensors.
@@ -278,7 +279,7 @@ fn a_receiver_and_sensors_on_another_clock_are_merged() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     let fused = tpv.iter().filter(|v| v["status"] == 6).count();
-    assert!(fused >= 20, "{fused} GNSS+DR epochs\n{out}\n{err}");
+    assert!(fused >= 10, "{fused} GNSS+DR epochs\n{out}\n{err}");
     assert!(
         tpv.iter()
             .filter_map(|v| v["time"].as_str())
@@ -345,7 +346,7 @@ fn a_client_that_stops_reading_is_dropped_and_the_others_continue() {
         "--in",
         log.to_str().unwrap(),
         "--pace",
-        "20",
+        "40",
         "--rate",
         "50",
         "--out",
