@@ -37,12 +37,23 @@ pub fn gpsd_daemon_dir() -> Option<PathBuf> {
 /// The drift benchmark with every method and outages of 30 s and 60 s on `records` through
 /// `pipeline`, scored against the withheld fixes; its table goes to stderr.
 pub fn drift_30_60(records: &[Record], pipeline: &PipelineConfig) -> DriftResult {
+    drift_30_60_with(records, pipeline, &Method::ALL, false)
+}
+
+/// [`drift_30_60`] with the methods `methods`, and the smoothed one when `smoothed`.
+pub fn drift_30_60_with(
+    records: &[Record],
+    pipeline: &PipelineConfig,
+    methods: &[Method],
+    smoothed: bool,
+) -> DriftResult {
     let cfg = DriftConfig {
         outages_s: vec![30.0, 60.0],
         pipeline: pipeline.clone(),
+        smoothed,
         ..DriftConfig::default()
     };
-    let r = drift::run(records, &Method::ALL, &cfg, &mut |_, _| {}).unwrap();
+    let r = drift::run(records, methods, &cfg, &mut |_, _| {}).unwrap();
     assert_eq!(r.reference, ReferenceKind::WithheldFixes);
     let mut table = Vec::new();
     report::write_table(&mut table, &r).unwrap();
