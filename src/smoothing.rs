@@ -426,4 +426,105 @@ mod tests {
         assert!(most_open <= bound, "{most_open} open epochs");
         assert!(most_open > SETTLED_S as usize, "{most_open}");
     }
+
+    /// GNSS alone, 1 Hz fixes with course and speed: north at 15 ± 4 m/s (a 40 s cycle),
+    /// braking at 1.5 m/s² from `stop_s` (a multiple of 20 s, at 15 m/s) to a standstill of
+    /// two minutes, then north at 15 m/s; no fix inside `outage`. Returns the records and the
+    /// truth's east, north and speed at `t`.
+    fn gnss_only_stop(
+        outage: (f64, f64),
+        stop_s: f64,
+    ) -> (Vec<Record>, impl Fn(f64) -> (f64, f64, f64)) {
+        let frame = LocalFrame::new(Geodetic {
+            lat_deg: 48.0,
+            lon_deg: 11.0,
+            height_m: 0.0,
+        });
+        let w = core::f64::consts::TAU / 40.0;
+        let cruise_n = move |t: f64| 15.0 * t - 4.0 / w * (libm::cos(w * t) - 1.0);
+        let truth = move |t: f64| {
+            let (brake_s, stand_s) = (10.0, 120.0);
+            let stopped_n = cruise_n(stop_s) + 0.5 * 15.0 * brake_s;
+            if t < stop_s {
+                (0.0, cruise_n(t), 15.0 + 4.0 * libm::sin(w * t))
+            } else if t < stop_s + brake_s {
+                let u = t - stop_s;
+                (
+                    0.0,
+                    cruise_n(stop_s) + 15.0 * u - 0.75 * u * u,
+                    15.0 - 1.5 * u,
+                )
+            } else if t < stop_s + brake_s + stand_s {
+                (0.0, stopped_n, 0.0)
+            } else {
+                (
+                    0.0,
+                    stopped_n + 15.0 * (t - stop_s - brake_s - stand_s),
+                    15.0,
+                )
+            }
+        };
+        let mut records = Vec::new();
+        for k in 0..=900 {
+            let t = f64::from(k);
+            if (outage.0..=outage.1).contains(&t) {
+                continue;
+            }
+            let (e, n, v) = truth(t);
+            let (lat, lon) = frame.en_to_lat_lon(e, n);
+            let mut f = GnssFix::new(t, lat, lon);
+            f.sigma_m = Some(3.0);
+            f.speed_mps = Some(v);
+            f.course_deg = Some(0.0);
+            records.push(Record::Fix(f));
+        }
+        (records, truth)
+    }
+
+    #[test]
+    fn with_gnss_alone_the_outage_is_pulled_to_the_fix_after_it() {
+        use crate::filter::AnyNavigator;
+        use crate::{DeadReckoner, Replay};
+        // The car stops inside the outage (a queue in a tunnel): the forward pass goes on.
+        let (records, truth) = gnss_only_stop((600.0, 660.0), 620.0);
+        let frame = LocalFrame::new(Geodetic {
+            lat_deg: 48.0,
+            lon_deg: 11.0,
+            height_m: 0.0,
+        });
+        let grid = Grid::new(1.0).expect("grid");
+        let nav = AnyNavigator::Fusion(Fusion::new(FusionSettings::default()).expect("settings"));
+        let dr = DeadReckoner::with_schedule(PipelineConfig::default(), nav, grid).expect("dr");
+        let input = || {
+            records
+                .iter()
+                .cloned()
+                .map(Ok::<_, core::convert::Infallible>)
+        };
+        let forward: Vec<Sample> = Replay::new(input(), dr).map(|s| s.expect("ok")).collect();
+        let (smoothed, _) = smoothed(&records, grid);
+        let err = |s: &Sample| {
+            let (e, n) = frame.lat_lon_to_en(s.estimate.lat_deg, s.estimate.lon_deg);
+            let (te, tn, _) = truth(s.estimate.t_s);
+            libm::hypot(e - te, n - tn)
+        };
+        let inside = |v: &[Sample]| -> Vec<f64> {
+            v.iter()
+                .filter(|s| (601.0..=659.0).contains(&s.estimate.t_s))
+                .map(err)
+                .collect()
+        };
+        let (f, s) = (inside(&forward), inside(&smoothed));
+        assert_eq!(f.len(), 59);
+        assert_eq!(s.len(), 59);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        // The forward pass ends 422 m off; the smoothed track meets the fix after the outage
+        // (1.6 m) and is off by 0.60× as much on average: it spreads the closure over the
+        // whole outage, not knowing when the car stopped. (Its radius95 covers 25 of the 59
+        // epochs: for the spread learned from this drive a stop is a 2σ event, and the
+        // smoothed radius does not widen for it.)
+        assert!(f[58] > 300.0, "forward end {}", f[58]);
+        assert!(s[58] < 50.0, "smoothed end {}", s[58]);
+        assert!(mean(&s) <= 0.7 * mean(&f), "{} vs {}", mean(&s), mean(&f));
+    }
 }

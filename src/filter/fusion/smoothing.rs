@@ -48,7 +48,21 @@ impl Fusion {
             self.step(None, t_s, Source::Speed);
         }
         let at: Core = self.core_at(t_s)?;
+        let gnss_alone = self.gnss_alone(t_s);
         let core = self.core.as_mut()?;
+        if gnss_alone
+            && core.batch.is_empty()
+            && core.lone.is_empty()
+            && at.state.t_s > core.state.t_s
+        {
+            // GNSS alone: no input arrives inside an outage, so every output there would be a
+            // prediction of one epoch, with none of the process noise since on the chain (the
+            // backward pass could move them only by that epoch's correction). The filter goes
+            // on to the output time instead, and each output is an epoch of its own.
+            *core = at;
+            let now = core.state;
+            return Some(core.cross.as_mut()?.close(&now, &now));
+        }
         let cross = core.cross.as_mut()?;
         Some(cross.close(&core.state, &at.state))
     }

@@ -173,13 +173,19 @@ impl Fusion {
         core.state.t_s = t_s;
     }
 
+    /// Whether GNSS is the only source at `now`: no gyro, speed or heading sample recently.
+    pub(super) fn gnss_alone(&self, now: f64) -> bool {
+        !Self::recent(self.last_gyro_t_s, now)
+            && !Self::recent(self.last_speed_t_s, now)
+            && !Self::recent(self.last_heading_t_s, now)
+    }
+
     /// The process noise for a step from `now`: with a gyro; without one but with speed or
     /// heading samples; with GNSS alone while fixes arrive; with GNSS alone in an outage.
     fn process_noise_at(&self, now: f64) -> ProcessNoise {
         if Self::recent(self.last_gyro_t_s, now) {
             self.q
-        } else if Self::recent(self.last_speed_t_s, now) || Self::recent(self.last_heading_t_s, now)
-        {
+        } else if !self.gnss_alone(now) {
             self.q_free
         } else {
             let in_outage = !Self::recent(self.last_fix_t_s, now);
