@@ -22,6 +22,14 @@ fn pixel6a_records() -> Vec<Record> {
     records
 }
 
+/// GENIVI's Munich drive: NMEA alone.
+fn genivi_records() -> Vec<Record> {
+    let file = std::fs::File::open(data().join("real/genivi/munich-gps.nmea")).unwrap();
+    read_all(std::io::BufReader::new(file), &ReadOptions::default())
+        .unwrap()
+        .0
+}
+
 /// The cloudpose phone log's records.
 fn cloudpose_records() -> Vec<Record> {
     let file = std::fs::File::open(data().join("real/cloudpose/dataset1_phone.csv")).unwrap();
@@ -70,18 +78,19 @@ fn cloudpose_phone_with_injected_outages() {
     }
 }
 
-/// The smoothed replay against the forward filter on the real phone logs with withheld
-/// fixes: the mean error over each outage is at most half the forward one (issue 14's
-/// number for real logs). Measured: Pixel 6a 0.28 (30 s, 71 outages) and 0.28 (60 s, 56),
-/// smoothed radius95 covering 92 % and 89 % of the outage epochs; cloudpose 0.12 and 0.19
-/// (one outage each).
+/// The smoothed replay against the forward filter on the real logs with withheld fixes: the
+/// mean error over each outage is at most half the forward one (issue 14's number for real
+/// logs). Measured: Pixel 6a 0.28 (30 s, 71 outages) and 0.28 (60 s, 56), the smoothed
+/// radius95 covering 92 % and 89 % of the outage epochs; cloudpose 0.12 and 0.19 (one
+/// outage each); GENIVI's GNSS-only drive 0.47 (12) and 0.32 (9), covering 81 % and 92 %.
 #[test]
 #[ignore]
-fn smoothing_halves_the_outage_error_on_the_phone_logs() {
+fn smoothing_halves_the_outage_error_on_the_real_logs() {
     let pipeline = PipelineConfig::default();
-    for (name, records) in [
-        ("pixel6a", pixel6a_records()),
-        ("cloudpose", cloudpose_records()),
+    for (name, records, min_cov) in [
+        ("pixel6a", pixel6a_records(), Some(0.85)),
+        ("cloudpose", cloudpose_records(), None),
+        ("genivi", genivi_records(), Some(0.75)),
     ] {
         let r = drift_30_60_with(&records, &pipeline, &[Method::Fusion], true);
         for l in [30.0, 60.0] {
@@ -90,11 +99,12 @@ fn smoothing_halves_the_outage_error_on_the_phone_logs() {
             assert!(smo.count >= 1 && smo.count == fwd.count, "{name} {l}");
             let ratio = smo.err_mean_m.unwrap() / fwd.err_mean_m.unwrap();
             assert!(ratio <= 0.5, "{name} {l} s: smoothed/forward {ratio:.2}");
-            if name == "pixel6a" {
-                // Dozens of outages: the smoothed radius95 means what it says.
+            // With dozens of outages the smoothed radius95 means what it says (one outage,
+            // as in cloudpose, says little either way).
+            if let Some(min) = min_cov {
                 let cov = smo.consistency.unwrap();
                 assert!(
-                    (0.85..=1.0).contains(&cov),
+                    (min..=1.0).contains(&cov),
                     "{name} {l} s: coverage {cov:.3}"
                 );
             }
