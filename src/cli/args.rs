@@ -415,6 +415,30 @@ impl InputArgs {
 
 /// `--lat/--lon`: a place for the World Magnetic Model, both or neither. The help texts are
 /// `heading`'s; another command may reword them (`#[command(mut_arg(...))]`).
+/// The navigator and what it is told, shared by `replay` and `live` (flattened into both).
+#[derive(Args, Debug, Clone)]
+pub struct NavArgs {
+    /// Calibration file (JSON from `deadreckon calibrate`).
+    #[arg(long)]
+    pub cal: Option<String>,
+    /// Navigator.
+    #[arg(long, value_enum, default_value_t = NavigatorArg::Fusion)]
+    pub method: NavigatorArg,
+    /// The receiver's latency (a fix stamped t describes the position at t − latency), s:
+    /// set it for logs whose fixes are stamped on arrival. Default 0.
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    pub gnss_latency_s: f64,
+    /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
+    /// the accelerometer's `gravity` direction (any sensor orientation). Default: the
+    /// pipeline's default.
+    #[arg(long, value_enum)]
+    pub yaw_source: Option<YawSource>,
+    /// How far behind the newest record a record may arrive and still be fused at its own
+    /// time, s; older ones are counted `late`.
+    #[arg(long, value_name = "S", default_value_t = 1.5)]
+    pub reorder_window_s: f64,
+}
+
 #[derive(Args, Debug, Clone, Copy)]
 pub struct PlaceArgs {
     /// Latitude, degrees (WGS84), for the declination from the World Magnetic Model.

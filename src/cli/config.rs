@@ -1,11 +1,12 @@
 //! Library settings from the shared arguments: the model's field at a place, a calibration
 //! file, the pipeline, the simulator.
 
-use super::args::YawSource;
+use super::args::{NavArgs, YawSource};
 use super::error::CliError;
 use chrono::NaiveDate;
 use deadreckon::calibration::CalibrationFile;
 use deadreckon::compass::{ExpectedField, wmm_field};
+use deadreckon::filter::FusionSettings;
 use deadreckon::pipeline::{DeadReckonerError, PipelineConfig};
 use deadreckon::sim::SimConfig;
 
@@ -33,6 +34,18 @@ pub fn load_cal(path: &str) -> Result<CalibrationFile, CliError> {
     let text =
         std::fs::read_to_string(path).map_err(|e| CliError::Io(format!("--cal {path}: {e}")))?;
     CalibrationFile::from_json(&text).map_err(|e| CliError::Usage(format!("--cal {path}: {e}")))
+}
+
+/// The pipeline settings (`--cal`, `--yaw-source`, `--reorder-window-s`) and the fusion
+/// settings (`--gnss-latency-s`) that `replay`'s and `live`'s navigator options describe.
+pub fn nav_configs(a: &NavArgs) -> Result<(PipelineConfig, FusionSettings), CliError> {
+    let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
+    cfg.reorder_window_s = a.reorder_window_s;
+    let settings = FusionSettings {
+        gnss_latency_s: a.gnss_latency_s,
+        ..FusionSettings::default()
+    };
+    Ok((cfg, settings))
 }
 
 /// The pipeline settings `--cal` and `--yaw-source` describe (the defaults otherwise).

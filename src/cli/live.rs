@@ -3,13 +3,13 @@
 //! a receiver and sensors as they arrive, write the fused fix as NMEA with dead-reckoning
 //! flags (or gpsd-style JSON, or the replay CSV). See `docs/live.md`.
 
-use super::args::{InputArgs, NavigatorArg, YawSource};
-use super::config::{dr_error, pipeline_config};
+use super::args::{InputArgs, NavArgs};
+use super::config::{dr_error, nav_configs};
 use super::error::CliError;
 use super::output::summary_tail;
 use super::track::{self, Point};
 use clap::Args;
-use deadreckon::filter::{FusionSettings, Method};
+use deadreckon::filter::Method;
 use deadreckon::live::{Align, InSpec, LiveConfig, OutSpec, Report};
 use deadreckon::live::{EpochFormat, JsonFormat, NmeaFormat, OutEpoch};
 use deadreckon::log::Stats;
@@ -46,23 +46,8 @@ pub struct LiveArgs {
     pub pace: f64,
     #[command(flatten)]
     pub read: InputArgs,
-    /// Calibration file (JSON from `deadreckon calibrate`).
-    #[arg(long)]
-    pub cal: Option<String>,
-    /// Navigator.
-    #[arg(long, value_enum, default_value_t = NavigatorArg::Fusion)]
-    pub method: NavigatorArg,
-    /// The receiver's latency (a fix stamped t describes the position at t − latency), s.
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    pub gnss_latency_s: f64,
-    /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
-    /// gravity.
-    #[arg(long, value_enum)]
-    pub yaw_source: Option<YawSource>,
-    /// How far behind the newest record a record may arrive and still be fused at its own
-    /// time, s.
-    #[arg(long, value_name = "S", default_value_t = 1.5)]
-    pub reorder_window_s: f64,
+    #[command(flatten)]
+    pub nav: NavArgs,
     /// Merging inputs of different clocks: `auto` moves a log-format input that counts
     /// from its logger's start onto the receivers' UTC by arrival; `none` takes every time
     /// as it is.
@@ -184,15 +169,10 @@ pub fn run(a: LiveArgs) -> Result<(), CliError> {
         return Err(CliError::Usage("--in -: standard input given twice".into()));
     }
     let read = a.read.read_options()?;
-    let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
-    cfg.reorder_window_s = a.reorder_window_s;
-    let settings = FusionSettings {
-        gnss_latency_s: a.gnss_latency_s,
-        ..FusionSettings::default()
-    };
-    let nav = Method::from(a.method)
+    let (cfg, settings) = nav_configs(&a.nav)?;
+    let nav = Method::from(a.nav.method)
         .navigator(&settings)
-        .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.gnss_latency_s)))?;
+        .map_err(|e| CliError::Usage(format!("--gnss-latency-s {}: {e}", a.nav.gnss_latency_s)))?;
     let dr = DeadReckoner::with_schedule(cfg, nav, grid).map_err(dr_error)?;
     let talker = if a.talker == "GP" {
         Talker::Gp

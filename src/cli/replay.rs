@@ -3,8 +3,8 @@
 //! `--every` seconds, during outages too, as CSV on stdout. `--smooth`: the fixed-interval
 //! smoother over the fusion filter's forward pass, on the same grid and header.
 
-use super::args::{InputArgs, NavigatorArg, YawSource};
-use super::config::{dr_error, pipeline_config};
+use super::args::{InputArgs, NavArgs};
+use super::config::{dr_error, nav_configs};
 use super::error::CliError;
 use super::input::Source;
 use super::output::summary_tail;
@@ -23,31 +23,14 @@ pub struct ReplayArgs {
     pub input: String,
     #[command(flatten)]
     pub read: InputArgs,
-    /// Calibration file (JSON from `deadreckon calibrate`).
-    #[arg(long)]
-    pub cal: Option<String>,
+    #[command(flatten)]
+    pub nav: NavArgs,
     /// Seconds between estimates.
     #[arg(long, default_value_t = 1.0)]
     pub every: f64,
-    /// Navigator.
-    #[arg(long, value_enum, default_value_t = NavigatorArg::Fusion)]
-    pub method: NavigatorArg,
     /// Also write the track: `.csv`, `.geojson` (or `.json`) or `.gpx`, by extension.
     #[arg(long)]
     pub out: Option<String>,
-    /// The receiver's latency (a fix stamped t describes the position at t − latency), s:
-    /// set it for logs whose fixes are stamped on arrival. Default 0.
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    pub gnss_latency_s: f64,
-    /// Yaw rate from gyro `z` of the (mounted) body frame, or from the gyro projected on
-    /// the accelerometer's `gravity` direction (any sensor orientation). Default: the
-    /// pipeline's default.
-    #[arg(long, value_enum)]
-    pub yaw_source: Option<YawSource>,
-    /// How far behind the newest record a record may arrive and still be fused at its own
-    /// time, s; older ones are counted `late`.
-    #[arg(long, value_name = "S", default_value_t = 1.5)]
-    pub reorder_window_s: f64,
     /// Smooth: every outage constrained at both ends (a Rauch–Tung–Striebel pass backwards
     /// over the fusion filter's run). The mode and the time and distance since the last
     /// fix stay as the forward pass saw them.
@@ -123,14 +106,9 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let grid = Grid::new(a.every).map_err(|e| CliError::Usage(format!("--every: {e}")))?;
     let kind = a.out.as_deref().map(out_kind).transpose()?;
     let o = a.read.read_options_unmounted()?;
-    let mut cfg = pipeline_config(a.cal.as_deref(), a.yaw_source)?;
-    cfg.reorder_window_s = a.reorder_window_s;
+    let (mut cfg, settings) = nav_configs(&a.nav)?;
     cfg.mount = a.read.mount_mode()?;
-    let settings = FusionSettings {
-        gnss_latency_s: a.gnss_latency_s,
-        ..FusionSettings::default()
-    };
-    let plan = ReplayPlan::new(cfg, settings, Method::from(a.method), grid, a.smooth)
+    let plan = ReplayPlan::new(cfg, settings, Method::from(a.nav.method), grid, a.smooth)
         .map_err(|e| plan_error(e, &settings))?;
 
     let stdout = io::stdout();
