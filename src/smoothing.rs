@@ -351,30 +351,7 @@ mod tests {
     /// 20 minutes north at 15 m/s with fixes at 1 Hz (none inside `outage`), speeds and a
     /// compass 1.5° off at 10 Hz.
     fn drive(outage: (f64, f64)) -> Vec<Record> {
-        let frame = LocalFrame::new(Geodetic {
-            lat_deg: 48.0,
-            lon_deg: 11.0,
-            height_m: 0.0,
-        });
-        let mut records = Vec::new();
-        for k in 0..=12_000 {
-            let t = f64::from(k) * 0.1;
-            let (lat, lon) = frame.en_to_lat_lon(0.0, 15.0 * t);
-            if k % 10 == 0 && !(outage.0..=outage.1).contains(&t) {
-                let mut f = GnssFix::new(t, lat, lon);
-                f.sigma_m = Some(2.0);
-                f.speed_mps = Some(15.0);
-                f.course_deg = Some(0.0);
-                records.push(Record::Fix(f));
-            }
-            records.push(Record::Spd { t_s: t, mps: 15.0 });
-            records.push(Record::Heading {
-                t_s: t,
-                heading_deg: 1.5,
-                is_true: true,
-            });
-        }
-        records
+        crate::sim::straight::straight_north(1.5, Some(outage), false)
     }
 
     fn smoothed<S: Schedule>(records: &[Record], schedule: S) -> (Vec<Sample>, usize) {

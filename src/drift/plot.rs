@@ -45,6 +45,19 @@ const COLOURS: [RGBColor; 8] = [
 /// Bottom of the error axis (log scale), m: errors below are drawn on it.
 const Y_MIN_M: f64 = 0.5;
 
+/// The legend of both plots: upper left, on a light background.
+fn draw_legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+) -> Result<(), PlotError> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(pe)
+}
+
 /// `PATH.svg` → `PATH-track.svg`.
 pub fn track_path(path: &Path) -> PathBuf {
     let s = path.to_string_lossy();
@@ -128,13 +141,7 @@ pub fn plot_error(r: &DriftResult, path: &Path, bin_s: f64) -> Result<(), PlotEr
                     PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(pe)?;
+        draw_legend(&mut chart)?;
     }
     root.present().map_err(pe)
 }
@@ -254,12 +261,6 @@ pub fn plot_track(r: &DriftResult, path: &Path) -> Result<(), PlotError> {
             }
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(pe)?;
+    draw_legend(&mut chart)?;
     root.present().map_err(pe)
 }

@@ -531,42 +531,9 @@ fn score_method(
 mod tests {
     use super::*;
 
-    const LAT: f64 = 48.0;
-    const LON: f64 = 11.0;
-
     /// A straight drive north at 15 m/s for 1200 s; compass reads `compass_err_deg` off.
     fn straight(compass_err_deg: f64) -> Vec<Record> {
-        let frame = LocalFrame::new(Geodetic {
-            lat_deg: LAT,
-            lon_deg: LON,
-            height_m: 0.0,
-        });
-        let mut records = Vec::new();
-        for k in 0..=12_000 {
-            let t = k as f64 * 0.1;
-            let (lat, lon) = frame.en_to_lat_lon(0.0, 15.0 * t);
-            records.push(Record::Truth(Truth {
-                t_s: t,
-                lat_deg: lat,
-                lon_deg: lon,
-                heading_deg: Some(0.0),
-                speed_mps: Some(15.0),
-            }));
-            if k % 10 == 0 {
-                let mut f = GnssFix::new(t, lat, lon);
-                f.sigma_m = Some(2.0);
-                f.speed_mps = Some(15.0);
-                f.course_deg = Some(0.0);
-                records.push(Record::Fix(f));
-            }
-            records.push(Record::Spd { t_s: t, mps: 15.0 });
-            records.push(Record::Heading {
-                t_s: t,
-                heading_deg: crate::angle::wrap_deg_360(compass_err_deg),
-                is_true: true,
-            });
-        }
-        records
+        crate::sim::straight::straight_north(compass_err_deg, None, true)
     }
 
     fn no_truth(records: &[Record]) -> Vec<Record> {

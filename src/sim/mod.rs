@@ -21,6 +21,8 @@ pub(crate) mod config;
 pub(crate) mod drive;
 pub(crate) mod scenario;
 pub(crate) mod sensors;
+#[cfg(test)]
+pub(crate) mod straight;
 pub(crate) mod trajectory;
 
 pub use config::{
