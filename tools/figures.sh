@@ -3,9 +3,10 @@
 #
 #     tools/figures.sh > docs/figures.json
 #
-# Two runs of the drift benchmark on simulated drives (nothing outside the repository is
-# read): the default 30-minute mixed drive with seed 1 and 60 s outages, and eight drives
-# (seeds 1-8) pooled with 30, 60 and 120 s outages. Every key under "drift" is what
+# Runs of the drift benchmark on simulated drives (nothing outside the repository is read):
+# the default 30-minute mixed drive with seed 1 and 60 s outages; eight drives (seeds 1-8)
+# pooled with 30, 60 and 120 s outages; and the same eight drives with 60 s outages for each
+# reduced sensor set (`drives8_SENSORS`). Every key under "drift" is what
 # `deadreckon drift --json` writes for that run. DEADRECKON names the binary to run
 # (default: a release build of this repository). tests/golden/figures.rs runs this script and
 # compares its output with docs/figures.json.
@@ -28,5 +29,16 @@ drives8="drift --drives 8 --outage 30,60,120"
 
 printf '{\n"generated_by": "tools/figures.sh",\n"drift": {\n'
 printf '"seed1_60s": {"command": "deadreckon %s", "figures": %s},\n' "$seed1" "$(cat "$tmp/seed1.json")"
-printf '"drives8": {"command": "deadreckon %s", "figures": %s}\n' "$drives8" "$(cat "$tmp/drives8.json")"
+printf '"drives8": {"command": "deadreckon %s", "figures": %s},\n' "$drives8" "$(cat "$tmp/drives8.json")"
+# The same eight drives with fewer sensors, 60 s outages: one key per sensor set.
+sets="gnss,speed,gyro gnss,speed,compass gnss,speed,compass,accel gnss,gyro,compass,accel gnss,speed gnss"
+last=${sets##* }
+for s in $sets; do
+  cmd="drift --drives 8 --outage 60 --sensors $s"
+  # shellcheck disable=SC2086
+  "$bin" $cmd --json "$tmp/$s.json" >/dev/null 2>&1
+  sep=","
+  [ "$s" = "$last" ] && sep=""
+  printf '"drives8_%s": {"command": "deadreckon %s", "figures": %s}%s\n' "$s" "$cmd" "$(cat "$tmp/$s.json")" "$sep"
+done
 printf '}\n}\n'
