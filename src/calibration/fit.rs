@@ -143,10 +143,6 @@ pub struct FitSettings {
     /// through all directions gives 0.02–0.8 % (the larger where the field is weak) and
     /// fits in 3-D.
     pub max_z_offset_sigma_3d: f64,
-    /// For [`fit_auto`]: 3-D methods also need the samples' covariance eigenvalue ratio
-    /// (min/max) above this: a car rocking a few degrees on hilly roads gives about 0.01, a
-    /// hand-rotated sensor 0.3–0.5. Default 0.02.
-    pub min_planarity_3d: f64,
     /// For [`fit_auto`]: a richer model must cut the residual by at least this factor to be
     /// chosen. Default 0.8 (20 % better).
     pub richer_gain: f64,
@@ -162,7 +158,6 @@ impl Default for FitSettings {
             max_residual_pct: 20.0,
             min_direction_ratio_3d: 0.05,
             max_z_offset_sigma_3d: 0.01,
-            min_planarity_3d: 0.02,
             richer_gain: 0.8,
             z_scale_prior_sigma: 0.15,
         }
