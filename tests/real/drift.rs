@@ -4,38 +4,32 @@
 use deadreckon::drift::report;
 use deadreckon::filter::METHODS;
 use deadreckon::filter::Method;
-use deadreckon::log::{ReadOptions, Record, read_all};
+use deadreckon::log::{ReadOptions, Record};
 use deadreckon::pipeline::PipelineConfig;
 
-use common::real::{data, drift_30_60, drift_30_60_with};
+use common::real::{data, drift_30_60, drift_30_60_with, merged_records, read_records};
 
 /// The Pixel 6a drive's GNSS, magnetometer and IMU files, merged in time order.
 fn pixel6a_records() -> Vec<Record> {
     let dir = data().join("real/pixel6a_sensorlogger/20230806_144805");
-    let mut records: Vec<Record> = Vec::new();
-    for f in ["gps.csv", "magnetometer.csv", "imu.csv"] {
-        let file = std::fs::File::open(dir.join(f)).unwrap();
-        let (r, _) = read_all(std::io::BufReader::new(file), &ReadOptions::default()).unwrap();
-        records.extend(r);
-    }
-    records.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
-    records
-}
-
-/// GENIVI's Munich drive: NMEA alone.
-fn genivi_records() -> Vec<Record> {
-    let file = std::fs::File::open(data().join("real/genivi/munich-gps.nmea")).unwrap();
-    read_all(std::io::BufReader::new(file), &ReadOptions::default())
-        .unwrap()
-        .0
+    let files = ["gps.csv", "magnetometer.csv", "imu.csv"].map(|f| dir.join(f));
+    merged_records(&files, &ReadOptions::default())
 }
 
 /// The cloudpose phone log's records.
 fn cloudpose_records() -> Vec<Record> {
-    let file = std::fs::File::open(data().join("real/cloudpose/dataset1_phone.csv")).unwrap();
-    read_all(std::io::BufReader::new(file), &ReadOptions::default())
-        .unwrap()
-        .0
+    read_records(
+        &data().join("real/cloudpose/dataset1_phone.csv"),
+        &ReadOptions::default(),
+    )
+}
+
+/// GENIVI's Munich drive: NMEA alone.
+fn genivi_records() -> Vec<Record> {
+    read_records(
+        &data().join("real/genivi/munich-gps.nmea"),
+        &ReadOptions::default(),
+    )
 }
 
 #[test]

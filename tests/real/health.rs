@@ -19,21 +19,10 @@
 
 use std::path::PathBuf;
 
-use deadreckon::log::{ReadOptions, Record, read_all};
+use deadreckon::log::ReadOptions;
 use deadreckon::pipeline::{Pipeline, PipelineConfig};
 
-use common::real::data;
-
-fn records(files: &[PathBuf]) -> Vec<Record> {
-    let mut out = Vec::new();
-    for f in files {
-        let file = std::fs::File::open(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
-        let (r, _) = read_all(std::io::BufReader::new(file), &ReadOptions::default()).unwrap();
-        out.extend(r);
-    }
-    out.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
-    out
-}
+use common::real::{data, merged_records};
 
 #[test]
 #[ignore = "needs ../shared/data (DR_DATA)"]
@@ -67,7 +56,7 @@ fn health_checks_stay_quiet_on_real_logs() {
         ),
     ];
     for (name, files) in logs {
-        let recs = records(&files);
+        let recs = merged_records(&files, &ReadOptions::default());
         let mut p = Pipeline::new(PipelineConfig::default()).unwrap();
         for r in &recs {
             let _ = p.push(r);

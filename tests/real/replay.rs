@@ -18,7 +18,7 @@ use deadreckon::log::{Mount, ReadOptions, Reader, Record, read_all};
 use deadreckon::pipeline::{Grid, PipelineConfig};
 use deadreckon::replay::Replay;
 
-use common::real::{data, drift_30_60};
+use common::real::{data, drift_30_60, merged_records};
 use deadreckon_tools::{cloudpose, genivi};
 
 fn real(p: &str) -> PathBuf {
@@ -204,13 +204,8 @@ fn pixel6a_with_the_mount_found_from_the_data() {
         mount: "x=-z,y=-x,z=y".parse::<Mount>().unwrap(),
         ..ReadOptions::default()
     };
-    let mut records: Vec<Record> = Vec::new();
-    for f in ["gps.csv", "magnetometer.csv", "imu.csv"] {
-        let file = std::fs::File::open(dir.join(f)).unwrap();
-        let (r, _) = read_all(std::io::BufReader::new(file), &o).unwrap();
-        records.extend(r);
-    }
-    records.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
+    let files = ["gps.csv", "magnetometer.csv", "imu.csv"].map(|f| dir.join(f));
+    let records = merged_records(&files, &o);
     let cfg = PipelineConfig::default();
     let (est, fusion) = replay(&records, &cfg);
     check_estimates(&est, span(&records), "pixel6a");

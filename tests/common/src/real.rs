@@ -2,11 +2,11 @@
 //! `../shared/data` beside the crate), where gpsd's regression captures are (`GPSD_LOGS`),
 //! and the drift benchmark at 30 s and 60 s against the withheld fixes.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use deadreckon::drift::{self, DriftConfig, DriftResult, ReferenceKind, report};
 use deadreckon::filter::Method;
-use deadreckon::log::Record;
+use deadreckon::log::{ReadOptions, Record, read_all};
 use deadreckon::pipeline::PipelineConfig;
 
 /// The shared data folder: `DR_DATA`, else `../shared/data` beside the crate's root.
@@ -32,6 +32,22 @@ pub fn gpsd_daemon_dir() -> Option<PathBuf> {
             .find(|p| p.is_dir())
     });
     Some(nested.unwrap_or(root))
+}
+
+/// Every record of the log at `path` read with `opts`, in the order the reader gives them.
+pub fn read_records(path: &Path, opts: &ReadOptions) -> Vec<Record> {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    read_all(std::io::BufReader::new(file), opts)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .0
+}
+
+/// The records of several per-sensor files read with `opts`, merged in time order (a stable
+/// sort, so records of one time keep the files' order).
+pub fn merged_records(paths: &[PathBuf], opts: &ReadOptions) -> Vec<Record> {
+    let mut out: Vec<Record> = paths.iter().flat_map(|p| read_records(p, opts)).collect();
+    out.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
+    out
 }
 
 /// The drift benchmark with every method and outages of 30 s and 60 s on `records` through
