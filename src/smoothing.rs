@@ -406,12 +406,12 @@ mod tests {
 
     /// GNSS alone, 1 Hz fixes with course and speed: north at 15 ± 4 m/s (a 40 s cycle),
     /// braking at 1.5 m/s² from `stop_s` (a multiple of 20 s, at 15 m/s) to a standstill of
-    /// two minutes, then north at 15 m/s; no fix inside `outage`. Returns the records and the
-    /// truth's east, north and speed at `t`.
+    /// two minutes, then north at 15 m/s; no fix inside `outage`. Returns the records, the
+    /// truth's east, north and speed at `t`, and the frame they are in.
     fn gnss_only_stop(
         outage: (f64, f64),
         stop_s: f64,
-    ) -> (Vec<Record>, impl Fn(f64) -> (f64, f64, f64)) {
+    ) -> (Vec<Record>, impl Fn(f64) -> (f64, f64, f64), LocalFrame) {
         let frame = LocalFrame::new(Geodetic {
             lat_deg: 48.0,
             lon_deg: 11.0,
@@ -455,7 +455,7 @@ mod tests {
             f.course_deg = Some(0.0);
             records.push(Record::Fix(f));
         }
-        (records, truth)
+        (records, truth, frame)
     }
 
     #[test]
@@ -463,12 +463,7 @@ mod tests {
         use crate::filter::AnyNavigator;
         use crate::{DeadReckoner, Replay};
         // The car stops inside the outage (a queue in a tunnel): the forward pass goes on.
-        let (records, truth) = gnss_only_stop((600.0, 660.0), 620.0);
-        let frame = LocalFrame::new(Geodetic {
-            lat_deg: 48.0,
-            lon_deg: 11.0,
-            height_m: 0.0,
-        });
+        let (records, truth, frame) = gnss_only_stop((600.0, 660.0), 620.0);
         let grid = Grid::new(1.0).expect("grid");
         let nav = AnyNavigator::Fusion(Fusion::new(FusionSettings::default()).expect("settings"));
         let dr = DeadReckoner::with_schedule(PipelineConfig::default(), nav, grid).expect("dr");
