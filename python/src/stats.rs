@@ -37,6 +37,9 @@ fn source<'py>(py: Python<'py>, c: &SourceCounters) -> PyResult<Bound<'py, PyDic
     let d = PyDict::new(py);
     d.set_item("accepted", c.accepted)?;
     d.set_item("rejected", c.rejected)?;
+    d.set_item("demoted", c.demoted)?;
+    d.set_item("demotions", c.demotions)?;
+    d.set_item("demoted_now", c.demoted_now)?;
     Ok(d)
 }
 

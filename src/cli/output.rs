@@ -26,7 +26,30 @@ pub fn counters_summary(c: &Counters) -> String {
         c.yaw_rate.accepted,
         c.yaw_rate.rejected,
         c.resets
-    )
+    ) + &demoted_summary(c)
+}
+
+/// ` demoted=compass,speed,gyro` (the streams demoted at some time, each with the readings
+/// it lost as ` compass_demoted=N`...), or ` demoted=none`.
+fn demoted_summary(c: &Counters) -> String {
+    let streams = [
+        ("compass", &c.heading),
+        ("speed", &c.speed),
+        ("gyro", &c.yaw_rate),
+    ];
+    let names: Vec<&str> = streams
+        .iter()
+        .filter(|(_, s)| s.demotions > 0)
+        .map(|(n, _)| *n)
+        .collect();
+    if names.is_empty() {
+        return " demoted=none".to_string();
+    }
+    let mut out = format!(" demoted={}", names.join(","));
+    for (n, s) in streams.iter().filter(|(_, s)| s.demotions > 0) {
+        out += &format!(" {n}_demoted={}", s.demoted);
+    }
+    out
 }
 
 /// The dead reckoner's counters after the reader's on the summary line.

@@ -37,6 +37,13 @@ pub struct SourceCounters {
     pub accepted: u64,
     /// Measurements rejected (gate, invalid value, policy).
     pub rejected: u64,
+    /// Of `rejected`: those ignored while the stream was demoted (it disagreed with GNSS
+    /// beyond its modelled errors).
+    pub demoted: u64,
+    /// Times the stream was demoted.
+    pub demotions: u64,
+    /// Whether the stream is demoted after the latest input.
+    pub demoted_now: bool,
 }
 
 /// Counters per measurement source.

@@ -3,6 +3,7 @@
 //! Every navigator takes the same [`Input`]s one at a time and reports an [`Estimate`].
 //! A batch replay is an iterator over the same calls, not a second algorithm.
 
+pub(crate) mod agreement;
 pub(crate) mod baseline;
 pub(crate) mod ekf;
 pub(crate) mod estimate;
@@ -63,6 +64,9 @@ pub enum Rejection {
     /// Held back until a second, consistent fix confirms it (initialisation, reacquisition
     /// after an outage).
     Holdoff,
+    /// From a stream that disagrees with GNSS beyond its modelled errors over a window, and
+    /// is ignored until it agrees again ([`Demoted`]).
+    Demoted,
     /// The update was numerically unusable (singular innovation covariance, or a result that
     /// is not finite and positive definite); the state is unchanged.
     Numerical,

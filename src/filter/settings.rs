@@ -140,6 +140,24 @@ pub struct FusionSettings {
     /// heading fuses them earlier. 0 fuses every sample at once. Default 0.1 (a 100 Hz bus
     /// costs one update per 10 samples, with the same information and no lag).
     pub motion_window_s: f64,
+
+    // --- demotion (`fusion/demotion.rs`): a stream that disagrees with GNSS --------------
+    /// A compass whose difference from the GNSS course has a circular spread beyond this
+    /// over its last 16 pairs (at least 1 s apart, driving straight at 5 m/s or more) is
+    /// demoted: its headings are ignored until the spread is below half of it again, deg.
+    /// A constant difference (the heading bias) does not count. Default 45; `inf` never
+    /// demotes.
+    pub demote_heading_spread_deg: f64,
+    /// A wheel speed whose RMS difference from the GNSS speed, after the best scale,
+    /// exceeds this fraction of the speed over its last 16 pairs (or whose scale is outside
+    /// 0.5–2) is demoted until the difference is below half of it again. Default 0.2; `inf`
+    /// never demotes.
+    pub demote_speed_rel_rms: f64,
+    /// A gyro whose mean rate between fixes (2–4 s apart at 8 m/s or more) differs from the
+    /// GNSS course rate, after the best bias and scale, by an RMS beyond this over its last
+    /// 16 pairs (or whose scale is outside 0.5–1.5 while the vehicle turns) is demoted until
+    /// the difference is below half of it again, rad/s. Default 0.1; `inf` never demotes.
+    pub demote_yaw_rate_rms_rad_s: f64,
 }
 
 impl Default for FusionSettings {
@@ -187,6 +205,9 @@ impl Default for FusionSettings {
             dr_horizon_s: 600.0,
             reorder_tolerance_s: 0.02,
             motion_window_s: 0.1,
+            demote_heading_spread_deg: 45.0,
+            demote_speed_rel_rms: 0.2,
+            demote_yaw_rate_rms_rad_s: 0.1,
         }
     }
 }
@@ -306,6 +327,15 @@ impl FusionSettings {
         ];
         for (f, v) in positive {
             check(f, v, v > 0.0, POS)?;
+        }
+        for (f, v) in [
+            ("demote_heading_spread_deg", s.demote_heading_spread_deg),
+            ("demote_speed_rel_rms", s.demote_speed_rel_rms),
+            ("demote_yaw_rate_rms_rad_s", s.demote_yaw_rate_rms_rad_s),
+        ] {
+            // `inf` turns the test off.
+            let finite_or_off = if v == f64::INFINITY { 1.0 } else { v };
+            check(f, finite_or_off, v > 0.0, "> 0 (inf: never)")?;
         }
         check(
             "gate_probability",

@@ -11,6 +11,8 @@
 //!   (a course, the track of the fixes, course/compass pairs);
 //! - `motion_batch.rs`: speed and yaw-rate samples fused as one mean per window;
 //! - `compass_screen.rs`: which compass readings are fused, and with what sigma;
+//! - `demotion.rs`: aiding streams that disagree with GNSS over a window, ignored until they
+//!   agree again;
 //! - `dynamics.rs`: stops (the zero-rate pseudo-measurement) and acceleration;
 //! - `step.rs`: one step of the initialised filter, and the rollback of a rejected input;
 //! - `gates.rs`, `chain.rs`, `track.rs`, `mode.rs`: the policy's building blocks.
@@ -20,6 +22,7 @@
 mod acquisition;
 pub(crate) mod chain;
 mod compass_screen;
+mod demotion;
 mod disagreement;
 pub(crate) mod dynamics;
 pub(crate) mod gates;
@@ -146,6 +149,8 @@ pub struct Fusion {
     reset_log: ResetLog,
     /// Whether a smoother records the run ([`Fusion::track_for_smoothing`]).
     smoothing: bool,
+    /// Which aiding streams disagree with GNSS and are ignored.
+    demotion: demotion::Demotion,
 }
 
 impl Fusion {
@@ -207,6 +212,7 @@ impl Fusion {
             track: Track::default(),
             reset_log: ResetLog::default(),
             smoothing: false,
+            demotion: demotion::Demotion::default(),
         })
     }
 
@@ -280,6 +286,13 @@ impl Fusion {
         outcome
     }
 
+    /// The counters with each stream's demotion.
+    fn counters_now(&self) -> Counters {
+        let mut c = self.counters;
+        self.demotion.annotate(&mut c);
+        c
+    }
+
     /// The time estimates are extrapolated from: the last input's (or the state's, if later).
     fn input_t_s(&self) -> Option<f64> {
         let state_t = self.core.as_ref().map(|c| c.state.t_s);
@@ -332,7 +345,7 @@ impl Navigator for Fusion {
     }
 
     fn counters(&self) -> Counters {
-        self.counters
+        self.counters_now()
     }
 
     fn learned(&self) -> Option<Learned> {
@@ -370,6 +383,22 @@ impl Navigator for Fusion {
         }
         let t = t_in.max(now);
         self.last_t_s = Some(t);
+        match self.demotion.observe(input, &self.settings) {
+            demotion::Verdict::Use => {}
+            demotion::Verdict::Ignore => {
+                return self.count(source, Outcome::Rejected(Rejection::Demoted));
+            }
+            demotion::Verdict::Wait => {
+                if let Input::Heading(h) = input {
+                    // Kept for the heading bias's start, as a reading before it is known.
+                    self.last_compass = Some(CompassSample {
+                        t_s: t,
+                        heading_rad: h.heading.deg().to_radians(),
+                    });
+                }
+                return self.count(source, Outcome::Ignored);
+            }
+        }
 
         if self.core.is_none() {
             return self.push_uninitialised(input, t, source);
@@ -466,7 +495,7 @@ impl Fusion {
             mode: mode::mode(since, r95, &self.settings),
             since_fix_s: since,
             dist_since_fix_m,
-            counters: self.counters,
+            counters: self.counters_now(),
         };
         let finite = [
             est.lat_deg,
