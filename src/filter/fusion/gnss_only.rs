@@ -113,6 +113,24 @@ pub(super) fn process_noise(
     }
 }
 
+/// Spread of the turn rate with a speed sensor and no heading sensor, rad/s: above the
+/// city prior, since with the speed known the radius is all heading (`docs/filter.md`).
+pub(super) const YAW_RATE_SIGMA_SPEED_ONLY_RAD_S: f64 = 0.15;
+
+/// The process noise with a speed sensor but neither a gyro nor a compass: the turn rate
+/// reverts as with GNSS alone, at [`YAW_RATE_SIGMA_SPEED_ONLY_RAD_S`] (not the spread
+/// learned from the last fixes: the error comes from turns they did not show), and the
+/// speed keeps `free`'s acceleration noise (the odometer measures it).
+pub(super) fn process_noise_speed_only(free: &ProcessNoise) -> ProcessNoise {
+    let sw = YAW_RATE_SIGMA_SPEED_ONLY_RAD_S;
+    ProcessNoise {
+        yaw_accel: 2.0 * sw * sw / YAW_RATE_TAU_S,
+        yaw_accel_into_heading: true,
+        yaw_rate_tau_s: YAW_RATE_TAU_S,
+        ..*free
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -154,5 +172,9 @@ mod tests {
         assert!((q.accel - 2.0 * ACCEL_TAU_S).abs() < 1e-12);
         assert_eq!(q.yaw_rate_tau_s, YAW_RATE_TAU_S);
         assert_eq!(process_noise(&free, &s, false).accel, TRACKING_ACCEL_PSD);
+        let q = process_noise_speed_only(&free);
+        assert_eq!(q.accel, free.accel);
+        assert!((q.yaw_accel - 2.0 * 0.0225 / YAW_RATE_TAU_S).abs() < 1e-12);
+        assert_eq!(q.yaw_rate_tau_s, YAW_RATE_TAU_S);
     }
 }

@@ -180,13 +180,16 @@ impl Fusion {
             && !Self::recent(self.last_heading_t_s, now)
     }
 
-    /// The process noise for a step from `now`: with a gyro; without one but with speed or
-    /// heading samples; with GNSS alone while fixes arrive; with GNSS alone in an outage.
+    /// The process noise for a step from `now`: with a gyro; without one but with a compass;
+    /// with a speed sensor alone; with GNSS alone while fixes arrive; with GNSS alone in an
+    /// outage.
     fn process_noise_at(&self, now: f64) -> ProcessNoise {
         if Self::recent(self.last_gyro_t_s, now) {
             self.q
-        } else if !self.gnss_alone(now) {
+        } else if Self::recent(self.last_heading_t_s, now) {
             self.q_free
+        } else if Self::recent(self.last_speed_t_s, now) {
+            gnss_only::process_noise_speed_only(&self.q_free)
         } else {
             let in_outage = !Self::recent(self.last_fix_t_s, now);
             gnss_only::process_noise(&self.q_free, &self.spread, in_outage)
