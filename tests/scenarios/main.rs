@@ -8,13 +8,13 @@
 //! - `mounting`: automatic mounting (one case opt-in: `DR_DATA`).
 //! - `calibration_level`: calibration from near-level driving.
 //! - `own_log_nmea`: the crate's own log with NMEA lines, fixes on time.
-//! - `loose_compass`: a compass turning in the driver's hand is demoted.
+//! - `demotion`: a compass turning in the driver's hand, a reversed gyro and a wrong odometer are demoted.
 
 mod calibration_level;
+mod demotion;
 mod drift_sim;
 mod filter;
 mod filter_drift;
 mod heading_from_track;
-mod loose_compass;
 mod mounting;
 mod own_log_nmea;

@@ -15,7 +15,8 @@
 //!   that a lone spike (the gate's business) does not count.
 //! - **gyro against course rate:** the mean gyro rate between two fixes 2–4 s apart (at
 //!   8 m/s or more) against the course rate over the same interval, after the best bias and
-//!   scale; a scale outside 0.5–1.5 counts as disagreement once the window holds turns.
+//!   scale; a scale outside 0.5–1.5 (a reversed sign: −1) counts as disagreement once the
+//!   window holds turns, and only a window with turns can reinstate a demoted gyro.
 //!
 //! A stream beyond its limit (`FusionSettings::demote_*`) is demoted: its samples are
 //! rejected as [`Rejection::Demoted`](crate::filter::Rejection::Demoted), counted, and the
@@ -48,9 +49,9 @@ const SPEED_MIN_MPS: f64 = 3.0;
 /// Wheel speed scales outside this range disagree whatever the residual.
 const SPEED_SCALE_RANGE: (f64, f64) = (0.5, 2.0);
 /// The gyro is compared with the course rate from this GNSS speed on, m/s.
-const GYRO_MIN_SPEED_MPS: f64 = 8.0;
+const GYRO_MIN_SPEED_MPS: f64 = 5.0;
 /// The course rate is taken over intervals this long, s.
-const GYRO_INTERVAL_S: (f64, f64) = (2.0, 4.0);
+const GYRO_INTERVAL_S: (f64, f64) = (1.0, 3.0);
 /// Gyro scales outside this range disagree, once the window's course rates spread by at
 /// least [`GYRO_MIN_TURN_SPREAD_RAD_S`].
 const GYRO_SCALE_RANGE: (f64, f64) = (0.5, 1.5);
@@ -336,12 +337,14 @@ impl Demotion {
                 if let Some(fit) = self.gyro_pairs.line_fit() {
                     let limit = s.demote_yaw_rate_rms_rad_s;
                     let turns = fit.x_spread >= GYRO_MIN_TURN_SPREAD_RAD_S;
-                    let scale_ok =
-                        !turns || (GYRO_SCALE_RANGE.0..=GYRO_SCALE_RANGE.1).contains(&fit.slope);
-                    self.gyro.judge(
-                        !scale_ok || fit.rms > limit,
-                        scale_ok && fit.rms < 0.5 * limit,
-                    );
+                    let scale_ok = (GYRO_SCALE_RANGE.0..=GYRO_SCALE_RANGE.1).contains(&fit.slope);
+                    if turns || fit.rms > limit {
+                        self.gyro.judge(
+                            (turns && !scale_ok) || fit.rms > limit,
+                            turns && scale_ok && fit.rms < 0.5 * limit,
+                        );
+                    }
+                    // Straight driving says nothing of the scale (nor of a sign): no verdict.
                 }
             }
         }

@@ -4,10 +4,11 @@
 //! that it takes with GNSS alone.
 
 use deadreckon::DeadReckoner;
+use deadreckon::compass::CompassConfig;
 use deadreckon::drift::{self, DriftConfig, report};
-use deadreckon::filter::{Fusion, FusionSettings, Method, Navigator};
+use deadreckon::filter::{Counters, Fusion, FusionSettings, Method, Navigator};
 use deadreckon::log::Record;
-use deadreckon::pipeline::PipelineConfig;
+use deadreckon::pipeline::{MountMode, Mounting, PipelineConfig};
 use deadreckon::sample::Sensors;
 use deadreckon::sim::{Scenario, SimConfig, simulate};
 use rand::SeedableRng;
@@ -138,4 +139,93 @@ fn a_compass_fixed_to_the_car_is_never_demoted() {
         assert_eq!(c.heading.demotions, 0, "{scenario:?}: {c:?}");
         assert!(c.heading.accepted > 1000, "{c:?}");
     }
+}
+
+/// A 20-minute mixed drive with `fault` applied to every record, and the drift settings
+/// for it (its compass calibrated exactly, 30 s outages).
+fn faulty(seed: u64, fault: impl Fn(&mut Record)) -> (Vec<Record>, DriftConfig) {
+    let cfg = SimConfig {
+        duration_s: 1200.0,
+        ..SimConfig::default()
+    };
+    let d = simulate(Scenario::Mixed, &cfg, seed).expect("simulates");
+    let drift = DriftConfig {
+        outages_s: vec![30.0],
+        seed,
+        pipeline: PipelineConfig {
+            compass: CompassConfig {
+                iron: d.exact_iron_correction(),
+                ..CompassConfig::default()
+            },
+            // The mounting as given, as a wrong `--mount` would fix it: automatic mounting
+            // would find a reversed gyro itself.
+            mount: MountMode::Fixed(Mounting::IDENTITY),
+            ..PipelineConfig::default()
+        },
+        ..DriftConfig::default()
+    };
+    let mut records = d.records;
+    records.iter_mut().for_each(fault);
+    (records, drift)
+}
+
+/// Fusion's median end error, m, and the counters of one filter over the drive, with the
+/// sensors `list`.
+fn fusion_on(records: &[Record], cfg: &DriftConfig, list: &str) -> (f64, Counters) {
+    let cfg = DriftConfig {
+        sensors: sensors(list),
+        ..cfg.clone()
+    };
+    let r = drift::run(records, &[Method::Fusion], &cfg, &mut |_, _| {}).expect("runs");
+    let end = report::summary_of(&r, "fusion", 30.0)
+        .unwrap()
+        .err_end_median_m
+        .unwrap();
+    let mut dr = DeadReckoner::new(
+        cfg.pipeline.clone(),
+        Fusion::new(FusionSettings::default()).unwrap(),
+    )
+    .unwrap();
+    for rec in records.iter().filter(|r| cfg.sensors.keeps(r)) {
+        dr.push(rec);
+    }
+    (end, dr.navigator().counters())
+}
+
+#[test]
+fn a_reversed_gyro_is_demoted_and_fusion_does_as_without_it() {
+    // Without the accelerometer: the pipeline's tilt correction would still take the
+    // reversed rate's centripetal term (the demotion is the filter's).
+    let (records, cfg) = faulty(34, |r| {
+        if let Record::Gyr { rad_s, .. } = r {
+            rad_s[2] = -rad_s[2];
+        }
+    });
+    let (reversed, c) = fusion_on(&records, &cfg, "gnss,speed,compass,gyro");
+    let (without, _) = fusion_on(&records, &cfg, "gnss,speed,compass");
+    assert!(c.yaw_rate.demotions >= 1, "{c:?}");
+    assert!(c.yaw_rate.demoted * 10 > c.yaw_rate.accepted * 9, "{c:?}");
+    assert!(
+        reversed <= 1.5 * without,
+        "reversed gyro {reversed} m, without one {without} m"
+    );
+}
+
+#[test]
+fn an_odometer_with_a_wandering_scale_is_demoted() {
+    // The scale jumps between 0.3 and 1.7 every 10 s: no single scale explains it.
+    let (records, cfg) = faulty(35, |r| {
+        if let Record::Spd { t_s, mps } = r {
+            let block = (*t_s / 10.0) as u64;
+            *mps *= 0.3 + 1.4 * ((block.wrapping_mul(2_654_435_761) % 1000) as f64 / 1000.0);
+        }
+    });
+    let (bad, c) = fusion_on(&records, &cfg, "gnss,speed,compass,accel,gyro");
+    let (without, _) = fusion_on(&records, &cfg, "gnss,compass,accel,gyro");
+    assert!(c.speed.demotions >= 1, "{c:?}");
+    assert!(c.speed.demoted * 10 > c.speed.accepted * 9, "{c:?}");
+    assert!(
+        bad <= 1.5 * without,
+        "wandering odometer {bad} m, without one {without} m"
+    );
 }
