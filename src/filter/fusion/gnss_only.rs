@@ -131,6 +131,17 @@ pub(super) fn process_noise_speed_only(free: &ProcessNoise) -> ProcessNoise {
     }
 }
 
+/// `q` in an outage without a speed sensor (a gyro or a compass present): the speed takes
+/// the random walk of GNSS alone's Gauss-Markov acceleration, `2σ²τ` at the learned spread
+/// (if it exceeds `q`'s).
+pub(super) fn without_speed_in_outage(q: &ProcessNoise, spread: &DrivingSpread) -> ProcessNoise {
+    let sa = spread.accel_sigma_mps2();
+    ProcessNoise {
+        accel: q.accel.max(2.0 * sa * sa * ACCEL_TAU_S),
+        ..*q
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -172,6 +183,12 @@ mod tests {
         assert!((q.accel - 2.0 * ACCEL_TAU_S).abs() < 1e-12);
         assert_eq!(q.yaw_rate_tau_s, YAW_RATE_TAU_S);
         assert_eq!(process_noise(&free, &s, false).accel, TRACKING_ACCEL_PSD);
+        let q = without_speed_in_outage(&free, &s);
+        assert!(
+            (q.accel - 2.0 * ACCEL_TAU_S).abs() < 1e-12,
+            "the prior's 1 m/s²"
+        );
+        assert_eq!(q.yaw_accel, free.yaw_accel);
         let q = process_noise_speed_only(&free);
         assert_eq!(q.accel, free.accel);
         assert!((q.yaw_accel - 2.0 * 0.0225 / YAW_RATE_TAU_S).abs() < 1e-12);

@@ -182,12 +182,20 @@ impl Fusion {
 
     /// The process noise for a step from `now`: with a gyro; without one but with a compass;
     /// with a speed sensor alone; with GNSS alone while fixes arrive; with GNSS alone in an
-    /// outage.
+    /// outage. With a gyro or a compass but no speed sensor, an outage's speed wanders as
+    /// with GNSS alone.
     fn process_noise_at(&self, now: f64) -> ProcessNoise {
+        let with = |q: ProcessNoise| {
+            if Self::recent(self.last_speed_t_s, now) || Self::recent(self.last_fix_t_s, now) {
+                q
+            } else {
+                gnss_only::without_speed_in_outage(&q, &self.spread)
+            }
+        };
         if Self::recent(self.last_gyro_t_s, now) {
-            self.q
+            with(self.q)
         } else if Self::recent(self.last_heading_t_s, now) {
-            self.q_free
+            with(self.q_free)
         } else if Self::recent(self.last_speed_t_s, now) {
             gnss_only::process_noise_speed_only(&self.q_free)
         } else {
