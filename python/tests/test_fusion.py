@@ -44,6 +44,10 @@ def test_a_straight_drive_and_an_outage():
     assert abs(learned["speed_scale"] - 1.0) < 0.02 and len(learned["deviation_deg"]) == 4
     s = f.stats()
     assert s["navigator"]["gnss"]["accepted"] > 50 and s["order"]["late"] == 0
+    # A good drive demotes no stream; the keys are there for every source.
+    for src in ("heading", "speed", "yaw_rate"):
+        n = s["navigator"][src]
+        assert (n["demoted"], n["demotions"], n["demoted_now"]) == (0, 0, False)
 
 
 def test_records_give_the_replays_estimates(tmp_path):

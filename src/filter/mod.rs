@@ -65,7 +65,7 @@ pub enum Rejection {
     /// after an outage).
     Holdoff,
     /// From a stream that disagrees with GNSS beyond its modelled errors over a window, and
-    /// is ignored until it agrees again ([`Demoted`]).
+    /// is ignored until it agrees again (counted in [`SourceCounters::demoted`]).
     Demoted,
     /// The update was numerically unusable (singular innovation covariance, or a result that
     /// is not finite and positive definite); the state is unchanged.
