@@ -77,6 +77,10 @@ pub struct FusionSettings {
     /// each is weighted as if they came this far apart. Default 10 (deviation, tilt under
     /// acceleration and passing traffic change slowly).
     pub heading_correlation_s: f64,
+    /// The same without a gyro, s. Default 2: the compass is then the only heading source
+    /// through turns, and weighting it as if a reading came every 10 s made the filter's
+    /// heading sigma, and its radius, some nine times the error (`docs/filter.md`).
+    pub heading_correlation_no_gyro_s: f64,
     /// Sigma multiplier for compass readings flagged `tilt_unreliable`. Default 2.
     pub tilt_unreliable_sigma_factor: f64,
     /// Extra compass sigma per m/s² of horizontal acceleration (longitudinal from the speed,
@@ -184,6 +188,7 @@ impl Default for FusionSettings {
             yaw_rate_sigma_rad_s: 0.3f64.to_radians(),
             heading_sigma_floor_deg: 1.0,
             heading_correlation_s: 10.0,
+            heading_correlation_no_gyro_s: 2.0,
             tilt_unreliable_sigma_factor: 2.0,
             heading_sigma_per_accel_deg_per_mps2: 8.0,
             disturbed_heading: DisturbedHeading::Skip,
@@ -262,7 +267,7 @@ impl FusionSettings {
         const NN: &str = "finite and >= 0";
         const POS: &str = "finite and > 0";
         let s = self;
-        let nonneg: [(&'static str, f64); 15] = [
+        let nonneg: [(&'static str, f64); 16] = [
             ("gnss_latency_sigma_s", s.gnss_latency_sigma_s),
             (
                 "heading_rw_no_gyro_deg_per_sqrt_s",
@@ -286,6 +291,10 @@ impl FusionSettings {
             ("gyro_scale_rw_per_sqrt_s", s.gyro_scale_rw_per_sqrt_s),
             ("init_deviation_sigma_deg", s.init_deviation_sigma_deg),
             ("heading_correlation_s", s.heading_correlation_s),
+            (
+                "heading_correlation_no_gyro_s",
+                s.heading_correlation_no_gyro_s,
+            ),
             ("gnss_correlation_s", s.gnss_correlation_s),
             ("gnss_latency_s", s.gnss_latency_s),
             ("reorder_tolerance_s", s.reorder_tolerance_s),

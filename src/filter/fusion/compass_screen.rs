@@ -73,8 +73,12 @@ impl Fusion {
             (self.settings.heading_sigma_per_accel_deg_per_mps2 * a_h).to_radians(),
         );
         let dt_prev = self.last_heading_t_s.map(|t| obs.t_s - t);
-        let var =
-            gates::correlated_var(sigma * sigma, dt_prev, self.settings.heading_correlation_s);
+        let tau_s = if Self::recent(self.last_gyro_t_s, obs.t_s) {
+            self.settings.heading_correlation_s
+        } else {
+            self.settings.heading_correlation_no_gyro_s
+        };
+        let var = gates::correlated_var(sigma * sigma, dt_prev, tau_s);
         if !self.heading_known {
             // Start the heading from the compass and the known bias.
             let psi = wrap_rad_pi(z + core.state.x[A]);
