@@ -54,6 +54,16 @@ fn handheld(scenario: Scenario, seed: u64, loose: bool) -> Vec<Record> {
     out
 }
 
+/// The counters of one fusion filter after the records of `sensors`.
+fn counters(records: &[Record], pipeline: &PipelineConfig, sensors: Sensors) -> Counters {
+    let fusion = Fusion::new(FusionSettings::default()).unwrap();
+    let mut dr = DeadReckoner::new(pipeline.clone(), fusion).unwrap();
+    for rec in records.iter().filter(|r| sensors.keeps(r)) {
+        dr.push(rec);
+    }
+    dr.navigator().counters()
+}
+
 fn sensors(list: &str) -> Sensors {
     list.parse().expect("a sensor list")
 }
@@ -90,17 +100,7 @@ fn a_compass_turning_in_the_hand_is_demoted_and_costs_nothing() {
         }
         // The same drive through one filter: the compass is demoted, and the fixes rejected
         // are those GNSS alone rejects (the simulator's multipath), give or take a few.
-        let run = |records: &[Record]| {
-            let mut dr = DeadReckoner::new(
-                PipelineConfig::default(),
-                Fusion::new(FusionSettings::default()).unwrap(),
-            )
-            .unwrap();
-            for rec in records.iter().filter(|r| cfg.sensors.keeps(r)) {
-                dr.push(rec);
-            }
-            dr.navigator().counters()
-        };
+        let run = |records: &[Record]| counters(records, &cfg.pipeline, cfg.sensors);
         let c = run(&records);
         assert!(c.heading.demotions >= 1 && c.heading.demoted > 0, "{c:?}");
         assert!(
@@ -127,15 +127,7 @@ fn a_compass_turning_in_the_hand_is_demoted_and_costs_nothing() {
 fn a_compass_fixed_to_the_car_is_never_demoted() {
     for (scenario, seed) in [(Scenario::Mixed, 31), (Scenario::Hills, 33)] {
         let records = handheld(scenario, seed, false);
-        let mut dr = DeadReckoner::new(
-            PipelineConfig::default(),
-            Fusion::new(FusionSettings::default()).unwrap(),
-        )
-        .unwrap();
-        for rec in &records {
-            dr.push(rec);
-        }
-        let c = dr.navigator().counters();
+        let c = counters(&records, &PipelineConfig::default(), Sensors::ALL);
         assert_eq!(c.heading.demotions, 0, "{scenario:?}: {c:?}");
         assert!(c.heading.accepted > 1000, "{c:?}");
     }
@@ -181,15 +173,7 @@ fn fusion_on(records: &[Record], cfg: &DriftConfig, list: &str) -> (f64, Counter
         .unwrap()
         .err_end_median_m
         .unwrap();
-    let mut dr = DeadReckoner::new(
-        cfg.pipeline.clone(),
-        Fusion::new(FusionSettings::default()).unwrap(),
-    )
-    .unwrap();
-    for rec in records.iter().filter(|r| cfg.sensors.keeps(r)) {
-        dr.push(rec);
-    }
-    (end, dr.navigator().counters())
+    (end, counters(records, &cfg.pipeline, cfg.sensors))
 }
 
 #[test]
