@@ -157,7 +157,7 @@ pub struct FusionSettings {
     /// 0.5–2) is demoted until the difference is below half of it again. Default 0.2; `inf`
     /// never demotes.
     pub demote_speed_rel_rms: f64,
-    /// A gyro whose mean rate between fixes (2–4 s apart at 8 m/s or more) differs from the
+    /// A gyro whose mean rate between fixes (1–3 s apart at 5 m/s or more) differs from the
     /// GNSS course rate, after the best bias and scale, by an RMS beyond this over its last
     /// 16 pairs (or whose scale is outside 0.5–1.5 while the vehicle turns) is demoted until
     /// the difference is below half of it again, rad/s. Default 0.1; `inf` never demotes.

@@ -13,8 +13,8 @@
 //!   the speed, at fixes at least 1 s apart at 3 m/s or more; a scale outside 0.5–2 counts
 //!   as disagreement too. Each fix is paired with the median of the last wheel readings, so
 //!   that a lone spike (the gate's business) does not count.
-//! - **gyro against course rate:** the mean gyro rate between two fixes 2–4 s apart (at
-//!   8 m/s or more) against the course rate over the same interval, after the best bias and
+//! - **gyro against course rate:** the mean gyro rate between two fixes 1–3 s apart (at
+//!   5 m/s or more) against the course rate over the same interval, after the best bias and
 //!   scale; a scale outside 0.5–1.5 (a reversed sign: −1) counts as disagreement once the
 //!   window holds turns, and only a window with turns can reinstate a demoted gyro.
 //!
@@ -22,9 +22,9 @@
 //! rejected as [`Rejection::Demoted`](crate::filter::Rejection::Demoted), counted, and the
 //! filter runs as without that sensor. The test goes on with the demoted stream's readings,
 //! and the stream is reinstated once it has stayed within half its limit for a whole
-//! window of fresh pairs. Without GNSS (a tunnel)
-//! nothing changes. A demoted stream never touches the filter, so it cannot make it reject
-//! good fixes.
+//! window of fresh pairs. Without GNSS (a tunnel) nothing changes. A demoted stream never
+//! touches the filter, so it cannot make it reject good fixes; and a compass is fused only
+//! once its first window has agreed, so that a loose one never steers the filter at all.
 
 use crate::angle::wrap_rad_pi;
 use crate::filter::agreement::{PairWindow, WINDOW};
