@@ -148,19 +148,21 @@ pub struct FusionSettings {
     // --- demotion (`fusion/demotion.rs`): a stream that disagrees with GNSS --------------
     /// A compass whose difference from the GNSS course has a circular spread beyond this
     /// over its last 16 pairs (at least 1 s apart, driving straight at 5 m/s or more) is
-    /// demoted: its headings are ignored until the spread is below half of it again, deg.
-    /// A constant difference (the heading bias) does not count. Default 45; `inf` never
-    /// demotes.
+    /// demoted: its headings are ignored until the spread has stayed below half of it for
+    /// 16 fresh pairs, deg. A constant difference (the heading bias) does not count; a compass
+    /// is fused only once its first 16 pairs have been judged. Default 45; `inf` never
+    /// demotes (and fuses the compass from the start).
     pub demote_heading_spread_deg: f64,
     /// A wheel speed whose RMS difference from the GNSS speed, after the best scale,
     /// exceeds this fraction of the speed over its last 16 pairs (or whose scale is outside
-    /// 0.5–2) is demoted until the difference is below half of it again. Default 0.2; `inf`
-    /// never demotes.
+    /// 0.5–2) is demoted until the difference has stayed below half of it for 16 fresh
+    /// pairs. Default 0.2; `inf` never demotes.
     pub demote_speed_rel_rms: f64,
     /// A gyro whose mean rate between fixes (1–3 s apart at 5 m/s or more) differs from the
     /// GNSS course rate, after the best bias and scale, by an RMS beyond this over its last
     /// 16 pairs (or whose scale is outside 0.5–1.5 while the vehicle turns) is demoted until
-    /// the difference is below half of it again, rad/s. Default 0.1; `inf` never demotes.
+    /// the difference has stayed below half of it, with turns, for 16 fresh pairs, rad/s.
+    /// Default 0.1; `inf` never demotes.
     pub demote_yaw_rate_rms_rad_s: f64,
 }
 
