@@ -10,20 +10,21 @@ use crate::math::{cos, ln, sin, sqrt};
 /// Pairs a window holds.
 pub(crate) const WINDOW: usize = 16;
 
-/// The latest [`WINDOW`] pairs `(x, y)`: `x` the GNSS reference, `y` the stream's reading.
+/// The latest `N` pairs `(x, y)` ([`WINDOW`] unless given): `x` the GNSS reference, `y` the
+/// stream's reading (or `x` a reading's time, `y` its value).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct PairWindow {
-    x: [f64; WINDOW],
-    y: [f64; WINDOW],
+pub(crate) struct PairWindow<const N: usize = WINDOW> {
+    x: [f64; N],
+    y: [f64; N],
     len: usize,
     next: usize,
 }
 
-impl Default for PairWindow {
+impl<const N: usize> Default for PairWindow<N> {
     fn default() -> Self {
         Self {
-            x: [0.0; WINDOW],
-            y: [0.0; WINDOW],
+            x: [0.0; N],
+            y: [0.0; N],
             len: 0,
             next: 0,
         }
@@ -41,18 +42,18 @@ pub(crate) struct LineFit {
     pub x_spread: f64,
 }
 
-impl PairWindow {
+impl<const N: usize> PairWindow<N> {
     /// Adds a pair, overwriting the oldest once full.
     pub(crate) fn push(&mut self, x: f64, y: f64) {
         self.x[self.next] = x;
         self.y[self.next] = y;
-        self.next = (self.next + 1) % WINDOW;
-        self.len = (self.len + 1).min(WINDOW);
+        self.next = (self.next + 1) % N;
+        self.len = (self.len + 1).min(N);
     }
 
-    /// Whether the window holds [`WINDOW`] pairs.
+    /// Whether the window holds `N` pairs.
     pub(crate) fn is_full(&self) -> bool {
-        self.len == WINDOW
+        self.len == N
     }
 
     fn pairs(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
@@ -62,6 +63,32 @@ impl PairWindow {
             .zip(self.y[..self.len].iter().copied())
     }
 
+    /// The median of the `y` whose `x` is within `tolerance` of `x0` (`None` if none is).
+    pub(crate) fn median_y_near(&self, x0: f64, tolerance: f64) -> Option<f64> {
+        let mut near = [0.0f64; N];
+        let mut n = 0;
+        for (x, y) in self.pairs() {
+            if (x0 - x).abs() <= tolerance {
+                near[n] = y;
+                n += 1;
+            }
+        }
+        let near = &mut near[..n];
+        near.sort_unstable_by(f64::total_cmp);
+        (n > 0).then(|| near[n / 2])
+    }
+
+    /// The sums of `sin` and `cos` of the angle differences `y − x` (their resultant).
+    fn resultant(&self) -> (f64, f64) {
+        let (mut s, mut c) = (0.0, 0.0);
+        for (x, y) in self.pairs() {
+            let d = wrap_rad_pi(y - x);
+            s += sin(d);
+            c += cos(d);
+        }
+        (s, c)
+    }
+
     /// Circular standard deviation, rad, of the angle differences `y − x` about their mean
     /// (`√(−2 ln R)`, `R` the mean resultant length): a constant offset between the two
     /// (a heading bias) does not count. `None` when empty.
@@ -69,12 +96,7 @@ impl PairWindow {
         if self.len == 0 {
             return None;
         }
-        let (mut s, mut c) = (0.0, 0.0);
-        for (x, y) in self.pairs() {
-            let d = wrap_rad_pi(y - x);
-            s += sin(d);
-            c += cos(d);
-        }
+        let (s, c) = self.resultant();
         let n = self.len as f64;
         let r = (sqrt(s * s + c * c) / n).min(1.0);
         Some(if r <= 0.0 {
@@ -88,12 +110,7 @@ impl PairWindow {
     /// direction).
     #[cfg(test)]
     pub(crate) fn circular_mean_rad(&self) -> Option<f64> {
-        let (mut s, mut c) = (0.0, 0.0);
-        for (x, y) in self.pairs() {
-            let d = wrap_rad_pi(y - x);
-            s += sin(d);
-            c += cos(d);
-        }
+        let (s, c) = self.resultant();
         (s != 0.0 || c != 0.0).then(|| crate::math::atan2(s, c))
     }
 
@@ -197,7 +214,7 @@ mod tests {
         let (k, rel) = w.scale_fit().unwrap();
         assert_abs_diff_eq!(k, 1.0, epsilon = 1e-12);
         assert_abs_diff_eq!(rel, 0.2, epsilon = 1e-12);
-        assert_eq!(PairWindow::default().scale_fit(), None);
+        assert_eq!(PairWindow::<WINDOW>::default().scale_fit(), None);
     }
 
     #[test]
@@ -210,9 +227,20 @@ mod tests {
         assert_abs_diff_eq!(f.slope, -1.0, epsilon = 1e-9);
         assert_abs_diff_eq!(f.rms, 0.0, epsilon = 1e-9);
         assert!(f.x_spread > 0.04);
-        let mut w = PairWindow::default();
+        let mut w = PairWindow::<WINDOW>::default();
         w.push(1.0, 1.0);
         assert_eq!(w.line_fit(), None);
+    }
+
+    #[test]
+    fn the_median_is_of_the_pairs_near_enough() {
+        let mut w = PairWindow::<4>::default();
+        for (t, v) in [(0.0, 9.0), (1.0, 5.0), (1.1, 7.0), (1.2, 6.0), (1.3, 100.0)] {
+            w.push(t, v);
+        }
+        // (0, 9) was overwritten; of the rest, 1.3 is too far from 0.9.
+        assert_eq!(w.median_y_near(0.9, 0.35), Some(6.0));
+        assert_eq!(w.median_y_near(5.0, 0.5), None);
     }
 
     #[test]

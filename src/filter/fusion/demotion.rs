@@ -58,41 +58,8 @@ const GYRO_SCALE_RANGE: (f64, f64) = (0.5, 1.5);
 /// Spread of the course rates that determines the gyro's scale, rad/s.
 const GYRO_MIN_TURN_SPREAD_RAD_S: f64 = 0.05;
 
-/// The latest wheel readings, for their median at a fix.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct RecentReadings {
-    t_s: [f64; RECENT],
-    v: [f64; RECENT],
-    len: usize,
-    next: usize,
-}
-
 /// Wheel readings the median at a fix is taken over.
 const RECENT: usize = 9;
-
-impl RecentReadings {
-    fn push(&mut self, t_s: f64, v: f64) {
-        self.t_s[self.next] = t_s;
-        self.v[self.next] = v;
-        self.next = (self.next + 1) % RECENT;
-        self.len = (self.len + 1).min(RECENT);
-    }
-
-    /// The median of the readings at most [`MAX_PAIR_AGE_S`] from `t_s`.
-    fn median_near(&self, t_s: f64) -> Option<f64> {
-        let mut near = [0.0f64; RECENT];
-        let mut n = 0;
-        for (t, v) in self.t_s[..self.len].iter().zip(&self.v[..self.len]) {
-            if (t_s - t).abs() <= MAX_PAIR_AGE_S {
-                near[n] = *v;
-                n += 1;
-            }
-        }
-        let near = &mut near[..n];
-        near.sort_unstable_by(f64::total_cmp);
-        (n > 0).then(|| near[n / 2])
-    }
-}
 
 /// One stream's standing: demoted or not, and how often it was.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -156,7 +123,8 @@ pub(super) struct Demotion {
     compass_pair_t_s: Option<f64>,
     speed: Standing,
     speed_pairs: PairWindow,
-    wheel_readings: RecentReadings,
+    /// The latest wheel readings: time, |speed|.
+    wheel_readings: PairWindow<RECENT>,
     speed_pair_t_s: Option<f64>,
     gyro: Standing,
     gyro_pairs: PairWindow,
@@ -296,7 +264,7 @@ impl Demotion {
     }
 
     fn speed_against(&mut self, t_s: f64, gnss_mps: f64, s: &FusionSettings) {
-        let Some(wheel) = self.wheel_readings.median_near(t_s) else {
+        let Some(wheel) = self.wheel_readings.median_y_near(t_s, MAX_PAIR_AGE_S) else {
             return;
         };
         if gnss_mps < SPEED_MIN_MPS || !Self::spaced(self.speed_pair_t_s, t_s) {
