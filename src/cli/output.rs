@@ -37,19 +37,16 @@ fn demoted_summary(c: &Counters) -> String {
         ("speed", &c.speed),
         ("gyro", &c.yaw_rate),
     ];
-    let names: Vec<&str> = streams
-        .iter()
-        .filter(|(_, s)| s.demotions > 0)
-        .map(|(n, _)| *n)
-        .collect();
-    if names.is_empty() {
+    let demoted: Vec<_> = streams.iter().filter(|(_, s)| s.demotions > 0).collect();
+    if demoted.is_empty() {
         return " demoted=none".to_string();
     }
-    let mut out = format!(" demoted={}", names.join(","));
-    for (n, s) in streams.iter().filter(|(_, s)| s.demotions > 0) {
-        out += &format!(" {n}_demoted={}", s.demoted);
-    }
-    out
+    let names: Vec<&str> = demoted.iter().map(|(n, _)| *n).collect();
+    let lost: String = demoted
+        .iter()
+        .map(|(n, s)| format!(" {n}_demoted={}", s.demoted))
+        .collect();
+    format!(" demoted={}{lost}", names.join(","))
 }
 
 /// The dead reckoner's counters after the reader's on the summary line.

@@ -2,7 +2,6 @@
 //! a fix must agree with the one before it (both measured against the dead-reckoned track)
 //! before it pulls the estimate.
 
-use super::heading_bootstrap::CompassSample;
 use super::step::Core;
 use super::track::{self, TrackPoint};
 use super::{Fusion, Outcome, Rejection, Source, gates, sq};
@@ -41,10 +40,7 @@ impl Fusion {
                 Outcome::Ignored
             }
             Input::Heading(h) => {
-                self.last_compass = Some(CompassSample {
-                    t_s: t,
-                    heading_rad: h.heading.deg().to_radians(),
-                });
+                self.remember_compass(h, t);
                 Outcome::Ignored
             }
             Input::YawRate { .. } => {

@@ -46,10 +46,7 @@ impl Fusion {
     /// touched when it cannot be fused: `Ignored` while the heading bias is unknown,
     /// `Rejected` when its flags rule it out. `None` when it is to be fused.
     pub(super) fn screen_heading(&mut self, obs: &HeadingObs, t_s: f64) -> Option<Outcome> {
-        self.last_compass = Some(CompassSample {
-            t_s,
-            heading_rad: obs.heading.deg().to_radians(),
-        });
+        self.remember_compass(obs, t_s);
         if !self.bias_known {
             // Waiting for course/compass pairs to start the bias.
             return Some(Outcome::Ignored);
@@ -57,6 +54,14 @@ impl Fusion {
         heading_sigma_deg(obs, &self.settings)
             .err()
             .map(Outcome::Rejected)
+    }
+
+    /// Keeps a compass reading at `t_s` for pairing with a course (the heading bias start).
+    pub(super) fn remember_compass(&mut self, obs: &HeadingObs, t_s: f64) {
+        self.last_compass = Some(CompassSample {
+            t_s,
+            heading_rad: obs.heading.deg().to_radians(),
+        });
     }
 
     /// Fuses a compass reading that passed [`Self::screen_heading`].

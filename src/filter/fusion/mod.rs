@@ -391,10 +391,7 @@ impl Navigator for Fusion {
             demotion::Verdict::Wait => {
                 if let Input::Heading(h) = input {
                     // Kept for the heading bias's start, as a reading before it is known.
-                    self.last_compass = Some(CompassSample {
-                        t_s: t,
-                        heading_rad: h.heading.deg().to_radians(),
-                    });
+                    self.remember_compass(h, t);
                 }
                 return self.count(source, Outcome::Ignored);
             }
