@@ -50,6 +50,7 @@ pub fn navigator<'py>(py: Python<'py>, c: &Counters) -> PyResult<Bound<'py, PyDi
     d.set_item("heading", source(py, &c.heading)?)?;
     d.set_item("speed", source(py, &c.speed)?)?;
     d.set_item("yaw_rate", source(py, &c.yaw_rate)?)?;
+    d.set_item("accel", source(py, &c.accel)?)?;
     d.set_item("resets", c.resets)?;
     Ok(d)
 }

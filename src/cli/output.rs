@@ -16,7 +16,7 @@ pub fn emit(text: &str) -> Result<(), CliError> {
 /// The filter's counters as ` key=value` pairs for the summary line.
 pub fn counters_summary(c: &Counters) -> String {
     format!(
-        " gnss_accepted={} gnss_rejected={} heading_accepted={} heading_rejected={} speed_accepted={} speed_rejected={} yaw_rate_accepted={} yaw_rate_rejected={} resets={}",
+        " gnss_accepted={} gnss_rejected={} heading_accepted={} heading_rejected={} speed_accepted={} speed_rejected={} yaw_rate_accepted={} yaw_rate_rejected={} accel_accepted={} accel_rejected={} resets={}",
         c.gnss.accepted,
         c.gnss.rejected,
         c.heading.accepted,
@@ -25,6 +25,8 @@ pub fn counters_summary(c: &Counters) -> String {
         c.speed.rejected,
         c.yaw_rate.accepted,
         c.yaw_rate.rejected,
+        c.accel.accepted,
+        c.accel.rejected,
         c.resets
     ) + &demoted_summary(c)
 }

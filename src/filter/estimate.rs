@@ -57,6 +57,9 @@ pub struct Counters {
     pub speed: SourceCounters,
     /// Yaw rate.
     pub yaw_rate: SourceCounters,
+    /// Accelerometer samples along the forward axis (the speed without a speed sensor);
+    /// accepted: the ones a zero-velocity update (a stop) came from.
+    pub accel: SourceCounters,
     /// Filter resets after persistent disagreement.
     pub resets: u64,
 }

@@ -17,6 +17,21 @@ pub struct HeadingObs {
     pub flags: CompassFlags,
 }
 
+/// An accelerometer sample in the vehicle frame (after the mounting), for the speed when no
+/// speed sensor measures it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AccelObs {
+    /// Time, s, on the common clock.
+    pub t_s: f64,
+    /// Specific force along the vehicle's forward axis, m/s²: the along-track acceleration,
+    /// less gravity's share along the axis (a slope, a pitched mounting), plus the sensor's
+    /// bias. The navigator learns the last two while GNSS measures the speed, and at stops.
+    pub forward_mps2: f64,
+    /// Whether the accelerometer (and the gyro, if any) say the vehicle stands still: their
+    /// spread over the last second at the quietest seen (`pipeline::standstill`).
+    pub still: bool,
+}
+
 /// One input to a [`Navigator`](crate::filter::Navigator).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Input {
@@ -38,6 +53,9 @@ pub enum Input {
     Heading(HeadingObs),
     /// A GNSS fix.
     Fix(GnssFix),
+    /// An accelerometer sample along the vehicle's forward axis (the pipeline hands them on
+    /// only while no speed sensor is heard).
+    Accel(AccelObs),
 }
 
 impl Input {
@@ -47,6 +65,7 @@ impl Input {
             Input::Speed { t_s, .. } | Input::YawRate { t_s, .. } => *t_s,
             Input::Heading(h) => h.t_s,
             Input::Fix(f) => f.t_s,
+            Input::Accel(a) => a.t_s,
         }
     }
 }

@@ -18,7 +18,7 @@ pub use ekf::cross::SmoothingEpoch;
 pub use ekf::state::{Matrix as StateCovariance, State, Vector as StateVector};
 pub use estimate::{Counters, Estimate, Mode, SourceCounters};
 pub use fusion::{Fusion, Learned, ResetEvent, ResetReason};
-pub use input::{HeadingObs, Input};
+pub use input::{AccelObs, HeadingObs, Input};
 pub use methods::METHODS;
 pub use methods::{AnyNavigator, Method};
 pub use settings::{DisturbedHeading, FusionSettings, SettingsError};

@@ -12,9 +12,10 @@ use super::gravity::GravityYaw;
 use super::heading_rate::HeadingRate;
 use super::health::{Fault, HealthConfig, HealthMonitor, Stream};
 use super::mounting::{MountEstimator, MountMode, MountSettings, MountState, Mounting};
+use super::standstill::StandstillDetector;
 use crate::calibration::{OnlineCalibrator, OnlineSettings};
 use crate::compass::{Compass, CompassConfig, CompassError, Declination, Heading, wmm_field};
-use crate::filter::{HeadingObs, Input};
+use crate::filter::{AccelObs, HeadingObs, Input};
 use crate::geodesy::horizontal_distance_m;
 use crate::gnss::{GnssFix, PLAUSIBLE_ALT_M};
 use crate::sample::{Record, Truth};
@@ -77,6 +78,12 @@ pub struct PipelineConfig {
     pub mount: MountMode,
     /// Settings of the mounting estimator.
     pub mount_settings: MountSettings,
+    /// Without a speed sensor (no speed record in the last 2 s, or one demoted), hand each
+    /// accelerometer sample on to the navigator as an [`Input::Accel`]: its forward axis
+    /// carries the speed through an outage, and its stops ([`StandstillDetector`]) make
+    /// zero-velocity updates. Only once the mounting is known (given, found, or a log in
+    /// the body frame): a provisional mounting's forward axis is arbitrary. Default true.
+    pub accel_speed: bool,
 }
 
 impl Default for PipelineConfig {
@@ -96,6 +103,7 @@ impl Default for PipelineConfig {
             reorder_window_s: 1.5,
             mount: MountMode::Auto,
             mount_settings: MountSettings::default(),
+            accel_speed: true,
         }
     }
 }
@@ -224,7 +232,19 @@ pub struct Pipeline {
     stats: PipelineStats,
     health: HealthMonitor,
     mount_estimator: MountEstimator,
+    standstill: StandstillDetector,
+    demoted: Demoted,
 }
+
+/// The streams the navigator has demoted ([`Pipeline::set_demoted`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Demoted {
+    speed: bool,
+    gyro: bool,
+}
+
+/// A speed sensor counts as present when a speed record came within this time, s.
+pub(crate) const SPEED_HEARD_S: f64 = 2.0;
 
 fn finite3(v: &[f64; 3]) -> bool {
     v.iter().all(|x| x.is_finite())
@@ -256,6 +276,8 @@ impl Pipeline {
             stats: PipelineStats::default(),
             health: HealthMonitor::new(cfg.health),
             mount_estimator: MountEstimator::new(cfg.mount_settings),
+            standstill: StandstillDetector::default(),
+            demoted: Demoted::default(),
             cfg,
         })
     }
@@ -294,6 +316,15 @@ impl Pipeline {
                     .then_some(Mounting::IDENTITY),
             },
         }
+    }
+
+    /// Tells the pipeline which streams the navigator ignores for now (demoted: they
+    /// disagree with GNSS, `docs/filter.md`): a demoted odometer leaves the speed to the
+    /// accelerometer ([`PipelineConfig::accel_speed`]), and a demoted gyro's rate is no
+    /// longer the turn rate taken out of the accelerometer before the compass's tilt (the
+    /// heading rate is).
+    pub fn set_demoted(&mut self, speed: bool, gyro: bool) {
+        self.demoted = Demoted { speed, gyro };
     }
 
     /// The mounting estimator (`super::mounting`).
@@ -429,6 +460,7 @@ impl Pipeline {
                     return self.drop(Dropped::AwaitingMount);
                 };
                 let rad_s = &m.apply_gyr(*rad_s);
+                self.standstill.push_gyr(*t_s, rad_s);
                 let yaw = if self.cfg.yaw_from_gravity {
                     self.gravity.yaw_rate(rad_s).unwrap_or(rad_s[2])
                 } else {
@@ -458,6 +490,7 @@ impl Pipeline {
                 };
                 let mps2 = &m.apply_acc(*mps2);
                 self.last_acc = Some((*t_s, *mps2));
+                self.standstill.push_acc(*t_s, mps2);
                 if self.cfg.yaw_from_gravity {
                     self.gravity.push_accel(
                         *t_s,
@@ -465,6 +498,18 @@ impl Pipeline {
                         self.yaw_rate_rad_s,
                         self.cfg.gravity_time_constant_s,
                     );
+                }
+                let speed_heard = !self.demoted.speed
+                    && self
+                        .last_speed
+                        .is_some_and(|(ts, _)| t_s - ts <= SPEED_HEARD_S);
+                // Only with the forward axis known: a provisional mounting's is arbitrary.
+                if self.cfg.accel_speed && !speed_heard && self.mounting().is_some() {
+                    return self.emit(Item::Input(Input::Accel(AccelObs {
+                        t_s: *t_s,
+                        forward_mps2: mps2[0],
+                        still: self.standstill.still(*t_s),
+                    })));
                 }
                 self.drop(Dropped::Accelerometer)
             }
@@ -570,7 +615,7 @@ impl Pipeline {
     /// The vehicle's turn rate for the centripetal term of the tilt: the gyro's yaw rate while
     /// it reports, else the rate of the compass's own heading.
     fn turn_rate_rad_s(&self, t_s: f64) -> f64 {
-        if t_s - self.last_gyr_t_s <= GYRO_FRESH_S {
+        if t_s - self.last_gyr_t_s <= GYRO_FRESH_S && !self.demoted.gyro {
             self.yaw_rate_rad_s
         } else {
             self.heading_rate.rate_rad_s(t_s)

@@ -43,7 +43,7 @@ use super::reorder::{Key, Ring, time_and_rank};
 use super::schedule::{Never, Schedule};
 use crate::compass::CompassError;
 use crate::filter::ekf::cross::SmoothingEpoch;
-use crate::filter::{Counters, Estimate, Fusion, Learned, Navigator, Outcome, Rejection};
+use crate::filter::{Counters, Estimate, Fusion, Input, Learned, Navigator, Outcome, Rejection};
 use crate::sample::Record;
 use chrono::{DateTime, Utc};
 
@@ -701,6 +701,14 @@ impl<N: Navigator + Clone> Fuser<N> {
         // By reference: moving the input out of the result would copy it once more.
         let item = live.pipeline.push(r);
         let outcome = match &item {
+            Ok(Item::Input(i @ Input::Fix(_))) => {
+                let outcome = live.nav.push(i);
+                // Demotions change at fixes: the pipeline follows them.
+                let c = live.nav.counters();
+                live.pipeline
+                    .set_demoted(c.speed.demoted_now, c.yaw_rate.demoted_now);
+                outcome
+            }
             Ok(Item::Input(i)) => live.nav.push(i),
             Ok(Item::Truth(_)) => Outcome::Ignored,
             Err(Dropped::Accelerometer) => Outcome::Accepted,

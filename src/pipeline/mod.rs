@@ -9,7 +9,7 @@
 //!   estimated from the data;
 //! - `convert`: the compass chain, yaw rate, speed and fixes become navigator inputs
 //!   (accelerometer pairing, World Magnetic Model refresh, `health` checks, online hard
-//!   iron);
+//!   iron); without a speed sensor, the accelerometer's forward axis and `standstill`;
 //! - a [`Navigator`](crate::filter::Navigator): the fusion filter or a baseline;
 //! - `schedule`: estimates taken at fixed times (a grid, or a list), handed on once no
 //!   record inside the window can change them.
@@ -22,6 +22,7 @@ pub(crate) mod health;
 pub(crate) mod mounting;
 pub(crate) mod reorder;
 pub(crate) mod schedule;
+pub(crate) mod standstill;
 
 pub use convert::{Dropped, Item, Pipeline, PipelineConfig, PipelineStats};
 pub use dead_reckoner::{DeadReckoner, DeadReckonerError, DeadReckonerStats, OrderStats, Sample};
@@ -29,3 +30,4 @@ pub use gravity::GravityYaw;
 pub use health::{HealthConfig, Status};
 pub use mounting::{MountEstimator, MountMode, MountSettings, MountState, Mounting};
 pub use schedule::{Grid, GridError, Never, Schedule, Times};
+pub use standstill::StandstillDetector;

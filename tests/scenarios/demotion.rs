@@ -178,8 +178,9 @@ fn fusion_on(records: &[Record], cfg: &DriftConfig, list: &str) -> (f64, Counter
 
 #[test]
 fn a_reversed_gyro_is_demoted_and_fusion_does_as_without_it() {
-    // Without the accelerometer: the pipeline's tilt correction would still take the
-    // reversed rate's centripetal term (the demotion is the filter's).
+    // Without the accelerometer: before the demotion (about 30 s of driving) the reversed
+    // rate's centripetal term spoils the compass's tilt correction; with it, this drive's
+    // 30 s median is 32.5 m against 9.1 m without the gyro.
     let (records, cfg) = faulty(34, |r| {
         if let Record::Gyr { rad_s, .. } = r {
             rad_s[2] = -rad_s[2];

@@ -9,6 +9,7 @@
 //! - `calibration_level`: calibration from near-level driving.
 //! - `own_log_nmea`: the crate's own log with NMEA lines, fixes on time.
 //! - `demotion`: a compass turning in the driver's hand, a reversed gyro and a wrong odometer are demoted.
+//! - `no_odometer`: the accelerometer carries the speed, with zero-velocity updates at stops.
 
 mod calibration_level;
 mod demotion;
@@ -17,4 +18,5 @@ mod filter;
 mod filter_drift;
 mod heading_from_track;
 mod mounting;
+mod no_odometer;
 mod own_log_nmea;

@@ -168,7 +168,7 @@ impl Base {
                 Err(r) => Outcome::Rejected(r),
             },
             Input::Speed { t_s, mps } => self.take_speed(*t_s, *mps),
-            Input::YawRate { .. } | Input::Heading(_) => Outcome::Ignored,
+            Input::YawRate { .. } | Input::Heading(_) | Input::Accel(_) => Outcome::Ignored,
         }
     }
 

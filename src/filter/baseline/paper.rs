@@ -114,7 +114,7 @@ impl Navigator for PaperDr {
                 sat_inc(&mut self.base.counters.heading.accepted);
                 Outcome::Accepted
             }
-            Input::YawRate { .. } => Outcome::Ignored,
+            Input::YawRate { .. } | Input::Accel(_) => Outcome::Ignored,
         }
     }
 

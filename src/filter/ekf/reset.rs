@@ -25,6 +25,16 @@ pub(crate) fn flip_speed(st: &mut State) {
     }
 }
 
+/// Sets the speed outright to `v` with variance `var`: no correlation with the rest.
+pub(crate) fn reset_speed(st: &mut State, v: f64, var: f64) {
+    for i in 0..state::N {
+        st.p[(V, i)] = 0.0;
+        st.p[(i, V)] = 0.0;
+    }
+    st.x[V] = v;
+    st.p[(V, V)] = var;
+}
+
 /// Moves the position to `(e, n)` with variance `var` per axis, dropping its correlations.
 pub(crate) fn reset_position(st: &mut State, e: f64, n: f64, var: f64) {
     for r in [E, NO] {

@@ -29,7 +29,6 @@ pub(crate) fn sample_nis(st: &State, speed_mps: f64, var_m2s2: f64) -> Option<f6
     (s > 0.0 && nis.is_finite()).then_some(nis)
 }
 
-#[cfg(test)]
 /// A stopped vehicle: pseudo-measurement `v = 0` with variance `var_m2s2`.
 pub(crate) fn zero_speed(x: &Vector, var_m2s2: f64) -> Linearised<1> {
     let mut h = SMatrix::<f64, 1, N>::zeros();

@@ -47,6 +47,10 @@ impl Fusion {
                 self.last_gyro_t_s = Some(t);
                 Outcome::Ignored
             }
+            Input::Accel(a) => {
+                self.push_accel(a, t);
+                Outcome::Ignored
+            }
         };
         self.count(source, outcome)
     }

@@ -190,6 +190,7 @@ impl Demotion {
                 self.fix(f, s);
                 Verdict::Use
             }
+            Input::Accel(_) => Verdict::Use,
         }
     }
 

@@ -8,7 +8,7 @@ use super::gates::{self, apply};
 use super::step::Core;
 use super::{Fusion, Rejection, sq};
 use crate::angle::wrap_rad_pi;
-use crate::filter::ekf::reset::flip_speed;
+use crate::filter::ekf::reset::{flip_speed, reset_speed};
 use crate::filter::ekf::state::{E, NO, PSI, V, W};
 use crate::filter::ekf::update_gnss;
 use crate::gnss::GnssFix;
@@ -46,6 +46,7 @@ impl Fusion {
         let mut verdict = if gates::implausible_motion(dist, since_fix, comb_sigma, &s) {
             Err(Rejection::ImplausibleMotion)
         } else if since_fix > s.gnss_timeout_s {
+            self.speed_after_outage(core, fix);
             self.reacquire(core, fix.t_s, (off_e, off_n), sigma)
         } else {
             Ok(())
@@ -80,6 +81,29 @@ impl Fusion {
         }
     }
 
+    /// Without a speed sensor, a fix after an outage whose speed is beyond the gate of the
+    /// dead-reckoned one (the accelerometer carried it off on a slope its bias was not
+    /// learned on) gives the speed outright: else the track would drift away from the
+    /// fixes faster than reacquisition allows, and never be reacquired.
+    fn speed_after_outage(&mut self, core: &mut Core, fix: &GnssFix) {
+        let s = self.settings;
+        let Some(sp) = fix.speed_mps.filter(|v| v.is_finite() && *v >= 0.0) else {
+            return;
+        };
+        if self.speed_sensor_recent(fix.t_s) {
+            return;
+        }
+        let m = update_gnss::speed(&core.state.x, sp, sq(s.gnss_speed_sigma_mps));
+        let innovation_var = (m.h * core.state.p * m.h.transpose())[(0, 0)] + m.r[(0, 0)];
+        if m.y[0] * m.y[0] <= self.gates.one * innovation_var {
+            return;
+        }
+        let v = travel_sign(core, fix, s.course_min_speed_mps) * sp;
+        reset_speed(&mut core.state, v, sq(s.gnss_speed_sigma_mps));
+        core.break_chain();
+        self.accel_speed.forget_bias();
+    }
+
     /// A fix was taken (fused, or the position reset to it): the chains start afresh, the
     /// outage clock restarts, and its course and speed are fused.
     pub(super) fn fix_taken(&mut self, core: &mut Core, fix: &GnssFix) {
@@ -92,6 +116,9 @@ impl Fusion {
         self.fuse_motion(core, fix);
         self.spread
             .observe(fix.t_s, core.state.x[W], core.state.x[V]);
+        if let Some(sp) = fix.speed_mps {
+            self.accel_speed.at_fix(fix.t_s, sp);
+        }
     }
 
     /// Course and speed over ground from an accepted fix; heading and bias starts.
@@ -101,7 +128,15 @@ impl Fusion {
         let speed = fix.speed_mps.filter(|v| v.is_finite() && *v >= 0.0);
         if let Some(sp) = speed {
             let m = update_gnss::speed(&core.state.x, sp, sq(s.gnss_speed_sigma_mps));
-            let _ = apply(core, &m, self.gates.one);
+            if apply(core, &m, self.gates.one).is_err() && !self.speed_sensor_recent(fix.t_s) {
+                // Nothing else measures the speed, and it is not what the receiver says:
+                // the accelerometer carried it off (a bias learned on another slope). The
+                // receiver's speed, and the bias learned afresh.
+                let v = travel_sign(core, fix, s.course_min_speed_mps) * sp;
+                reset_speed(&mut core.state, v, sq(s.gnss_speed_sigma_mps));
+                core.break_chain();
+                self.accel_speed.forget_bias();
+            }
             if sp < s.stop_speed_mps && !Self::recent(self.last_speed_t_s, fix.t_s) {
                 self.zero_rate(core, fix.t_s);
             }
@@ -126,16 +161,37 @@ impl Fusion {
             let accepted = !opposite && apply(core, &m, self.gates.one).is_ok();
             self.course_verdict(core, fix.t_s, accepted, opposite, (c, var));
         }
-        // Without speed or heading sensors reverse cannot be told from a U-turn: forward.
-        if core.state.x[V] < 0.0
-            && !Self::recent(self.last_speed_t_s, fix.t_s)
-            && !Self::recent(self.last_gyro_t_s, fix.t_s)
-            && !Self::recent(self.last_heading_t_s, fix.t_s)
-        {
+        // Without a speed sensor reverse cannot be told from a U-turn (a gyro turns the
+        // same way either way): a filter that drives backwards, its heading opposite to the
+        // course, drives forward instead; unless a compass whose bias is known says reverse.
+        // (A speed just below zero with the heading along the course is no reverse: the
+        // course's speed lifts it.)
+        let compass_says = self.bias_known && Self::recent(self.last_heading_t_s, fix.t_s);
+        let backwards =
+            core.state.x[V] < 0.0 && wrap_rad_pi(core.state.x[PSI] - c).abs() > 0.5 * PI;
+        if backwards && !self.speed_sensor_recent(fix.t_s) && !compass_says {
             flip_speed(&mut core.state);
             core.state.x[PSI] = wrap_rad_pi(core.state.x[PSI] + PI);
             core.break_chain();
         }
         self.bias_start(core, fix.t_s, c);
     }
+}
+
+/// The sign of the speed a receiver's speed takes when it is set outright: forward when the
+/// heading is within 90° of the fix's course (backward when it is turned round), else the
+/// state's own sign, forward when that is about zero (at a stop a speed a hair below zero is
+/// no reverse).
+fn travel_sign(core: &Core, fix: &GnssFix, course_min_speed_mps: f64) -> f64 {
+    let x = &core.state.x;
+    let course = fix
+        .course_deg
+        .filter(|c| c.is_finite())
+        .zip(fix.speed_mps)
+        .filter(|(_, sp)| *sp >= course_min_speed_mps);
+    let backward = match course {
+        Some((c, _)) => wrap_rad_pi(x[PSI] - c.to_radians()).abs() > 0.5 * PI,
+        None => x[V] < -1.0,
+    };
+    if backward { -1.0 } else { 1.0 }
 }

@@ -71,8 +71,13 @@ impl CircularMean {
 
 impl Fusion {
     /// Starts the heading from a course `c` (rad) with variance `var`: the direction of
-    /// travel, reversed when the speed state is negative.
+    /// travel, reversed when a speed sensor says the speed is negative. Without one the sign
+    /// of the speed is not observed (a negative speed only means the position updates pulled
+    /// it there while the heading was unknown): the vehicle drives forward.
     pub(super) fn heading_from_course(&mut self, core: &mut Core, c: f64, var: f64) {
+        if core.state.x[V] < 0.0 && !self.speed_sensor_recent(core.state.t_s) {
+            flip_speed(&mut core.state);
+        }
         let backwards = core.state.x[V] < 0.0;
         set_heading(
             &mut core.state,
@@ -209,7 +214,10 @@ impl Fusion {
         else {
             return;
         };
-        let along = if core.state.x[V] < 0.0 { c + PI } else { c };
+        // Without a speed sensor the bias is learned driving forward (the speed's sign is
+        // not observed: a reversed state must not teach the compass a bias of 180°).
+        let reversing = core.state.x[V] < 0.0 && self.speed_sensor_recent(t_s);
+        let along = if reversing { c + PI } else { c };
         self.bias_mean.add(wrap_rad_pi(along - cs.heading_rad));
         if self.bias_mean.count < self.settings.heading_bias_init_pairs {
             return;

@@ -14,11 +14,14 @@
 //! - `demotion.rs`: aiding streams that disagree with GNSS over a window, ignored until they
 //!   agree again;
 //! - `dynamics.rs`: stops (the zero-rate pseudo-measurement) and acceleration;
+//! - `accel_speed.rs`: without a speed sensor, the accelerometer's change of speed and its
+//!   stops (zero-velocity updates);
 //! - `step.rs`: one step of the initialised filter, and the rollback of a rejected input;
 //! - `gates.rs`, `chain.rs`, `track.rs`, `mode.rs`: the policy's building blocks.
 //!
 //! Model and Jacobians: `docs/filter.md`.
 
+mod accel_speed;
 mod acquisition;
 pub(crate) mod chain;
 mod compass_screen;
@@ -151,6 +154,8 @@ pub struct Fusion {
     smoothing: bool,
     /// Which aiding streams disagree with GNSS and are ignored.
     demotion: demotion::Demotion,
+    /// The accelerometer's bias and stops, for the speed without a speed sensor.
+    accel_speed: accel_speed::AccelSpeed,
 }
 
 impl Fusion {
@@ -213,6 +218,7 @@ impl Fusion {
             reset_log: ResetLog::default(),
             smoothing: false,
             demotion: demotion::Demotion::default(),
+            accel_speed: accel_speed::AccelSpeed::default(),
         })
     }
 
@@ -277,6 +283,7 @@ impl Fusion {
             Source::Heading => &mut self.counters.heading,
             Source::Speed => &mut self.counters.speed,
             Source::YawRate => &mut self.counters.yaw_rate,
+            Source::Accel => &mut self.counters.accel,
         };
         match outcome {
             Outcome::Accepted => c.accepted = c.accepted.saturating_add(1),
@@ -302,6 +309,12 @@ impl Fusion {
         }
     }
 
+    /// Whether a speed sensor (the only one that observes the sign of the speed) counts as
+    /// present at `now`.
+    fn speed_sensor_recent(&self, now: f64) -> bool {
+        Self::recent(self.last_speed_t_s, now)
+    }
+
     /// Whether a source last heard at `t` counts as present at `now`.
     fn recent(t: Option<f64>, now: f64) -> bool {
         t.is_some_and(|t| now - t <= SOURCE_RECENT_S)
@@ -315,6 +328,7 @@ enum Source {
     Heading,
     Speed,
     YawRate,
+    Accel,
 }
 
 /// Whether an input's values are finite and in range (a sigma may be NaN: unknown).
@@ -329,6 +343,7 @@ fn finite_input(input: &Input) -> bool {
                 && h.heading.deg().is_finite()
                 && (h.sigma_deg.is_finite() || h.sigma_deg.is_nan())
         }
+        Input::Accel(a) => a.t_s.is_finite() && a.forward_mps2.is_finite(),
         Input::Fix(f) => {
             f.t_s.is_finite()
                 && f.lat_deg.is_finite()
@@ -358,6 +373,7 @@ impl Navigator for Fusion {
             Input::YawRate { .. } => Source::YawRate,
             Input::Heading(_) => Source::Heading,
             Input::Fix(_) => Source::Gnss,
+            Input::Accel(_) => Source::Accel,
         };
         if !finite_input(input) {
             return self.count(source, Outcome::Rejected(Rejection::Invalid));
@@ -399,6 +415,12 @@ impl Navigator for Fusion {
 
         if self.core.is_none() {
             return self.push_uninitialised(input, t, source);
+        }
+        if let Input::Accel(a) = input {
+            if self.push_accel(a, t) != Outcome::Accepted {
+                return self.count(source, Outcome::Ignored);
+            }
+            // Its own step: a stop's zero-velocity update, or the state brought up to it.
         }
         if let Input::Heading(h) = input {
             if let Some(outcome) = self.screen_heading(h, t) {

@@ -203,7 +203,7 @@ impl Fusion {
         let (interval_s, previous_t_s) = match *input {
             Input::Speed { .. } => (since(self.last_speed_t_s), self.last_speed_t_s),
             Input::YawRate { .. } => (since(self.last_gyro_t_s), self.last_gyro_t_s),
-            Input::Heading(_) | Input::Fix(_) => return None,
+            Input::Heading(_) | Input::Fix(_) | Input::Accel(_) => return None,
         };
         // A sample fused on its own waits in the queue while nothing else does; it would set
         // the stream's last time ahead of the samples waiting, which is safe while that time
@@ -229,7 +229,7 @@ impl Fusion {
                     self.last_gyro_t_s = Some(t_s);
                     (rad_s, false)
                 }
-                Input::Heading(_) | Input::Fix(_) => return None,
+                Input::Heading(_) | Input::Fix(_) | Input::Accel(_) => return None,
             };
             if let Some(core) = &mut self.core {
                 core.lone.push(Lone {
@@ -299,7 +299,7 @@ impl Fusion {
                 self.take_yaw(t_s, rad_s);
                 self.motion_taken(source, t_s, state_t_s, interval_s)
             }
-            Input::Heading(_) | Input::Fix(_) => None,
+            Input::Heading(_) | Input::Fix(_) | Input::Accel(_) => None,
         }
     }
 

@@ -41,6 +41,9 @@ pub(super) struct Core {
     pub(super) accel: AccelTracker,
     /// Latest zero-rate pseudo-measurement, s.
     pub(super) last_zero_rate_t_s: Option<f64>,
+    /// The accelerometer's change of speed since the last prediction, m/s
+    /// ([`accel_speed`](super::accel_speed)).
+    pub(super) pending_dv_mps: f64,
     /// Latest gyro sample fused (the end of the last yaw-rate batch), s.
     pub(super) last_gyro_fused_t_s: Option<f64>,
     /// What a smoother needs since its last epoch, when one is recording the run
@@ -60,6 +63,7 @@ impl Core {
             lone: LoneQueue::default(),
             accel: AccelTracker::default(),
             last_zero_rate_t_s: None,
+            pending_dv_mps: 0.0,
             last_gyro_fused_t_s: None,
             cross: track.then(|| {
                 let mut c = Cross::start(&state);
@@ -80,6 +84,7 @@ impl Core {
             lone: self.lone,
             accel: self.accel,
             last_zero_rate_t_s: self.last_zero_rate_t_s,
+            pending_dv_mps: self.pending_dv_mps,
             last_gyro_fused_t_s: self.last_gyro_fused_t_s,
             cross: self.cross.as_ref().copied(),
         }
@@ -94,6 +99,7 @@ impl Core {
         self.lone = from.lone;
         self.accel = from.accel;
         self.last_zero_rate_t_s = from.last_zero_rate_t_s;
+        self.pending_dv_mps = from.pending_dv_mps;
         self.last_gyro_fused_t_s = from.last_gyro_fused_t_s;
         match (&mut self.cross, &from.cross) {
             (None, None) => {}
@@ -163,6 +169,9 @@ impl Fusion {
         if !gap.is_finite() || gap <= 0.0 {
             return;
         }
+        // The accelerometer's change of speed (without a speed sensor), as a control input.
+        core.state.x[V] += core.pending_dv_mps;
+        core.pending_dv_mps = 0.0;
         for (n, dt) in step_plan(gap, self.settings.max_predict_step_s) {
             for _ in 0..n {
                 let q = self.process_noise_at(core.state.t_s);
@@ -185,9 +194,13 @@ impl Fusion {
     /// outage. With a gyro or a compass but no speed sensor, an outage's speed wanders as
     /// with GNSS alone.
     fn process_noise_at(&self, now: f64) -> ProcessNoise {
+        let accel_carries =
+            Self::recent(self.accel_speed.heard_t_s, now) && self.accel_speed.bias_known();
         let with = |q: ProcessNoise| {
             if Self::recent(self.last_speed_t_s, now) || Self::recent(self.last_fix_t_s, now) {
                 q
+            } else if accel_carries {
+                self.accel_speed.in_outage(&q)
             } else {
                 gnss_only::without_speed_in_outage(&q, &self.spread)
             }
@@ -200,7 +213,12 @@ impl Fusion {
             gnss_only::process_noise_speed_only(&self.q_free)
         } else {
             let in_outage = !Self::recent(self.last_fix_t_s, now);
-            gnss_only::process_noise(&self.q_free, &self.spread, in_outage)
+            let q = gnss_only::process_noise(&self.q_free, &self.spread, in_outage);
+            if in_outage && accel_carries {
+                self.accel_speed.in_outage(&q)
+            } else {
+                q
+            }
         }
     }
 
@@ -329,6 +347,7 @@ impl Fusion {
         } else {
             match input {
                 None | Some(Input::Speed { .. } | Input::YawRate { .. }) => Ok(Outcome::Accepted),
+                Some(Input::Accel(_)) => self.accel_step(&mut core, t).map(|_| Outcome::Accepted),
                 Some(Input::Heading(h)) => {
                     let mut h2 = *h;
                     h2.t_s = t;
