@@ -241,6 +241,8 @@ pub struct Pipeline {
 struct Demoted {
     speed: bool,
     gyro: bool,
+    /// When they were last set, s.
+    t_s: f64,
 }
 
 /// A speed sensor counts as present when a speed record came within this time, s.
@@ -277,7 +279,10 @@ impl Pipeline {
             health: HealthMonitor::new(cfg.health),
             mount_estimator: MountEstimator::new(cfg.mount_settings),
             standstill: StandstillDetector::default(),
-            demoted: Demoted::default(),
+            demoted: Demoted {
+                t_s: f64::NEG_INFINITY,
+                ..Demoted::default()
+            },
             cfg,
         })
     }
@@ -318,13 +323,36 @@ impl Pipeline {
         }
     }
 
+    /// Whether the accelerometer carries the speed at `t_s`
+    /// ([`PipelineConfig::accel_speed`]): no speed record heard lately, or the odometer
+    /// demoted.
+    fn accel_carries_speed(&self, t_s: f64) -> bool {
+        let speed_heard = !self.demoted.speed
+            && self
+                .last_speed
+                .is_some_and(|(ts, _)| t_s - ts <= SPEED_HEARD_S);
+        self.cfg.accel_speed && !speed_heard
+    }
+
     /// Tells the pipeline which streams the navigator ignores for now (demoted: they
     /// disagree with GNSS, `docs/filter.md`): a demoted odometer leaves the speed to the
     /// accelerometer ([`PipelineConfig::accel_speed`]), and a demoted gyro's rate is no
     /// longer the turn rate taken out of the accelerometer before the compass's tilt (the
     /// heading rate is).
     pub fn set_demoted(&mut self, speed: bool, gyro: bool) {
-        self.demoted = Demoted { speed, gyro };
+        self.demoted.speed = speed;
+        self.demoted.gyro = gyro;
+    }
+
+    /// Whether a fix at `t_s` is due to take the navigator's demotions
+    /// ([`Self::set_demoted`]): a second after the last (they change only at fixes, and a
+    /// second is soon enough; asking at every 10 Hz fix cost 1 % of a replay).
+    pub fn demotions_due(&mut self, t_s: f64) -> bool {
+        let due = !(t_s - self.demoted.t_s < 1.0 && t_s >= self.demoted.t_s);
+        if due {
+            self.demoted.t_s = t_s;
+        }
+        due
     }
 
     /// The mounting estimator (`super::mounting`).
@@ -460,7 +488,9 @@ impl Pipeline {
                     return self.drop(Dropped::AwaitingMount);
                 };
                 let rad_s = &m.apply_gyr(*rad_s);
-                self.standstill.push_gyr(*t_s, rad_s);
+                if self.accel_carries_speed(*t_s) {
+                    self.standstill.push_gyr(*t_s, rad_s);
+                }
                 let yaw = if self.cfg.yaw_from_gravity {
                     self.gravity.yaw_rate(rad_s).unwrap_or(rad_s[2])
                 } else {
@@ -490,7 +520,10 @@ impl Pipeline {
                 };
                 let mps2 = &m.apply_acc(*mps2);
                 self.last_acc = Some((*t_s, *mps2));
-                self.standstill.push_acc(*t_s, mps2);
+                let carries = self.accel_carries_speed(*t_s);
+                if carries {
+                    self.standstill.push_acc(*t_s, mps2);
+                }
                 if self.cfg.yaw_from_gravity {
                     self.gravity.push_accel(
                         *t_s,
@@ -499,12 +532,8 @@ impl Pipeline {
                         self.cfg.gravity_time_constant_s,
                     );
                 }
-                let speed_heard = !self.demoted.speed
-                    && self
-                        .last_speed
-                        .is_some_and(|(ts, _)| t_s - ts <= SPEED_HEARD_S);
                 // Only with the forward axis known: a provisional mounting's is arbitrary.
-                if self.cfg.accel_speed && !speed_heard && self.mounting().is_some() {
+                if carries && self.mounting().is_some() {
                     return self.emit(Item::Input(Input::Accel(AccelObs {
                         t_s: *t_s,
                         forward_mps2: mps2[0],

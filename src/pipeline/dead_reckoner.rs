@@ -701,12 +701,14 @@ impl<N: Navigator + Clone> Fuser<N> {
         // By reference: moving the input out of the result would copy it once more.
         let item = live.pipeline.push(r);
         let outcome = match &item {
-            Ok(Item::Input(i @ Input::Fix(_))) => {
+            Ok(Item::Input(i @ Input::Fix(f))) => {
                 let outcome = live.nav.push(i);
-                // Demotions change at fixes: the pipeline follows them.
-                let c = live.nav.counters();
-                live.pipeline
-                    .set_demoted(c.speed.demoted_now, c.yaw_rate.demoted_now);
+                // Demotions change at fixes: the pipeline follows them, once a second.
+                if live.pipeline.demotions_due(f.t_s) {
+                    let c = live.nav.counters();
+                    live.pipeline
+                        .set_demoted(c.speed.demoted_now, c.yaw_rate.demoted_now);
+                }
                 outcome
             }
             Ok(Item::Input(i)) => live.nav.push(i),
