@@ -100,7 +100,8 @@ impl Fusion {
         }
         let v = travel_sign(core, fix, s.course_min_speed_mps) * sp;
         reset_speed(&mut core.state, v, sq(s.gnss_speed_sigma_mps));
-        core.break_chain();
+        // The speed starts afresh; the smoother's chain holds through the rest.
+        core.forget(&[V]);
         self.accel_speed.forget_bias();
     }
 
@@ -128,13 +129,15 @@ impl Fusion {
         let speed = fix.speed_mps.filter(|v| v.is_finite() && *v >= 0.0);
         if let Some(sp) = speed {
             let m = update_gnss::speed(&core.state.x, sp, sq(s.gnss_speed_sigma_mps));
-            if apply(core, &m, self.gates.one).is_err() && !self.speed_sensor_recent(fix.t_s) {
+            let gated = apply(core, &m, self.gates.one).is_err();
+            if gated && self.accel_carries_speed(fix.t_s) {
                 // Nothing else measures the speed, and it is not what the receiver says:
                 // the accelerometer carried it off (a bias learned on another slope). The
-                // receiver's speed, and the bias learned afresh.
+                // receiver's speed, and the bias learned afresh. (Without the accelerometer
+                // a gated speed is the receiver's glitch as often: it stays gated.)
                 let v = travel_sign(core, fix, s.course_min_speed_mps) * sp;
                 reset_speed(&mut core.state, v, sq(s.gnss_speed_sigma_mps));
-                core.break_chain();
+                core.forget(&[V]);
                 self.accel_speed.forget_bias();
             }
             if sp < s.stop_speed_mps && !Self::recent(self.last_speed_t_s, fix.t_s) {

@@ -315,6 +315,14 @@ impl Fusion {
         Self::recent(self.last_speed_t_s, now)
     }
 
+    /// Whether the accelerometer carries the speed at `now` (no speed sensor, and it is
+    /// heard with its bias known: `accel_speed`).
+    fn accel_carries_speed(&self, now: f64) -> bool {
+        !self.speed_sensor_recent(now)
+            && Self::recent(self.accel_speed.heard_t_s, now)
+            && self.accel_speed.bias_known()
+    }
+
     /// Whether a source last heard at `t` counts as present at `now`.
     fn recent(t: Option<f64>, now: f64) -> bool {
         t.is_some_and(|t| now - t <= SOURCE_RECENT_S)

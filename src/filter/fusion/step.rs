@@ -194,8 +194,7 @@ impl Fusion {
     /// outage. With a gyro or a compass but no speed sensor, an outage's speed wanders as
     /// with GNSS alone.
     fn process_noise_at(&self, now: f64) -> ProcessNoise {
-        let accel_carries =
-            Self::recent(self.accel_speed.heard_t_s, now) && self.accel_speed.bias_known();
+        let accel_carries = self.accel_carries_speed(now);
         let with = |q: ProcessNoise| {
             if Self::recent(self.last_speed_t_s, now) || Self::recent(self.last_fix_t_s, now) {
                 q
