@@ -83,7 +83,7 @@ impl Fusion {
 
     /// Without a speed sensor, a fix after an outage whose speed is beyond the gate of the
     /// dead-reckoned one (the accelerometer carried it off on a slope its bias was not
-    /// learned on) gives the speed outright: else the track would drift away from the
+    /// learned on, say) gives the speed outright: else the track would drift away from the
     /// fixes faster than reacquisition allows, and never be reacquired.
     fn speed_after_outage(&mut self, core: &mut Core, fix: &GnssFix) {
         let s = self.settings;
@@ -98,6 +98,13 @@ impl Fusion {
         if m.y[0] * m.y[0] <= self.gates.one * innovation_var {
             return;
         }
+        self.take_receiver_speed(core, fix, sp);
+    }
+
+    /// The receiver's speed `sp` outright, along the travel ([`travel_sign`]), and the
+    /// accelerometer's bias learned afresh.
+    fn take_receiver_speed(&mut self, core: &mut Core, fix: &GnssFix, sp: f64) {
+        let s = self.settings;
         let v = travel_sign(core, fix, s.course_min_speed_mps) * sp;
         reset_speed(&mut core.state, v, sq(s.gnss_speed_sigma_mps));
         // The speed starts afresh; the smoother's chain holds through the rest.
@@ -135,10 +142,7 @@ impl Fusion {
                 // the accelerometer carried it off (a bias learned on another slope). The
                 // receiver's speed, and the bias learned afresh. (Without the accelerometer
                 // a gated speed is the receiver's glitch as often: it stays gated.)
-                let v = travel_sign(core, fix, s.course_min_speed_mps) * sp;
-                reset_speed(&mut core.state, v, sq(s.gnss_speed_sigma_mps));
-                core.forget(&[V]);
-                self.accel_speed.forget_bias();
+                self.take_receiver_speed(core, fix, sp);
             }
             if sp < s.stop_speed_mps && !Self::recent(self.last_speed_t_s, fix.t_s) {
                 self.zero_rate(core, fix.t_s);
