@@ -1,4 +1,4 @@
-//! Property tests (proptest; regressions beside each module, `*.proptest-regressions`).
+//! Property tests (proptest; the seeds of past failures in `tests/proptest-regressions/MODULE.txt`, where proptest reads them, re-run first).
 //!
 //! - `filter`: the fusion filter's state stays finite and its covariance SPD.
 //! - `reader`: no panic on any bytes, balanced accounting, split invariance.

@@ -87,7 +87,8 @@ impl Fusion {
     /// fixes faster than reacquisition allows, and never be reacquired.
     fn speed_after_outage(&mut self, core: &mut Core, fix: &GnssFix) {
         let s = self.settings;
-        let Some(sp) = fix.speed_mps.filter(|v| v.is_finite() && *v >= 0.0) else {
+        let plausible = |v: &f64| v.is_finite() && (0.0..=s.max_speed_mps).contains(v);
+        let Some(sp) = fix.speed_mps.filter(plausible) else {
             return;
         };
         if self.speed_sensor_recent(fix.t_s) {
@@ -105,6 +106,10 @@ impl Fusion {
     /// accelerometer's bias learned afresh.
     fn take_receiver_speed(&mut self, core: &mut Core, fix: &GnssFix, sp: f64) {
         let s = self.settings;
+        if !(0.0..=s.max_speed_mps).contains(&sp) {
+            // No vehicle drives this fast: a receiver's glitch, not a speed to take.
+            return;
+        }
         let v = travel_sign(core, fix, s.course_min_speed_mps) * sp;
         reset_speed(&mut core.state, v, sq(s.gnss_speed_sigma_mps));
         // The speed starts afresh; the smoother's chain holds through the rest.
