@@ -31,7 +31,7 @@ use crate::filter::ekf::state::V;
 use crate::filter::ekf::update_speed;
 
 /// The bias is learned over about this much of the last fixes, s.
-pub(super) const BIAS_WINDOW_S: f64 = 20.0;
+const BIAS_WINDOW_S: f64 = 20.0;
 /// A shorter span than this between the marks gives no bias, s.
 const BIAS_MIN_SPAN_S: f64 = 8.0;
 /// Marks kept, at least a second apart (more than [`BIAS_WINDOW_S`] of them).
@@ -44,12 +44,12 @@ const STILL_HOLD_S: f64 = 0.5;
 const STILL_BIAS_TAU_S: f64 = 1.0;
 /// The dead band of the accelerometer's change of speed, m/s² (module docs): a gentle
 /// acceleration is 0.5–1 m/s², a 4 % slope 0.4.
-pub(super) const DEAD_BAND_MPS2: f64 = 0.4;
+const DEAD_BAND_MPS2: f64 = 0.4;
 /// Low-pass time constant of `f − bias` for the dead band, s.
 const DEAD_BAND_TAU_S: f64 = 1.0;
 /// A stop is believed only while the speed estimate is below this, m/s: a vehicle does not
 /// come to rest from a higher speed unseen (the accelerometer sees it brake).
-pub(super) const ZUPT_MAX_SPEED_MPS: f64 = 3.0;
+const ZUPT_MAX_SPEED_MPS: f64 = 3.0;
 /// An accelerometer sample takes a step of its own when the state is this old, s (the
 /// speed it changes then moves the position in time).
 const STEP_S: f64 = 0.1;
@@ -60,7 +60,7 @@ const ZUPT_SIGMA_MPS: f64 = 0.05;
 /// Interval between zero-velocity updates while stopped, s.
 const ZUPT_INTERVAL_S: f64 = 0.1;
 /// The horizon of a rehearsal, s.
-pub(super) const HORIZON_S: f64 = 30.0;
+const HORIZON_S: f64 = 30.0;
 /// A rehearsal starts this long after the last, s.
 const REHEARSAL_EVERY_S: f64 = 10.0;
 /// Rehearsals under way at once (`HORIZON_S / REHEARSAL_EVERY_S`).

@@ -169,7 +169,7 @@ impl Fusion {
             // (adjusted for the sign of a measured speed).
             let heading_sensor =
                 Self::recent(self.last_gyro_t_s, t_s) || Self::recent(self.last_heading_t_s, t_s);
-            let speed_sensor = Self::recent(self.last_speed_t_s, t_s);
+            let speed_sensor = self.speed_sensor_recent(t_s);
             if opposite && heading_sensor && !speed_sensor {
                 flip_speed(&mut core.state);
             } else {

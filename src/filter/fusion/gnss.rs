@@ -149,7 +149,7 @@ impl Fusion {
                 // a gated speed is the receiver's glitch as often: it stays gated.)
                 self.take_receiver_speed(core, fix, sp);
             }
-            if sp < s.stop_speed_mps && !Self::recent(self.last_speed_t_s, fix.t_s) {
+            if sp < s.stop_speed_mps && !self.speed_sensor_recent(fix.t_s) {
                 self.zero_rate(core, fix.t_s);
             }
         }

@@ -152,7 +152,7 @@ impl Fusion {
         if self.heading_known && diff.abs() <= 3.0 * hypot(h.sigma_rad, sigma_psi) {
             return false;
         }
-        let speed_sensor = Self::recent(self.last_speed_t_s, t_s);
+        let speed_sensor = self.speed_sensor_recent(t_s);
         let compass =
             self.heading_known && self.bias_known && Self::recent(self.last_heading_t_s, t_s);
         if compass && !speed_sensor && diff.abs() > 0.75 * PI {

@@ -185,7 +185,7 @@ impl Fusion {
     /// Whether GNSS is the only source at `now`: no gyro, speed or heading sample recently.
     pub(super) fn gnss_alone(&self, now: f64) -> bool {
         !Self::recent(self.last_gyro_t_s, now)
-            && !Self::recent(self.last_speed_t_s, now)
+            && !self.speed_sensor_recent(now)
             && !Self::recent(self.last_heading_t_s, now)
     }
 
@@ -196,7 +196,7 @@ impl Fusion {
     fn process_noise_at(&self, now: f64) -> ProcessNoise {
         let accel_carries = self.accel_carries_speed(now);
         let with = |q: ProcessNoise| {
-            if Self::recent(self.last_speed_t_s, now) || Self::recent(self.last_fix_t_s, now) {
+            if self.speed_sensor_recent(now) || Self::recent(self.last_fix_t_s, now) {
                 q
             } else if accel_carries {
                 self.accel_speed.in_outage(&q)
@@ -208,7 +208,7 @@ impl Fusion {
             with(self.q)
         } else if Self::recent(self.last_heading_t_s, now) {
             with(self.q_free)
-        } else if Self::recent(self.last_speed_t_s, now) {
+        } else if self.speed_sensor_recent(now) {
             gnss_only::process_noise_speed_only(&self.q_free)
         } else {
             let in_outage = !Self::recent(self.last_fix_t_s, now);
